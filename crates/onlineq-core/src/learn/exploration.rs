@@ -1,0 +1,172 @@
+//! Action selection: the Boltzmann distribution of eq. 15 and the greedy action.
+
+use crate::rng::Rng;
+
+/// The greedy action: the first index of the largest Q value (ties go to the lowest index; NaN
+/// values are never chosen unless every value is NaN, then 0).
+///
+/// # Panics
+/// If `q` is empty.
+///
+/// # References
+/// §2.1 (the greedy policy takes the action with the highest predicted return), eq. 3.
+pub fn greedy_action(q: &[f64]) -> usize {
+    assert!(!q.is_empty(), "greedy_action: no actions");
+    let mut best = 0;
+    for (a, &v) in q.iter().enumerate().skip(1) {
+        // `!(v <= q[best])` would prefer NaN; `v > q[best]` keeps the first maximum.
+        if v > q[best] || (q[best].is_nan() && !v.is_nan()) {
+            best = a;
+        }
+    }
+    best
+}
+
+/// Writes the Boltzmann probabilities `P(a|x) = e^{Q_a/T} / Σ_b e^{Q_b/T}` into `out`, computed
+/// stably by subtracting `max Q` first; `T == 0` gives the one-hot distribution on
+/// [`greedy_action`].
+///
+/// # Panics
+/// If `q` is empty or `out.len() != q.len()`.
+///
+/// # References
+/// eq. 15.
+pub fn boltzmann_probabilities(q: &[f64], temperature: f64, out: &mut [f64]) {
+    assert_eq!(q.len(), out.len(), "boltzmann_probabilities: length mismatch");
+    let best = greedy_action(q);
+    if temperature == 0.0 {
+        out.fill(0.0);
+        out[best] = 1.0;
+        return;
+    }
+    let m = q[best];
+    let mut sum = 0.0;
+    for (p, &v) in out.iter_mut().zip(q) {
+        *p = ((v - m) / temperature).exp(); // eq. 15 numerator, scaled by e^{−max/T}
+        sum += *p;
+    }
+    for p in out.iter_mut() {
+        *p /= sum; // eq. 15 denominator (sum >= 1: the maximum contributes e^0)
+    }
+}
+
+/// Selects an action from the Boltzmann distribution at `temperature` (eq. 15).
+///
+/// `T == 0` returns [`greedy_action`] without drawing from `rng`; otherwise exactly one
+/// `rng.uniform()` draw `u` is made and the first action whose cumulative probability exceeds `u`
+/// is returned (on rounding, the last action with positive probability). `scratch` (length |A|)
+/// receives the probabilities.
+///
+/// # Panics
+/// If `q` is empty or `scratch.len() != q.len()`.
+///
+/// # References
+/// eq. 15, §5.2 (T reduced from 0.05 to 0.01).
+pub fn select_action(q: &[f64], temperature: f64, rng: &mut Rng, scratch: &mut [f64]) -> usize {
+    if temperature == 0.0 {
+        assert_eq!(q.len(), scratch.len(), "select_action: length mismatch");
+        return greedy_action(q);
+    }
+    boltzmann_probabilities(q, temperature, scratch);
+    let u = rng.uniform();
+    let mut cum = 0.0;
+    let mut last_positive = None;
+    for (a, &p) in scratch.iter().enumerate() {
+        cum += p;
+        if cum > u {
+            return a;
+        }
+        if p > 0.0 {
+            last_positive = Some(a);
+        }
+    }
+    last_positive.unwrap_or_else(|| greedy_action(q))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn greedy_takes_the_first_maximum() {
+        assert_eq!(greedy_action(&[0.1, 0.5, 0.5, 0.2]), 1);
+        assert_eq!(greedy_action(&[0.7]), 0);
+        assert_eq!(greedy_action(&[f64::NAN, 0.2, 0.3]), 2);
+    }
+
+    #[test]
+    fn zero_temperature_is_one_hot_and_draws_nothing() {
+        let q = [0.2, 0.9, 0.9];
+        let mut p = [0.0; 3];
+        boltzmann_probabilities(&q, 0.0, &mut p);
+        assert_eq!(p, [0.0, 1.0, 0.0]);
+        let mut rng = Rng::from_seed(1);
+        let before = rng.clone();
+        assert_eq!(select_action(&q, 0.0, &mut rng, &mut p), 1);
+        assert_eq!(rng, before);
+    }
+
+    #[test]
+    fn probabilities_sum_to_one_and_match_eq_15() {
+        let q = [0.1, 0.4, 0.35, 0.0];
+        let t = 0.05;
+        let mut p = [0.0; 4];
+        boltzmann_probabilities(&q, t, &mut p);
+        let z: f64 = q.iter().map(|v| (v / t).exp()).sum();
+        for a in 0..4 {
+            assert!((p[a] - (q[a] / t).exp() / z).abs() < 1e-14);
+        }
+        assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn stable_for_huge_values_and_tiny_temperatures() {
+        let q = [1e300, 1e300 - 1e290, -1e300];
+        let mut p = [0.0; 3];
+        boltzmann_probabilities(&q, 1e-300, &mut p);
+        assert!(p.iter().all(|v| v.is_finite()));
+        assert_eq!(p, [1.0, 0.0, 0.0]);
+        boltzmann_probabilities(&[800.0, 800.0], 0.5, &mut p[..2]);
+        assert_eq!(&p[..2], &[0.5, 0.5]);
+    }
+
+    #[test]
+    fn one_draw_per_selection() {
+        let q = [0.3, 0.1, 0.2];
+        let mut p = [0.0; 3];
+        let mut rng = Rng::from_seed(9);
+        let mut shadow = Rng::from_seed(9);
+        for _ in 0..100 {
+            let a = select_action(&q, 0.1, &mut rng, &mut p);
+            let u = shadow.uniform();
+            let mut cum = 0.0;
+            let expect = p.iter().position(|&pi| {
+                cum += pi;
+                cum > u
+            });
+            assert_eq!(Some(a), expect);
+        }
+        assert_eq!(rng, shadow);
+    }
+
+    #[test]
+    fn empirical_frequencies_match_probabilities() {
+        let q = [0.5, 0.45, 0.3, 0.52];
+        let t = 0.05;
+        let mut p = [0.0; 4];
+        boltzmann_probabilities(&q, t, &mut p);
+        let mut rng = Rng::from_seed(2024);
+        let n = 200_000;
+        let mut counts = [0usize; 4];
+        let mut scratch = [0.0; 4];
+        for _ in 0..n {
+            counts[select_action(&q, t, &mut rng, &mut scratch)] += 1;
+        }
+        for a in 0..4 {
+            let f = counts[a] as f64 / n as f64;
+            // 5 binomial standard deviations.
+            let sd = (p[a] * (1.0 - p[a]) / n as f64).sqrt();
+            assert!((f - p[a]).abs() < 5.0 * sd + 1e-12, "a={a} f={f} p={}", p[a]);
+        }
+    }
+}

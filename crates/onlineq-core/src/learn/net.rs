@@ -1,0 +1,360 @@
+//! The Q-function networks: sigmoid multi-layer perceptrons with one hidden layer, their forward
+//! pass and the back-propagated output gradient ∇_w Q_t of Appendix A.
+//!
+//! All parameters live in one flat vector, in the order `w_hidden, b_hidden, w_out, b_out`, each
+//! row-major:
+//!
+//! | block      | `Separate` shape | `Shared` shape |
+//! |------------|------------------|----------------|
+//! | `w_hidden` | (A, H, I)        | (H, I)         |
+//! | `b_hidden` | (A, H)           | (H)            |
+//! | `w_out`    | (A, H)           | (A, H)         |
+//! | `b_out`    | (A)              | (A)            |
+
+use crate::error::{Error, Result};
+use crate::learn::config::Architecture;
+use crate::rng::Rng;
+
+/// The logistic sigmoid f(s) = 1 / (1 + e^(−s)) used by every unit.
+///
+/// # References
+/// eq. 16, §5.2 (f(σ) = 1/(1 + e^(−σ))).
+#[inline]
+pub fn sigmoid(s: f64) -> f64 {
+    1.0 / (1.0 + (-s).exp())
+}
+
+/// Number of parameters of a network, or `None` if it overflows `usize`.
+///
+/// # References
+/// Appendix A (eqs. 16–17: one weight per connection, biases on hidden and output units).
+pub fn checked_n_params(
+    arch: Architecture,
+    n_inputs: usize,
+    n_hidden: usize,
+    n_actions: usize,
+) -> Option<usize> {
+    let nets = match arch {
+        Architecture::Separate => n_actions,
+        Architecture::Shared => 1,
+    };
+    let hidden = nets.checked_mul(n_hidden)?.checked_mul(n_inputs.checked_add(1)?)?;
+    let out = n_actions.checked_mul(n_hidden.checked_add(1)?)?;
+    hidden.checked_add(out)
+}
+
+/// The Q-function approximator: `A` single-output networks (`Separate`) or one network with `A`
+/// outputs (`Shared`), sigmoid hidden and output units with biases, all weights in one flat vector.
+///
+/// `Q_a(x) = f(b_out[a] + Σ_h w_out[a,h] · f(b_hidden[·,h] + Σ_i w_hidden[·,h,i] x_i))`, where `·`
+/// is `a` for `Separate` and absent for `Shared`.
+///
+/// # References
+/// §3 (one network per action or one with |A| outputs), eqs. 16–17, Appendix A.
+#[derive(Clone, Debug, PartialEq)]
+pub struct QNet {
+    arch: Architecture,
+    n_inputs: usize,
+    n_hidden: usize,
+    n_actions: usize,
+    /// Offsets of `b_hidden`, `w_out` and `b_out` in `params` (`w_hidden` starts at 0).
+    off_bh: usize,
+    off_wo: usize,
+    off_bo: usize,
+    params: Vec<f64>,
+}
+
+impl QNet {
+    /// A network with all parameters zero.
+    ///
+    /// # Panics
+    /// If the number of parameters overflows `usize` ([`crate::learn::AgentConfig::validate`]
+    /// rejects such sizes first).
+    ///
+    /// # References
+    /// §3, eqs. 16–17.
+    pub fn new(arch: Architecture, n_inputs: usize, n_hidden: usize, n_actions: usize) -> QNet {
+        let n = checked_n_params(arch, n_inputs, n_hidden, n_actions)
+            .expect("network size overflows usize");
+        let nets = match arch {
+            Architecture::Separate => n_actions,
+            Architecture::Shared => 1,
+        };
+        let off_bh = nets * n_hidden * n_inputs;
+        let off_wo = off_bh + nets * n_hidden;
+        let off_bo = off_wo + n_actions * n_hidden;
+        debug_assert_eq!(off_bo + n_actions, n);
+        QNet {
+            arch,
+            n_inputs,
+            n_hidden,
+            n_actions,
+            off_bh,
+            off_wo,
+            off_bo,
+            params: vec![0.0; n],
+        }
+    }
+
+    /// The architecture.
+    ///
+    /// # References
+    /// §3.
+    pub fn architecture(&self) -> Architecture {
+        self.arch
+    }
+
+    /// Number of inputs I.
+    ///
+    /// # References
+    /// §5.2 (26 coarse-coded inputs).
+    pub fn n_inputs(&self) -> usize {
+        self.n_inputs
+    }
+
+    /// Number of hidden units H per hidden layer.
+    ///
+    /// # References
+    /// §5.2 (3 hidden nodes).
+    pub fn n_hidden(&self) -> usize {
+        self.n_hidden
+    }
+
+    /// Number of actions (outputs) A.
+    ///
+    /// # References
+    /// §5.2 (6 actions).
+    pub fn n_actions(&self) -> usize {
+        self.n_actions
+    }
+
+    /// Total number of parameters (length of [`QNet::params`]).
+    ///
+    /// # References
+    /// Appendix A.
+    pub fn n_params(&self) -> usize {
+        self.params.len()
+    }
+
+    /// The flat parameter vector `w_hidden, b_hidden, w_out, b_out`.
+    ///
+    /// # References
+    /// Appendix A (eq. 17 weights w_ij).
+    pub fn params(&self) -> &[f64] {
+        &self.params
+    }
+
+    /// Mutable access to the flat parameter vector (same layout as [`QNet::params`]).
+    ///
+    /// # References
+    /// Appendix A.
+    pub fn params_mut(&mut self) -> &mut [f64] {
+        &mut self.params
+    }
+
+    /// Replaces all parameters; the length must be [`QNet::n_params`].
+    ///
+    /// # References
+    /// Appendix A.
+    pub fn set_params(&mut self, p: &[f64]) -> Result<()> {
+        if p.len() != self.params.len() {
+            return Err(Error::argument(
+                "params",
+                p.len(),
+                &format!("must have length n_params = {}", self.params.len()),
+            ));
+        }
+        self.params.copy_from_slice(p);
+        Ok(())
+    }
+
+    /// Draws every parameter from U(−range, range), one `rng.range` call each, in flat order.
+    ///
+    /// # References
+    /// Not given in the paper; the project default is U(−0.1, 0.1) from the `"weights"` stream.
+    pub fn init_uniform(&mut self, rng: &mut Rng, range: f64) {
+        for p in &mut self.params {
+            *p = rng.range(-range, range);
+        }
+    }
+
+    /// Index of the hidden layer that computes `Q_a`.
+    #[inline]
+    fn hidden_of(&self, action: usize) -> usize {
+        match self.arch {
+            Architecture::Separate => action,
+            Architecture::Shared => 0,
+        }
+    }
+
+    /// Activation o_h = f(σ_h) of hidden unit `h` of hidden layer `k` (eqs. 16–17).
+    #[inline]
+    fn hidden_unit(&self, k: usize, h: usize, x: &[f64]) -> f64 {
+        let row = (k * self.n_hidden + h) * self.n_inputs;
+        let w = &self.params[row..row + self.n_inputs];
+        let mut s = self.params[self.off_bh + k * self.n_hidden + h];
+        for (wi, xi) in w.iter().zip(x) {
+            s += wi * xi;
+        }
+        sigmoid(s)
+    }
+
+    /// Writes `Q(x, a)` for every action into `q` (the forward pass).
+    ///
+    /// # Panics
+    /// If `x.len() != n_inputs` or `q.len() != n_actions`.
+    ///
+    /// # References
+    /// eqs. 16–17.
+    pub fn forward(&self, x: &[f64], q: &mut [f64]) {
+        assert_eq!(x.len(), self.n_inputs, "forward: x has the wrong length");
+        assert_eq!(q.len(), self.n_actions, "forward: q has the wrong length");
+        let (h_n, wo, bo) = (self.n_hidden, self.off_wo, self.off_bo);
+        match self.arch {
+            Architecture::Separate => {
+                for (a, qa) in q.iter_mut().enumerate() {
+                    let mut s = self.params[bo + a];
+                    for h in 0..h_n {
+                        s += self.params[wo + a * h_n + h] * self.hidden_unit(a, h, x);
+                    }
+                    *qa = sigmoid(s);
+                }
+            }
+            Architecture::Shared => {
+                for (a, qa) in q.iter_mut().enumerate() {
+                    *qa = self.params[bo + a];
+                }
+                for h in 0..h_n {
+                    let o = self.hidden_unit(0, h, x);
+                    for (a, qa) in q.iter_mut().enumerate() {
+                        *qa += self.params[wo + a * h_n + h] * o;
+                    }
+                }
+                for qa in q.iter_mut() {
+                    *qa = sigmoid(*qa);
+                }
+            }
+        }
+    }
+
+    /// `Q(x, action)` alone.
+    ///
+    /// # Panics
+    /// If `x.len() != n_inputs` or `action >= n_actions`.
+    ///
+    /// # References
+    /// eqs. 16–17.
+    pub fn value(&self, x: &[f64], action: usize) -> f64 {
+        assert_eq!(x.len(), self.n_inputs, "value: x has the wrong length");
+        assert!(action < self.n_actions, "value: action out of range");
+        let k = self.hidden_of(action);
+        let (h_n, wo) = (self.n_hidden, self.off_wo);
+        let mut s = self.params[self.off_bo + action];
+        for h in 0..h_n {
+            s += self.params[wo + action * h_n + h] * self.hidden_unit(k, h, x);
+        }
+        sigmoid(s)
+    }
+
+    /// Writes the full-length gradient ∇_w Q(x, action) into `grad` (zero for every parameter
+    /// that `Q_action` does not depend on).
+    ///
+    /// # Panics
+    /// If `x.len() != n_inputs`, `action >= n_actions` or `grad.len() != n_params`.
+    ///
+    /// # References
+    /// Appendix A eqs. 18–19, §4 (∇_w Q_t only w.r.t. the output of the selected action; eq. 14).
+    pub fn gradient(&self, x: &[f64], action: usize, grad: &mut [f64]) {
+        self.value_and_gradient(x, action, grad);
+    }
+
+    /// Like [`QNet::gradient`], and returns `Q(x, action)` computed in the same pass.
+    ///
+    /// # Panics
+    /// As [`QNet::gradient`].
+    ///
+    /// # References
+    /// Appendix A eqs. 16–19.
+    pub fn value_and_gradient(&self, x: &[f64], action: usize, grad: &mut [f64]) -> f64 {
+        assert_eq!(x.len(), self.n_inputs, "gradient: x has the wrong length");
+        assert!(action < self.n_actions, "gradient: action out of range");
+        assert_eq!(grad.len(), self.params.len(), "gradient: grad has the wrong length");
+        grad.fill(0.0);
+        let (i_n, h_n) = (self.n_inputs, self.n_hidden);
+        let k = self.hidden_of(action);
+        let wo_row = self.off_wo + action * h_n;
+        // Forward pass for Q_action; o_h is parked in its dQ/dw_out slot (eqs. 16–17).
+        let mut s_o = self.params[self.off_bo + action];
+        for h in 0..h_n {
+            let o = self.hidden_unit(k, h, x);
+            grad[wo_row + h] = o;
+            s_o += self.params[wo_row + h] * o;
+        }
+        let q = sigmoid(s_o);
+        let d_o = q * (1.0 - q); // f'(σ_o) = f(σ_o)(1 − f(σ_o))
+        grad[self.off_bo + action] = d_o; // eq. 18 with o_j = 1 (bias)
+        for h in 0..h_n {
+            let o = grad[wo_row + h];
+            grad[wo_row + h] = d_o * o; // eq. 18: f'(σ_i) o_j
+            let d_h = d_o * self.params[wo_row + h] * o * (1.0 - o); // eq. 19: f'(σ_i) w_ij f'(σ_j)
+            grad[self.off_bh + k * h_n + h] = d_h; // eq. 19 with o_k = 1 (bias)
+            let row = (k * h_n + h) * i_n;
+            for (g, xi) in grad[row..row + i_n].iter_mut().zip(x) {
+                *g = d_h * xi; // eq. 19: · o_k
+            }
+        }
+        q
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn layout_sizes_match_the_spec() {
+        let s = QNet::new(Architecture::Separate, 26, 3, 6);
+        assert_eq!(s.n_params(), 6 * 3 * 26 + 6 * 3 + 6 * 3 + 6);
+        let h = QNet::new(Architecture::Shared, 26, 3, 6);
+        assert_eq!(h.n_params(), 3 * 26 + 3 + 6 * 3 + 6);
+    }
+
+    #[test]
+    fn value_matches_forward_and_value_and_gradient() {
+        for arch in [Architecture::Separate, Architecture::Shared] {
+            let mut net = QNet::new(arch, 4, 3, 5);
+            net.init_uniform(&mut Rng::from_seed(5), 1.0);
+            let x = [0.3, -0.7, 1.1, 0.0];
+            let mut q = [0.0; 5];
+            net.forward(&x, &mut q);
+            let mut g = vec![0.0; net.n_params()];
+            for a in 0..5 {
+                assert_eq!(net.value(&x, a), q[a]);
+                assert_eq!(net.value_and_gradient(&x, a, &mut g), q[a]);
+            }
+        }
+    }
+
+    #[test]
+    fn set_params_checks_length() {
+        let mut net = QNet::new(Architecture::Separate, 2, 2, 2);
+        let before = net.clone();
+        let err = net.set_params(&[1.0; 3]).unwrap_err();
+        assert!(err.to_string().contains("n_params = 18"), "{err}");
+        assert_eq!(net, before);
+        net.set_params(&[0.5; 18]).unwrap();
+        assert!(net.params().iter().all(|&p| p == 0.5));
+    }
+
+    #[test]
+    fn init_uniform_stays_in_range_and_uses_the_flat_order() {
+        let mut net = QNet::new(Architecture::Separate, 26, 3, 6);
+        let mut rng = Rng::from_seed(11);
+        net.init_uniform(&mut rng, 0.1);
+        let mut again = Rng::from_seed(11);
+        for &p in net.params() {
+            assert!(p.abs() < 0.1);
+            assert_eq!(p, again.range(-0.1, 0.1));
+        }
+    }
+}

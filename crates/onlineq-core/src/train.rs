@@ -1,0 +1,397 @@
+//! A whole training run (§5.3): N trials, each in a fresh room, with the temperature schedule of
+//! §5.2, plus evaluation without learning (Table 3) and trajectories (Fig. 7).
+//!
+//! One call of [`train`] is one crossing of the Python/Rust boundary: the per-step loop never leaves
+//! Rust.
+//!
+//! # References
+//! Rummery & Niranjan (1994), §5.2 (Boltzmann schedule, payoffs), §5.3 (50,000 rooms).
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::learn::{select_action, Agent, AgentConfig, Architecture, Mode, QNet, Rule};
+use crate::rng::Rng;
+use crate::world::{Outcome, Pose, RoomSequence, World, WorldConfig, N_ACTIONS};
+
+/// Configuration of one training run. Field names match the Python `onlineq.TrainConfig`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrainConfig {
+    /// Update rule (eq. 5, eq. 9 or eq. 12).
+    pub rule: Rule,
+    /// On-line (Figs. 1, 2) or backward replay (eqs. 6, 7).
+    pub mode: Mode,
+    /// One network per action (the paper's choice) or one shared network.
+    pub architecture: Architecture,
+    /// Learning rate η.
+    pub eta: f64,
+    /// TD parameter λ.
+    pub lam: f64,
+    /// Discount factor γ.
+    pub gamma: f64,
+    /// Hidden units per network.
+    pub n_hidden: usize,
+    /// Initial weights are U(−init_range, init_range).
+    pub init_range: f64,
+    /// Number of trials, each in a fresh room.
+    pub trials: u64,
+    /// Run seed: rooms, weights and exploration derive from it (see [`crate::rng`]).
+    pub seed: u64,
+    /// Temperature at trial 0.
+    pub t_start: f64,
+    /// Temperature from trial `t_trials` on.
+    pub t_end: f64,
+    /// Trials over which T falls linearly from `t_start` to `t_end`.
+    pub t_trials: u64,
+    /// On timeout, bootstrap from the last state instead of ending with the payoff alone.
+    pub bootstrap_timeout: bool,
+    /// The robot world.
+    pub world: WorldConfig,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        let a = AgentConfig::default();
+        TrainConfig {
+            rule: a.rule,
+            mode: a.mode,
+            architecture: a.architecture,
+            eta: a.eta,
+            lam: a.lam,
+            gamma: a.gamma,
+            n_hidden: a.n_hidden,
+            init_range: a.init_range,
+            trials: 50_000,
+            seed: 0,
+            t_start: 0.05,
+            t_end: 0.01,
+            t_trials: 20_000,
+            bootstrap_timeout: false,
+            world: WorldConfig::default(),
+        }
+    }
+}
+
+impl TrainConfig {
+    /// The learner's configuration: inputs from the world's coding, one output per action.
+    pub fn agent_config(&self) -> AgentConfig {
+        AgentConfig {
+            rule: self.rule,
+            mode: self.mode,
+            architecture: self.architecture,
+            eta: self.eta,
+            lam: self.lam,
+            gamma: self.gamma,
+            n_inputs: self.world.n_inputs(),
+            n_hidden: self.n_hidden,
+            n_actions: N_ACTIONS,
+            init_range: self.init_range,
+        }
+    }
+
+    /// Checks every field; errors name the field and the allowed range.
+    pub fn validate(&self) -> Result<()> {
+        self.world.validate()?;
+        self.agent_config().validate()?;
+        if self.trials == 0 {
+            return Err(Error::config("trials", self.trials, "must be >= 1"));
+        }
+        for (name, t) in [("t_start", self.t_start), ("t_end", self.t_end)] {
+            if !(t.is_finite() && t >= 0.0) {
+                return Err(Error::config(name, t, "must be a finite temperature >= 0"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Boltzmann temperature of `trial` (§5.2): linear from `t_start` to `t_end` over the first
+    /// `t_trials` trials, then constant.
+    pub fn temperature(&self, trial: u64) -> f64 {
+        if self.t_trials == 0 || trial >= self.t_trials {
+            self.t_end
+        } else {
+            self.t_start + (self.t_end - self.t_start) * trial as f64 / self.t_trials as f64
+        }
+    }
+}
+
+/// Per-trial record of a run (one entry per trial).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TrialLog {
+    /// Final payoff of the trial.
+    pub payoff: Vec<f64>,
+    /// Outcome code: 1 goal, 2 crash, 3 timeout (see [`Outcome`]).
+    pub outcome: Vec<u8>,
+    /// Actions taken in the trial.
+    pub steps: Vec<u32>,
+    /// Weight updates applied in the trial.
+    pub updates: Vec<u32>,
+    /// Boltzmann temperature of the trial.
+    pub temperature: Vec<f64>,
+}
+
+impl TrialLog {
+    fn with_capacity(n: usize) -> Self {
+        TrialLog {
+            payoff: Vec::with_capacity(n),
+            outcome: Vec::with_capacity(n),
+            steps: Vec::with_capacity(n),
+            updates: Vec::with_capacity(n),
+            temperature: Vec::with_capacity(n),
+        }
+    }
+
+    /// Number of trials recorded.
+    pub fn len(&self) -> usize {
+        self.payoff.len()
+    }
+
+    /// True when no trial is recorded.
+    pub fn is_empty(&self) -> bool {
+        self.payoff.is_empty()
+    }
+}
+
+/// The result of [`train`]: the log, the trained agent, and where it diverged (if it did).
+#[derive(Clone, Debug)]
+pub struct TrainResult {
+    /// Per-trial record.
+    pub log: TrialLog,
+    /// The trained learner.
+    pub agent: Agent,
+    /// Trial at which NaN or inf appeared in the weights; training stopped there.
+    pub diverged_at: Option<u64>,
+    /// False when the progress callback asked to stop early.
+    pub completed: bool,
+}
+
+/// Outcome of one trial.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Trial {
+    /// How the trial ended.
+    pub outcome: Outcome,
+    /// Its final payoff.
+    pub payoff: f64,
+    /// Actions taken.
+    pub steps: u32,
+}
+
+/// Runs one learning trial of `agent` in `world` (already reset to a room), at temperature `t`.
+///
+/// The payoff is 0 on every step but the last (§5.2); the last transition goes to `Agent::end`,
+/// which bootstraps from the final state only for a timeout with `bootstrap_timeout`.
+pub fn run_trial(
+    agent: &mut Agent,
+    world: &mut World,
+    obs: &mut [f64],
+    t: f64,
+    bootstrap_timeout: bool,
+) -> Result<Trial> {
+    world.observe(obs);
+    let mut action = agent.begin(obs, t, None)?;
+    loop {
+        let r = world.step(action)?;
+        if r.outcome != Outcome::Running {
+            let boot = bootstrap_timeout && r.outcome == Outcome::Timeout;
+            if boot {
+                world.observe(obs);
+                agent.end(r.payoff, Some((obs, t)))?;
+            } else {
+                agent.end(r.payoff, None)?;
+            }
+            return Ok(Trial {
+                outcome: r.outcome,
+                payoff: r.payoff,
+                steps: world.steps(),
+            });
+        }
+        world.observe(obs);
+        action = agent.step(0.0, obs, t, None)?;
+    }
+}
+
+/// Trains a robot: `cfg.trials` trials, each in the next room of the run's room sequence.
+///
+/// `progress(done)` is called every `every` trials (and at the end); returning `false` stops the
+/// run early (the result then has `completed == false`).
+pub fn train(
+    cfg: &TrainConfig,
+    progress: &mut dyn FnMut(u64) -> bool,
+    every: u64,
+) -> Result<TrainResult> {
+    cfg.validate()?;
+    let mut agent = Agent::new(cfg.agent_config(), cfg.seed)?;
+    let mut rooms = RoomSequence::new(cfg.seed);
+    let mut world = World::new(cfg.world.clone(), rooms.next(&cfg.world)?)?;
+    let mut obs = vec![0.0; cfg.world.n_inputs()];
+    let cap = usize::try_from(cfg.trials).unwrap_or(usize::MAX).min(1 << 26);
+    let mut log = TrialLog::with_capacity(cap);
+    let every = every.max(1);
+    let mut diverged_at = None;
+    let mut completed = true;
+    for trial in 0..cfg.trials {
+        if trial > 0 {
+            world.reset(rooms.next(&cfg.world)?);
+        }
+        let t = cfg.temperature(trial);
+        let before = agent.updates();
+        let tr = run_trial(&mut agent, &mut world, &mut obs, t, cfg.bootstrap_timeout)?;
+        log.payoff.push(tr.payoff);
+        log.outcome.push(tr.outcome as u8);
+        log.steps.push(tr.steps);
+        log.updates.push((agent.updates() - before) as u32);
+        log.temperature.push(t);
+        if !agent.net().params().iter().all(|w| w.is_finite()) {
+            diverged_at = Some(trial);
+            break;
+        }
+        if (trial + 1) % every == 0 && !progress(trial + 1) {
+            completed = trial + 1 == cfg.trials;
+            break;
+        }
+    }
+    progress(log.len() as u64);
+    Ok(TrainResult {
+        log,
+        agent,
+        diverged_at,
+        completed,
+    })
+}
+
+/// Record of an evaluation without learning (Table 3).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct EvalLog {
+    /// Final payoff per room.
+    pub payoff: Vec<f64>,
+    /// Outcome code per room.
+    pub outcome: Vec<u8>,
+    /// Steps per room.
+    pub steps: Vec<u32>,
+}
+
+/// Greedy or Boltzmann rollout of a fixed Q-function in one room, without learning.
+///
+/// Returns the trial and, if `poses` is given, pushes every pose (start included) into it.
+pub fn rollout(
+    net: &mut QNet,
+    world: &mut World,
+    temperature: f64,
+    rng: &mut Rng,
+    buf: &mut RolloutBuffers,
+    mut poses: Option<&mut Vec<Pose>>,
+) -> Result<Trial> {
+    if let Some(p) = poses.as_deref_mut() {
+        p.push(world.pose());
+    }
+    loop {
+        world.observe(&mut buf.obs);
+        net.forward(&buf.obs, &mut buf.q);
+        let a = select_action(&buf.q, temperature, rng, &mut buf.probs);
+        let r = world.step(a)?;
+        if let Some(p) = poses.as_deref_mut() {
+            p.push(world.pose());
+        }
+        if r.outcome != Outcome::Running {
+            return Ok(Trial {
+                outcome: r.outcome,
+                payoff: r.payoff,
+                steps: world.steps(),
+            });
+        }
+    }
+}
+
+/// Scratch buffers of [`rollout`], allocated once.
+#[derive(Clone, Debug)]
+pub struct RolloutBuffers {
+    obs: Vec<f64>,
+    q: Vec<f64>,
+    probs: Vec<f64>,
+}
+
+impl RolloutBuffers {
+    /// Buffers for `n_inputs` inputs and `n_actions` actions.
+    pub fn new(n_inputs: usize, n_actions: usize) -> Self {
+        RolloutBuffers {
+            obs: vec![0.0; n_inputs],
+            q: vec![0.0; n_actions],
+            probs: vec![0.0; n_actions],
+        }
+    }
+}
+
+fn check_compatible(net: &QNet, world: &WorldConfig) -> Result<()> {
+    if net.n_inputs() != world.n_inputs() || net.n_actions() != N_ACTIONS {
+        return Err(Error::argument(
+            "world",
+            format!("{} inputs", world.n_inputs()),
+            &format!(
+                "the agent was built for {} inputs and {} actions",
+                net.n_inputs(),
+                net.n_actions()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Tests a fixed Q-function on `rooms` rooms of the stream `"test-rooms"` of `seed` (never the
+/// training rooms), at `temperature` (0 = greedy), without learning.
+pub fn evaluate(
+    net: &QNet,
+    world_cfg: &WorldConfig,
+    rooms: u64,
+    seed: u64,
+    temperature: f64,
+) -> Result<EvalLog> {
+    world_cfg.validate()?;
+    check_compatible(net, world_cfg)?;
+    if !(temperature.is_finite() && temperature >= 0.0) {
+        return Err(Error::argument("temperature", temperature, "must be >= 0"));
+    }
+    let mut net = net.clone();
+    let seq = RoomSequence::with_stream(seed, "test-rooms");
+    let mut rng = Rng::stream(seed, "test-exploration");
+    let mut buf = RolloutBuffers::new(world_cfg.n_inputs(), N_ACTIONS);
+    let mut world = World::new(world_cfg.clone(), seq.room(world_cfg, 0)?)?;
+    let mut log = EvalLog::default();
+    for k in 0..rooms {
+        if k > 0 {
+            world.reset(seq.room(world_cfg, k)?);
+        }
+        let tr = rollout(&mut net, &mut world, temperature, &mut rng, &mut buf, None)?;
+        log.payoff.push(tr.payoff);
+        log.outcome.push(tr.outcome as u8);
+        log.steps.push(tr.steps);
+    }
+    Ok(log)
+}
+
+/// The path of a fixed Q-function in room `index` of the `"test-rooms"` stream of `seed` (Fig. 7).
+pub fn trajectory(
+    net: &QNet,
+    world_cfg: &WorldConfig,
+    seed: u64,
+    index: u64,
+    temperature: f64,
+) -> Result<(crate::world::Room, Vec<Pose>, Trial)> {
+    world_cfg.validate()?;
+    check_compatible(net, world_cfg)?;
+    let mut net = net.clone();
+    let room = RoomSequence::with_stream(seed, "test-rooms").room(world_cfg, index)?;
+    let mut rng = Rng::stream(seed ^ index, "test-exploration");
+    let mut buf = RolloutBuffers::new(world_cfg.n_inputs(), N_ACTIONS);
+    let mut world = World::new(world_cfg.clone(), room.clone())?;
+    let mut poses = Vec::new();
+    let tr = rollout(
+        &mut net,
+        &mut world,
+        temperature,
+        &mut rng,
+        &mut buf,
+        Some(&mut poses),
+    )?;
+    Ok((room, poses, tr))
+}

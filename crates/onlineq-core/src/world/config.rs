@@ -1,0 +1,527 @@
+//! World parameters: the room, the robot, its actions, sensors, input coding and payoffs.
+//!
+//! Every default is the paper's value where the paper gives one (§5.1–5.2) and the project's
+//! documented choice otherwise (`docs/world.md` lists which is which).
+//!
+//! # References
+//! Rummery & Niranjan (1994), §5.1, §5.2.
+
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// Largest obstacle count accepted by [`WorldConfig::validate`] (bounds generation time and memory).
+pub const MAX_OBSTACLES: u32 = 100_000;
+/// Largest number of random points per polygon accepted by [`WorldConfig::validate`].
+pub const MAX_POLYGON_POINTS: u32 = 1_000;
+
+/// Every parameter of the robot world.
+///
+/// # References
+/// §5.1 (room, five range finders at −30°…+30°, goal distance and angle), §5.2 (actions, payoffs,
+/// 200-step timeout, 26 coded inputs).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WorldConfig {
+    /// Side L of the square walled room [0, L]².
+    pub room_size: f64,
+    /// Radius of the robot's disc.
+    pub robot_radius: f64,
+    /// The trial ends at the goal when the robot's centre is within this distance of the goal.
+    pub goal_radius: f64,
+    /// Minimum distance between the start and goal centres of a generated room.
+    pub min_start_goal: f64,
+    /// Turn of the left/right actions, in degrees (§5.2: 15°).
+    pub turn_deg: f64,
+    /// Forward move d of the moving actions (§5.2 "a fixed distance d").
+    pub move_distance: f64,
+    /// Timeout: the largest number of actions in a trial (§5.2: 200).
+    pub max_steps: u32,
+    /// Range-finder directions in degrees relative to the heading, counter-clockwise positive (§5.1).
+    pub ray_angles_deg: Vec<f64>,
+    /// Range-finder maximum range; `None` means the room diagonal L·√2.
+    pub max_range: Option<f64>,
+    /// How obstacles are generated.
+    pub obstacles: ObstacleConfig,
+    /// The coarse coding of the sensor readings into network inputs.
+    pub coding: CodingConfig,
+    /// Payoff for reaching the goal (§5.2: 1).
+    pub goal_payoff: f64,
+    /// Crash payoff scale: `crash_scale · exp(−crash_decay · d_goal / L)` (§5.2: 0.5).
+    pub crash_scale: f64,
+    /// Crash payoff decay (§5.2: 2).
+    pub crash_decay: f64,
+    /// Timeout payoff = crash payoff + this bonus (§5.2: 0.3).
+    pub timeout_bonus: f64,
+    /// Start/goal draws tried per obstacle layout.
+    pub placement_tries: u32,
+    /// Obstacle layouts tried before generation fails with [`Error::Generation`].
+    pub room_tries: u32,
+}
+
+/// How the obstacles of a room are drawn.
+///
+/// # References
+/// §5.1 "randomly placed convex polygonal obstacles".
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum ObstacleConfig {
+    /// Convex hulls of `points` random points in a disc of random radius (the paper's world).
+    Polygons {
+        /// Fewest obstacles in a room.
+        #[serde(default = "default_count_min")]
+        count_min: u32,
+        /// Most obstacles in a room.
+        #[serde(default = "default_count_max")]
+        count_max: u32,
+        /// Random points whose convex hull is one obstacle (at least 3).
+        #[serde(default = "default_points")]
+        points: u32,
+        /// Smallest radius of the disc the points are drawn in.
+        #[serde(default = "default_radius_min")]
+        radius_min: f64,
+        /// Largest radius of the disc the points are drawn in.
+        #[serde(default = "default_radius_max")]
+        radius_max: f64,
+    },
+    /// Discs of random radius (a simpler, non-paper world).
+    Circles {
+        /// Fewest obstacles in a room.
+        #[serde(default = "default_count_min")]
+        count_min: u32,
+        /// Most obstacles in a room.
+        #[serde(default = "default_count_max")]
+        count_max: u32,
+        /// Smallest disc radius.
+        #[serde(default = "default_radius_min")]
+        radius_min: f64,
+        /// Largest disc radius.
+        #[serde(default = "default_radius_max")]
+        radius_max: f64,
+    },
+}
+
+fn default_count_min() -> u32 {
+    3
+}
+fn default_count_max() -> u32 {
+    5
+}
+fn default_points() -> u32 {
+    6
+}
+fn default_radius_min() -> f64 {
+    0.5
+}
+fn default_radius_max() -> f64 {
+    1.5
+}
+
+impl Default for ObstacleConfig {
+    fn default() -> Self {
+        ObstacleConfig::Polygons {
+            count_min: default_count_min(),
+            count_max: default_count_max(),
+            points: default_points(),
+            radius_min: default_radius_min(),
+            radius_max: default_radius_max(),
+        }
+    }
+}
+
+/// Sigmoidal coarse coding of the raw readings (§5.2: 3 inputs per range, 5 for the goal distance,
+/// 6 for the goal angle, 26 in all with five rays).
+///
+/// # References
+/// §5.2 "spreading the 7 real valued sensor states across several input nodes".
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CodingConfig {
+    /// Centres c_j of the range units; unit j is σ((c_j − range)/(c_j·range_scale_ratio)).
+    pub range_centres: Vec<f64>,
+    /// Scale of a range unit relative to its centre.
+    pub range_scale_ratio: f64,
+    /// Centres of the goal-distance units; σ((c_j − d)/(c_j·distance_scale_ratio)).
+    pub distance_centres: Vec<f64>,
+    /// Scale of a distance unit relative to its centre.
+    pub distance_scale_ratio: f64,
+    /// Centres of the goal-angle units in degrees; σ((θ − c_j)/s).
+    pub angle_centres_deg: Vec<f64>,
+    /// Scale s of the goal-angle units in degrees.
+    pub angle_scale_deg: f64,
+}
+
+impl Default for CodingConfig {
+    fn default() -> Self {
+        CodingConfig {
+            range_centres: vec![0.5, 1.0, 2.0],
+            range_scale_ratio: 0.25,
+            distance_centres: vec![0.5, 1.0, 2.0, 4.0, 8.0],
+            distance_scale_ratio: 0.25,
+            angle_centres_deg: vec![-120.0, -60.0, -20.0, 20.0, 60.0, 120.0],
+            angle_scale_deg: 10.0,
+        }
+    }
+}
+
+impl Default for WorldConfig {
+    fn default() -> Self {
+        WorldConfig {
+            room_size: 10.0,
+            robot_radius: 0.2,
+            goal_radius: 0.5,
+            min_start_goal: 2.0,
+            turn_deg: 15.0,
+            move_distance: 0.25,
+            max_steps: 200,
+            ray_angles_deg: vec![-30.0, -15.0, 0.0, 15.0, 30.0],
+            max_range: None,
+            obstacles: ObstacleConfig::default(),
+            coding: CodingConfig::default(),
+            goal_payoff: 1.0,
+            crash_scale: 0.5,
+            crash_decay: 2.0,
+            timeout_bonus: 0.3,
+            placement_tries: 1000,
+            room_tries: 100,
+        }
+    }
+}
+
+/// Rejects a non-finite value.
+fn finite(field: &str, v: f64) -> Result<()> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::config(field, v, "must be a finite number"))
+    }
+}
+
+/// Rejects a value that is not finite and > 0.
+fn positive(field: &str, v: f64) -> Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::config(field, v, "must be finite and > 0"))
+    }
+}
+
+/// Rejects an empty list or a list with an entry that is not finite (and > 0 if `pos`).
+fn centres(field: &str, v: &[f64], pos: bool) -> Result<()> {
+    if v.is_empty() {
+        return Err(Error::config(field, "[]", "must have at least 1 entry"));
+    }
+    for (i, &c) in v.iter().enumerate() {
+        let name = format!("{field}[{i}]");
+        if pos {
+            positive(&name, c)?;
+        } else {
+            finite(&name, c)?;
+        }
+    }
+    Ok(())
+}
+
+impl ObstacleConfig {
+    /// Checks counts and radii; `prefix` is the dotted path of this config (`world.obstacles`).
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        let (count_min, count_max, radius_min, radius_max) = match *self {
+            ObstacleConfig::Polygons {
+                count_min,
+                count_max,
+                points,
+                radius_min,
+                radius_max,
+            } => {
+                if !(3..=MAX_POLYGON_POINTS).contains(&points) {
+                    return Err(Error::config(
+                        &format!("{prefix}.points"),
+                        points,
+                        &format!("must be in 3..={MAX_POLYGON_POINTS}"),
+                    ));
+                }
+                (count_min, count_max, radius_min, radius_max)
+            }
+            ObstacleConfig::Circles {
+                count_min,
+                count_max,
+                radius_min,
+                radius_max,
+            } => (count_min, count_max, radius_min, radius_max),
+        };
+        if count_max > MAX_OBSTACLES {
+            return Err(Error::config(
+                &format!("{prefix}.count_max"),
+                count_max,
+                &format!("must be <= {MAX_OBSTACLES}"),
+            ));
+        }
+        if count_min > count_max {
+            return Err(Error::config(
+                &format!("{prefix}.count_min"),
+                count_min,
+                &format!("must be <= count_max = {count_max}"),
+            ));
+        }
+        positive(&format!("{prefix}.radius_min"), radius_min)?;
+        if !(radius_max.is_finite() && radius_max >= radius_min) {
+            return Err(Error::config(
+                &format!("{prefix}.radius_max"),
+                radius_max,
+                &format!("must be finite and >= radius_min = {radius_min}"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Fewest and most obstacles in a room.
+    pub fn count_range(&self) -> (u32, u32) {
+        match *self {
+            ObstacleConfig::Polygons {
+                count_min,
+                count_max,
+                ..
+            }
+            | ObstacleConfig::Circles {
+                count_min,
+                count_max,
+                ..
+            } => (count_min, count_max),
+        }
+    }
+}
+
+impl CodingConfig {
+    /// Checks centres and scales; `prefix` is the dotted path of this config (`world.coding`).
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        centres(&format!("{prefix}.range_centres"), &self.range_centres, true)?;
+        positive(
+            &format!("{prefix}.range_scale_ratio"),
+            self.range_scale_ratio,
+        )?;
+        centres(
+            &format!("{prefix}.distance_centres"),
+            &self.distance_centres,
+            true,
+        )?;
+        positive(
+            &format!("{prefix}.distance_scale_ratio"),
+            self.distance_scale_ratio,
+        )?;
+        centres(
+            &format!("{prefix}.angle_centres_deg"),
+            &self.angle_centres_deg,
+            false,
+        )?;
+        positive(&format!("{prefix}.angle_scale_deg"), self.angle_scale_deg)
+    }
+
+    /// Number of coded inputs for `n_rays` range finders.
+    pub fn n_inputs(&self, n_rays: usize) -> usize {
+        n_rays * self.range_centres.len() + self.distance_centres.len() + self.angle_centres_deg.len()
+    }
+}
+
+impl WorldConfig {
+    /// The paper's world (§5.1–5.2); the same as [`WorldConfig::default`].
+    pub fn paper() -> Self {
+        Self::default()
+    }
+
+    /// A larger room (L = 25) with 10–20 circular obstacles of radius 0.5–1.5; everything else default.
+    pub fn circle_world() -> Self {
+        WorldConfig {
+            room_size: 25.0,
+            obstacles: ObstacleConfig::Circles {
+                count_min: 10,
+                count_max: 20,
+                radius_min: 0.5,
+                radius_max: 1.5,
+            },
+            ..Self::default()
+        }
+    }
+
+    /// Checks every field; the error names the field (`world.robot_radius`), the value and the
+    /// allowed range.
+    pub fn validate(&self) -> Result<()> {
+        let l = self.room_size;
+        positive("world.room_size", l)?;
+        let diag = l * std::f64::consts::SQRT_2;
+        for (name, r) in [
+            ("world.robot_radius", self.robot_radius),
+            ("world.goal_radius", self.goal_radius),
+        ] {
+            if !(r.is_finite() && r > 0.0 && 2.0 * r < l) {
+                return Err(Error::config(
+                    name,
+                    r,
+                    &format!("must be in (0, room_size/2) = (0, {})", l / 2.0),
+                ));
+            }
+        }
+        let msg = self.min_start_goal;
+        if !(msg.is_finite() && msg >= 0.0 && msg < diag) {
+            return Err(Error::config(
+                "world.min_start_goal",
+                msg,
+                &format!("must be in [0, room diagonal) = [0, {diag})"),
+            ));
+        }
+        let t = self.turn_deg;
+        if !(t.is_finite() && (0.0..=180.0).contains(&t)) {
+            return Err(Error::config("world.turn_deg", t, "must be in [0, 180]"));
+        }
+        positive("world.move_distance", self.move_distance)?;
+        if self.max_steps < 1 {
+            return Err(Error::config("world.max_steps", self.max_steps, "must be >= 1"));
+        }
+        centres("world.ray_angles_deg", &self.ray_angles_deg, false)?;
+        if let Some(r) = self.max_range {
+            positive("world.max_range", r)?;
+        }
+        self.obstacles.validate("world.obstacles")?;
+        self.coding.validate("world.coding")?;
+        finite("world.goal_payoff", self.goal_payoff)?;
+        finite("world.crash_scale", self.crash_scale)?;
+        finite("world.crash_decay", self.crash_decay)?;
+        finite("world.timeout_bonus", self.timeout_bonus)?;
+        if self.placement_tries < 1 {
+            return Err(Error::config(
+                "world.placement_tries",
+                self.placement_tries,
+                "must be >= 1",
+            ));
+        }
+        if self.room_tries < 1 {
+            return Err(Error::config("world.room_tries", self.room_tries, "must be >= 1"));
+        }
+        Ok(())
+    }
+
+    /// Number of raw sensor readings: one per ray, then goal distance and goal angle (7 by default).
+    pub fn n_raw(&self) -> usize {
+        self.ray_angles_deg.len() + 2
+    }
+
+    /// Number of coded network inputs (26 by default, §5.2).
+    pub fn n_inputs(&self) -> usize {
+        self.coding.n_inputs(self.ray_angles_deg.len())
+    }
+
+    /// The range finders' maximum range: `max_range`, or the room diagonal L·√2 if unset.
+    pub fn effective_max_range(&self) -> f64 {
+        self.max_range
+            .unwrap_or(self.room_size * std::f64::consts::SQRT_2)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn field_of(e: Error) -> String {
+        match e {
+            Error::Config { field, .. } => field,
+            other => panic!("expected a config error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn defaults_are_valid_and_give_26_inputs() {
+        let c = WorldConfig::paper();
+        c.validate().unwrap();
+        assert_eq!(c.n_raw(), 7);
+        assert_eq!(c.n_inputs(), 26);
+        assert!((c.effective_max_range() - 10.0 * 2f64.sqrt()).abs() < 1e-12);
+        WorldConfig::circle_world().validate().unwrap();
+    }
+
+    #[test]
+    fn rejects_negative_nan_and_too_large() {
+        let mut c = WorldConfig::paper();
+        c.robot_radius = -0.1;
+        assert_eq!(field_of(c.validate().unwrap_err()), "world.robot_radius");
+        c.robot_radius = f64::NAN;
+        assert_eq!(field_of(c.validate().unwrap_err()), "world.robot_radius");
+        c.robot_radius = 5.0;
+        let e = c.validate().unwrap_err();
+        assert!(e.to_string().contains("room_size/2"), "{e}");
+        let mut c = WorldConfig::paper();
+        c.move_distance = f64::INFINITY;
+        assert_eq!(field_of(c.validate().unwrap_err()), "world.move_distance");
+        let mut c = WorldConfig::paper();
+        c.coding.range_centres[1] = 0.0;
+        assert_eq!(
+            field_of(c.validate().unwrap_err()),
+            "world.coding.range_centres[1]"
+        );
+        let mut c = WorldConfig::paper();
+        c.ray_angles_deg.clear();
+        assert_eq!(field_of(c.validate().unwrap_err()), "world.ray_angles_deg");
+        let mut c = WorldConfig::paper();
+        c.max_range = Some(0.0);
+        assert_eq!(field_of(c.validate().unwrap_err()), "world.max_range");
+        let mut c = WorldConfig::paper();
+        c.min_start_goal = 15.0;
+        assert_eq!(field_of(c.validate().unwrap_err()), "world.min_start_goal");
+        let mut c = WorldConfig::paper();
+        c.max_steps = 0;
+        assert_eq!(field_of(c.validate().unwrap_err()), "world.max_steps");
+    }
+
+    #[test]
+    fn rejects_bad_obstacle_config() {
+        let mut c = WorldConfig::paper();
+        c.obstacles = ObstacleConfig::Polygons {
+            count_min: 6,
+            count_max: 5,
+            points: 6,
+            radius_min: 0.5,
+            radius_max: 1.5,
+        };
+        assert_eq!(
+            field_of(c.validate().unwrap_err()),
+            "world.obstacles.count_min"
+        );
+        c.obstacles = ObstacleConfig::Polygons {
+            count_min: 3,
+            count_max: 5,
+            points: 2,
+            radius_min: 0.5,
+            radius_max: 1.5,
+        };
+        assert_eq!(field_of(c.validate().unwrap_err()), "world.obstacles.points");
+        c.obstacles = ObstacleConfig::Circles {
+            count_min: 3,
+            count_max: 5,
+            radius_min: 1.0,
+            radius_max: 0.5,
+        };
+        assert_eq!(
+            field_of(c.validate().unwrap_err()),
+            "world.obstacles.radius_max"
+        );
+    }
+
+    #[test]
+    fn serde_round_trip_and_defaults_and_unknown_fields() {
+        let c = WorldConfig::circle_world();
+        let s = serde_json::to_string(&c).unwrap();
+        let back: WorldConfig = serde_json::from_str(&s).unwrap();
+        assert_eq!(back, c);
+        let partial: WorldConfig =
+            serde_json::from_str(r#"{"room_size": 12.0, "obstacles": {"kind": "circles"}}"#)
+                .unwrap();
+        assert_eq!(partial.room_size, 12.0);
+        assert_eq!(partial.robot_radius, 0.2);
+        assert!(matches!(
+            partial.obstacles,
+            ObstacleConfig::Circles { count_min: 3, .. }
+        ));
+        assert!(serde_json::from_str::<WorldConfig>(r#"{"room_sise": 12.0}"#).is_err());
+        assert!(serde_json::from_str::<WorldConfig>(
+            r#"{"obstacles": {"kind": "polygons", "pointz": 4}}"#
+        )
+        .is_err());
+    }
+}

@@ -1,0 +1,29 @@
+//! The simulated mobile robot of §5.1–5.2: a square walled room with random convex obstacles, five
+//! range finders, goal distance and angle, coarse-coded into the 26 network inputs, and the six
+//! actions (turn left / straight / right × move / stay) with goal, crash and timeout payoffs.
+//!
+//! The modules, one per concept:
+//! - [`config`]: every world parameter with the paper's defaults, and validation;
+//! - [`geometry`]: pure 2-D functions (hull, distances, ray casts, swept-disc contact);
+//! - [`room`]: obstacles, poses, rooms and their seeded generation;
+//! - [`sensors`]: the raw sensor readings (ranges, goal distance, goal angle);
+//! - [`coding`]: the sigmoidal coarse coding of the readings into network inputs;
+//! - [`sim`]: actions, payoffs and the [`World`] state machine of one trial.
+//!
+//! The full specification is in `docs/world.md`.
+//!
+//! # References
+//! Rummery & Niranjan (1994), §5.1 "The Robot Environment", §5.2 "Experimental Details", Fig. 3.
+
+pub mod coding;
+pub mod config;
+pub mod geometry;
+pub mod room;
+pub mod sensors;
+pub mod sim;
+
+pub use coding::code;
+pub use config::{CodingConfig, ObstacleConfig, WorldConfig};
+pub use room::{generate_room, Obstacle, Pose, Room, RoomSequence};
+pub use sensors::{cast_ray, sense};
+pub use sim::{payoff, step_pose, Outcome, StepResult, World, N_ACTIONS};

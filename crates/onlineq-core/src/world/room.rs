@@ -1,0 +1,415 @@
+//! Rooms: obstacles, the robot's start pose and the goal, their seeded generation and the
+//! reproducible sequence of training rooms (one new room per trial).
+//!
+//! # References
+//! §5.1: "a square room, with randomly placed convex polygonal obstacles"; "the robot starts at a
+//! random position with a random orientation"; "the layout of the room is then randomised";
+//! §5: "each used for only a single trial".
+
+use super::config::{ObstacleConfig, WorldConfig};
+use super::geometry::{convex_hull, dist, dist_point_obstacle, orient};
+use crate::error::{Error, Result};
+use crate::rng::{derive_index, derive_seed, Rng};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::TAU;
+
+/// Redraws of a polygon's points allowed when their hull is degenerate (< 3 vertices).
+const MAX_HULL_REDRAWS: u32 = 100;
+
+/// Position and heading of the robot; heading in radians, counter-clockwise from +x.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Pose {
+    /// x coordinate of the robot's centre.
+    pub x: f64,
+    /// y coordinate of the robot's centre.
+    pub y: f64,
+    /// Heading in radians, counter-clockwise from the +x axis.
+    pub heading: f64,
+}
+
+impl Pose {
+    /// The centre `[x, y]`.
+    pub fn position(&self) -> [f64; 2] {
+        [self.x, self.y]
+    }
+}
+
+/// One obstacle of a room.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum Obstacle {
+    /// A convex polygon.
+    Polygon {
+        /// Convex hull, counter-clockwise, no repeated last vertex.
+        vertices: Vec<[f64; 2]>,
+        /// Centre of a circle containing every vertex.
+        centre: [f64; 2],
+        /// Radius of that circle (max vertex distance from `centre`).
+        bound_radius: f64,
+    },
+    /// A disc.
+    Circle {
+        /// Centre.
+        centre: [f64; 2],
+        /// Radius.
+        radius: f64,
+    },
+}
+
+/// A room [0, size]² with its obstacles, the robot's start pose and the goal.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Room {
+    /// Side L of the square room.
+    pub size: f64,
+    /// The obstacles (they may overlap each other and the walls).
+    pub obstacles: Vec<Obstacle>,
+    /// The robot's start pose.
+    pub start: Pose,
+    /// The goal's centre.
+    pub goal: [f64; 2],
+}
+
+fn bad_room(field: &str, value: impl std::fmt::Display, expected: &str) -> Error {
+    Error::config(&format!("room.{field}"), value, expected)
+}
+
+fn check_finite(field: &str, vals: &[f64]) -> Result<()> {
+    match vals.iter().find(|v| !v.is_finite()) {
+        Some(v) => Err(bad_room(field, v, "must be finite")),
+        None => Ok(()),
+    }
+}
+
+impl Obstacle {
+    fn validate(&self, i: usize) -> Result<()> {
+        match self {
+            Obstacle::Circle { centre, radius } => {
+                check_finite(&format!("obstacles[{i}].centre"), centre)?;
+                if !(radius.is_finite() && *radius > 0.0) {
+                    return Err(bad_room(
+                        &format!("obstacles[{i}].radius"),
+                        radius,
+                        "must be finite and > 0",
+                    ));
+                }
+            }
+            Obstacle::Polygon {
+                vertices,
+                centre,
+                bound_radius,
+            } => {
+                let f = format!("obstacles[{i}].vertices");
+                let n = vertices.len();
+                if n < 3 {
+                    return Err(bad_room(&f, n, "must have at least 3 vertices"));
+                }
+                for v in vertices {
+                    check_finite(&f, v)?;
+                }
+                check_finite(&format!("obstacles[{i}].centre"), centre)?;
+                let scale = vertices.iter().map(|v| dist(*v, *centre)).fold(0.0, f64::max);
+                let tol = 1e-12 * scale * scale;
+                for k in 0..n {
+                    let turn = orient(vertices[k], vertices[(k + 1) % n], vertices[(k + 2) % n]);
+                    if turn < -tol {
+                        return Err(bad_room(
+                            &f,
+                            format!("vertex {}", (k + 1) % n),
+                            "must be a convex polygon in counter-clockwise order",
+                        ));
+                    }
+                }
+                let area2: f64 = (0..n)
+                    .map(|k| super::geometry::cross(vertices[k], vertices[(k + 1) % n]))
+                    .sum();
+                if area2 <= 0.0 {
+                    return Err(bad_room(&f, area2 / 2.0, "must have positive (CCW) area"));
+                }
+                if !(bound_radius.is_finite() && *bound_radius >= scale * (1.0 - 1e-12)) {
+                    return Err(bad_room(
+                        &format!("obstacles[{i}].bound_radius"),
+                        bound_radius,
+                        &format!("must be >= the largest vertex distance from centre = {scale}"),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Room {
+    /// Checks a user-supplied room against `cfg`: finite numbers, `size == cfg.room_size`, polygons
+    /// with ≥ 3 vertices, convex and counter-clockwise, bounding circles containing the vertices,
+    /// the start disc inside the room touching no obstacle, and the goal inside the room.
+    pub fn validate(&self, cfg: &WorldConfig) -> Result<()> {
+        if self.size != cfg.room_size {
+            return Err(bad_room(
+                "size",
+                self.size,
+                &format!("must equal world.room_size = {}", cfg.room_size),
+            ));
+        }
+        for (i, o) in self.obstacles.iter().enumerate() {
+            o.validate(i)?;
+        }
+        let s = &self.start;
+        check_finite("start", &[s.x, s.y, s.heading])?;
+        let r = cfg.robot_radius;
+        let (lo, hi) = (r, self.size - r);
+        if !(lo..=hi).contains(&s.x) || !(lo..=hi).contains(&s.y) {
+            return Err(bad_room(
+                "start",
+                format!("({}, {})", s.x, s.y),
+                &format!("robot disc must be inside the room: x, y in [{lo}, {hi}]"),
+            ));
+        }
+        for (i, o) in self.obstacles.iter().enumerate() {
+            let d = dist_point_obstacle(s.position(), o);
+            if d <= r {
+                return Err(bad_room(
+                    "start",
+                    format!("({}, {})", s.x, s.y),
+                    &format!("robot disc touches obstacle {i} (distance {d} <= robot_radius {r})"),
+                ));
+            }
+        }
+        check_finite("goal", &self.goal)?;
+        if !self.goal.iter().all(|g| (0.0..=self.size).contains(g)) {
+            return Err(bad_room(
+                "goal",
+                format!("({}, {})", self.goal[0], self.goal[1]),
+                &format!("must be inside the room [0, {}]²", self.size),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Draws one polygon obstacle around `c` with disc radius `rho` (see `docs/world.md`).
+fn draw_polygon(rng: &mut Rng, c: [f64; 2], rho: f64, points: u32) -> Result<Obstacle> {
+    let mut pts = Vec::with_capacity(points as usize);
+    for _ in 0..MAX_HULL_REDRAWS {
+        pts.clear();
+        for _ in 0..points {
+            let r = rho * rng.uniform().sqrt();
+            let phi = TAU * rng.uniform();
+            pts.push([c[0] + r * phi.cos(), c[1] + r * phi.sin()]);
+        }
+        let vertices = convex_hull(&pts);
+        if vertices.len() >= 3 {
+            let bound_radius = vertices.iter().map(|v| dist(*v, c)).fold(0.0, f64::max);
+            return Ok(Obstacle::Polygon {
+                vertices,
+                centre: c,
+                bound_radius,
+            });
+        }
+    }
+    Err(Error::Generation(format!(
+        "{MAX_HULL_REDRAWS} draws of {points} points in a disc of radius {rho} all gave a degenerate hull"
+    )))
+}
+
+/// Draws one obstacle layout: the count, then each obstacle's centre, radius and shape.
+fn draw_obstacles(cfg: &WorldConfig, rng: &mut Rng) -> Result<Vec<Obstacle>> {
+    let l = cfg.room_size;
+    let (count_min, count_max) = cfg.obstacles.count_range();
+    let count = rng.int_inclusive(count_min, count_max);
+    let mut obstacles = Vec::with_capacity(count as usize);
+    for _ in 0..count {
+        let c = [rng.range(0.0, l), rng.range(0.0, l)];
+        obstacles.push(match cfg.obstacles {
+            ObstacleConfig::Polygons {
+                points,
+                radius_min,
+                radius_max,
+                ..
+            } => {
+                let rho = rng.range(radius_min, radius_max);
+                draw_polygon(rng, c, rho, points)?
+            }
+            ObstacleConfig::Circles {
+                radius_min,
+                radius_max,
+                ..
+            } => Obstacle::Circle {
+                centre: c,
+                radius: rng.range(radius_min, radius_max),
+            },
+        });
+    }
+    Ok(obstacles)
+}
+
+/// Whether a disc of `radius` at `p` touches no obstacle (distance > radius to every one).
+fn clear_of(obstacles: &[Obstacle], p: [f64; 2], radius: f64) -> bool {
+    obstacles.iter().all(|o| dist_point_obstacle(p, o) > radius)
+}
+
+/// Draws a random room: up to `room_tries` obstacle layouts, each with up to `placement_tries`
+/// goal/start draws, then the start heading. The exact draw order is in `docs/world.md`.
+///
+/// Fails with [`Error::Generation`] when no layout admits a start and goal; it never loops forever.
+/// `cfg` should be valid ([`WorldConfig::validate`]).
+///
+/// # References
+/// §5.1: random convex polygonal obstacles, random start position and orientation, random goal.
+pub fn generate_room(cfg: &WorldConfig, rng: &mut Rng) -> Result<Room> {
+    let l = cfg.room_size;
+    let (g, r) = (cfg.goal_radius, cfg.robot_radius);
+    for _ in 0..cfg.room_tries {
+        let obstacles = draw_obstacles(cfg, rng)?;
+        for _ in 0..cfg.placement_tries {
+            let goal = [rng.range(g, l - g), rng.range(g, l - g)];
+            let start = [rng.range(r, l - r), rng.range(r, l - r)];
+            if dist(start, goal) >= cfg.min_start_goal
+                && clear_of(&obstacles, goal, g)
+                && clear_of(&obstacles, start, r)
+            {
+                let heading = rng.range(0.0, TAU);
+                return Ok(Room {
+                    size: l,
+                    obstacles,
+                    start: Pose {
+                        x: start[0],
+                        y: start[1],
+                        heading,
+                    },
+                    goal,
+                });
+            }
+        }
+    }
+    Err(Error::Generation(format!(
+        "no start and goal fit after {} obstacle layouts x {} placements: obstacles {:?} in a room of \
+         side {l} are too dense for robot_radius {r}, goal_radius {g}, min_start_goal {}",
+        cfg.room_tries, cfg.placement_tries, cfg.obstacles, cfg.min_start_goal
+    )))
+}
+
+/// The reproducible sequence of rooms of a run: room k is
+/// `generate_room(cfg, &mut Rng::from_seed(derive_index(derive_seed(seed, stream), k)))`, so any
+/// room can be regenerated on its own.
+///
+/// # References
+/// §5: "trained on a sequence of randomly generated environments, with each used for only a single
+/// trial".
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RoomSequence {
+    seed: u64,
+    next_index: u64,
+}
+
+impl RoomSequence {
+    /// The training rooms of run `seed` (stream `"rooms"`).
+    pub fn new(seed: u64) -> Self {
+        Self::with_stream(seed, "rooms")
+    }
+
+    /// The rooms of stream `stream` of run `seed` (e.g. `"test-rooms"`), starting at room 0.
+    pub fn with_stream(seed: u64, stream: &str) -> Self {
+        RoomSequence {
+            seed: derive_seed(seed, stream),
+            next_index: 0,
+        }
+    }
+
+    /// Room `next_index`, then advances the index (it is not advanced on error).
+    pub fn next(&mut self, cfg: &WorldConfig) -> Result<Room> {
+        let room = self.room(cfg, self.next_index)?;
+        self.next_index += 1;
+        Ok(room)
+    }
+
+    /// Room `index` of the sequence (random access, no state change).
+    pub fn room(&self, cfg: &WorldConfig, index: u64) -> Result<Room> {
+        generate_room(cfg, &mut Rng::from_seed(derive_index(self.seed, index)))
+    }
+
+    /// Index of the room [`RoomSequence::next`] returns next.
+    pub fn next_index(&self) -> u64 {
+        self.next_index
+    }
+
+    /// Sets the index of the next room (to resume a run).
+    pub fn set_next_index(&mut self, i: u64) {
+        self.next_index = i;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sequence_is_random_access_and_reproducible() {
+        let cfg = WorldConfig::paper();
+        let mut s = RoomSequence::new(42);
+        let r0 = s.next(&cfg).unwrap();
+        let r1 = s.next(&cfg).unwrap();
+        assert_eq!(s.next_index(), 2);
+        assert_ne!(r0, r1);
+        assert_eq!(s.room(&cfg, 1).unwrap(), r1);
+        let direct = generate_room(
+            &cfg,
+            &mut Rng::from_seed(derive_index(derive_seed(42, "rooms"), 0)),
+        )
+        .unwrap();
+        assert_eq!(direct, r0);
+        let mut t = RoomSequence::with_stream(42, "test-rooms");
+        assert_ne!(t.next(&cfg).unwrap(), r0);
+        s.set_next_index(1);
+        assert_eq!(s.next(&cfg).unwrap(), r1);
+    }
+
+    #[test]
+    fn generated_room_validates_and_bad_rooms_are_rejected() {
+        let cfg = WorldConfig::paper();
+        let room = RoomSequence::new(3).next(&cfg).unwrap();
+        room.validate(&cfg).unwrap();
+        let mut bad = room.clone();
+        bad.start.x = 0.1;
+        assert!(bad.validate(&cfg).is_err());
+        let mut bad = room.clone();
+        bad.goal = [f64::NAN, 1.0];
+        assert!(bad.validate(&cfg).is_err());
+        let mut bad = room.clone();
+        bad.obstacles = vec![Obstacle::Polygon {
+            // Clockwise square.
+            vertices: vec![[1.0, 1.0], [1.0, 2.0], [2.0, 2.0], [2.0, 1.0]],
+            centre: [1.5, 1.5],
+            bound_radius: 1.0,
+        }];
+        bad.start = Pose {
+            x: 8.0,
+            y: 8.0,
+            heading: 0.0,
+        };
+        let e = bad.validate(&cfg).unwrap_err();
+        assert!(e.to_string().contains("convex"), "{e}");
+        let mut bad = room;
+        bad.obstacles = vec![Obstacle::Circle {
+            centre: [bad.start.x + 0.3, bad.start.y],
+            radius: 0.1,
+        }];
+        let e = bad.validate(&cfg).unwrap_err();
+        assert!(e.to_string().contains("touches obstacle 0"), "{e}");
+    }
+
+    #[test]
+    fn too_dense_config_fails_with_generation_error() {
+        let mut cfg = WorldConfig::paper();
+        cfg.obstacles = ObstacleConfig::Polygons {
+            count_min: 200,
+            count_max: 200,
+            points: 6,
+            radius_min: 2.0,
+            radius_max: 3.0,
+        };
+        cfg.validate().unwrap();
+        let e = generate_room(&cfg, &mut Rng::from_seed(1)).unwrap_err();
+        assert!(matches!(e, Error::Generation(_)), "{e:?}");
+        assert!(e.to_string().contains("too dense"), "{e}");
+    }
+}

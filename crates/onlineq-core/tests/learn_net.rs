@@ -1,0 +1,123 @@
+//! The Q networks: forward pass against the closed form of eqs. 16–17 written out here, and the
+//! back-propagated gradient (Appendix A eqs. 18–19) against central finite differences.
+
+use onlineq_core::learn::{Architecture, QNet};
+use onlineq_core::rng::Rng;
+
+fn sig(s: f64) -> f64 {
+    1.0 / (1.0 + (-s).exp())
+}
+
+/// Q_a(x) straight from the documented flat layout `w_hidden, b_hidden, w_out, b_out`.
+fn q_closed_form(
+    arch: Architecture,
+    p: &[f64],
+    (i_n, h_n, a_n): (usize, usize, usize),
+    x: &[f64],
+    a: usize,
+) -> f64 {
+    let nets = if arch == Architecture::Separate { a_n } else { 1 };
+    let k = if arch == Architecture::Separate { a } else { 0 };
+    let wh = |k: usize, h: usize, i: usize| p[(k * h_n + h) * i_n + i];
+    let bh = |k: usize, h: usize| p[nets * h_n * i_n + k * h_n + h];
+    let wo = |a: usize, h: usize| p[nets * h_n * (i_n + 1) + a * h_n + h];
+    let bo = |a: usize| p[nets * h_n * (i_n + 1) + a_n * h_n + a];
+    let mut s = bo(a);
+    for h in 0..h_n {
+        let mut sh = bh(k, h);
+        for i in 0..i_n {
+            sh += wh(k, h, i) * x[i];
+        }
+        s += wo(a, h) * sig(sh);
+    }
+    sig(s)
+}
+
+fn random_net(arch: Architecture, dims: (usize, usize, usize), rng: &mut Rng) -> QNet {
+    let mut net = QNet::new(arch, dims.0, dims.1, dims.2);
+    net.init_uniform(rng, 2.0);
+    net
+}
+
+#[test]
+fn forward_matches_the_closed_form_of_eqs_16_17() {
+    let mut rng = Rng::from_seed(3);
+    for arch in [Architecture::Separate, Architecture::Shared] {
+        for &dims in &[(1, 1, 2), (3, 2, 4), (26, 3, 6)] {
+            let net = random_net(arch, dims, &mut rng);
+            let x: Vec<f64> = (0..dims.0).map(|_| rng.range(-1.0, 1.0)).collect();
+            let mut q = vec![0.0; dims.2];
+            net.forward(&x, &mut q);
+            for a in 0..dims.2 {
+                let want = q_closed_form(arch, net.params(), dims, &x, a);
+                assert!((q[a] - want).abs() < 1e-14, "{arch} {dims:?} a={a}");
+                assert!(q[a] > 0.0 && q[a] < 1.0);
+            }
+        }
+    }
+}
+
+#[test]
+fn gradient_matches_central_finite_differences() {
+    let h = 1e-6;
+    let mut rng = Rng::from_seed(17);
+    for arch in [Architecture::Separate, Architecture::Shared] {
+        for &dims in &[(1, 1, 2), (4, 3, 3), (26, 3, 6)] {
+            for _rep in 0..5 {
+                let net = random_net(arch, dims, &mut rng);
+                let x: Vec<f64> = (0..dims.0).map(|_| rng.range(-1.5, 1.5)).collect();
+                let mut g = vec![0.0; net.n_params()];
+                for a in 0..dims.2 {
+                    net.gradient(&x, a, &mut g);
+                    let mut probe = net.clone();
+                    let mut nonzero = 0;
+                    for j in 0..net.n_params() {
+                        let p0 = net.params()[j];
+                        probe.params_mut()[j] = p0 + h;
+                        let up = probe.value(&x, a);
+                        probe.params_mut()[j] = p0 - h;
+                        let down = probe.value(&x, a);
+                        probe.params_mut()[j] = p0;
+                        let fd = (up - down) / (2.0 * h);
+                        if fd == 0.0 {
+                            // Q_a does not depend on this parameter at all (eq. 14).
+                            assert_eq!(g[j], 0.0, "{arch} {dims:?} a={a} j={j}");
+                        } else {
+                            nonzero += 1;
+                            let tol = 1e-6 * g[j].abs().max(fd.abs()) + 1e-10;
+                            assert!(
+                                (g[j] - fd).abs() <= tol,
+                                "{arch} {dims:?} a={a} j={j}: analytic {} vs fd {fd}",
+                                g[j]
+                            );
+                        }
+                    }
+                    // Q_a depends on one hidden layer (I+1)·H, its H output weights and bias.
+                    assert_eq!(nonzero, (dims.0 + 1) * dims.1 + dims.1 + 1, "{arch} {dims:?}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn separate_gradient_touches_only_the_selected_actions_network() {
+    // §4 / eq. 14: with |A| separate networks ∇Q_t is zero on every other network.
+    let mut rng = Rng::from_seed(5);
+    let (i_n, h_n, a_n) = (5, 3, 4);
+    let net = random_net(Architecture::Separate, (i_n, h_n, a_n), &mut rng);
+    let x: Vec<f64> = (0..i_n).map(|_| rng.uniform()).collect();
+    let mut g = vec![0.0; net.n_params()];
+    let a = 2;
+    net.gradient(&x, a, &mut g);
+    let off_bh = a_n * h_n * i_n;
+    let off_wo = off_bh + a_n * h_n;
+    let off_bo = off_wo + a_n * h_n;
+    for (j, &gj) in g.iter().enumerate() {
+        let mine = (j >= a * h_n * i_n && j < (a + 1) * h_n * i_n)
+            || (j >= off_bh + a * h_n && j < off_bh + (a + 1) * h_n)
+            || (j >= off_wo + a * h_n && j < off_wo + (a + 1) * h_n)
+            || j == off_bo + a;
+        assert_eq!(gj != 0.0, mine, "j={j}");
+    }
+}

@@ -1,0 +1,257 @@
+//! Single transitions of every rule worked out by hand from the equations, on a 1-input,
+//! 1-hidden, 2-action net (separate networks) whose Q and ∇Q are written out in closed form here.
+//!
+//! Flat layout (see `QNet`): p[a] = w_hidden[a,0,0], p[2+a] = b_hidden[a,0], p[4+a] = w_out[a,0],
+//! p[6+a] = b_out[a].
+
+use onlineq_core::learn::{Agent, AgentConfig, Architecture, Mode, Rule};
+
+const ETA: f64 = 0.7;
+const LAM: f64 = 0.6;
+const GAMMA: f64 = 0.9;
+const P0: [f64; 8] = [0.8, -1.3, 0.2, 0.4, 1.5, -0.9, -0.3, 0.6];
+
+fn sig(s: f64) -> f64 {
+    1.0 / (1.0 + (-s).exp())
+}
+
+/// Q(x, a) of the tiny net (eqs. 16–17).
+fn q(p: &[f64; 8], x: f64, a: usize) -> f64 {
+    sig(p[6 + a] + p[4 + a] * sig(p[2 + a] + p[a] * x))
+}
+
+fn max_q(p: &[f64; 8], x: f64) -> f64 {
+    q(p, x, 0).max(q(p, x, 1))
+}
+
+fn greedy(p: &[f64; 8], x: f64) -> usize {
+    usize::from(q(p, x, 1) > q(p, x, 0))
+}
+
+/// ∇_w Q(x, a) by eqs. 18–19.
+fn grad(p: &[f64; 8], x: f64, a: usize) -> [f64; 8] {
+    let o = sig(p[2 + a] + p[a] * x);
+    let qa = sig(p[6 + a] + p[4 + a] * o);
+    let d = qa * (1.0 - qa);
+    let dh = d * p[4 + a] * o * (1.0 - o);
+    let mut g = [0.0; 8];
+    g[a] = dh * x;
+    g[2 + a] = dh;
+    g[4 + a] = d * o;
+    g[6 + a] = d;
+    g
+}
+
+fn axpy(w: &mut [f64; 8], c: f64, e: &[f64; 8]) {
+    for j in 0..8 {
+        w[j] += c * e[j];
+    }
+}
+
+fn scaled_sum(a: f64, x: &[f64; 8], b: f64, y: &[f64; 8]) -> [f64; 8] {
+    let mut out = [0.0; 8];
+    for j in 0..8 {
+        out[j] = a * x[j] + b * y[j];
+    }
+    out
+}
+
+fn tiny_agent(rule: Rule, mode: Mode) -> Agent {
+    let cfg = AgentConfig {
+        rule,
+        mode,
+        architecture: Architecture::Separate,
+        eta: ETA,
+        lam: LAM,
+        gamma: GAMMA,
+        n_inputs: 1,
+        n_hidden: 1,
+        n_actions: 2,
+        init_range: 0.1,
+    };
+    let mut agent = Agent::new(cfg, 1).unwrap();
+    agent.set_params(&P0).unwrap();
+    agent
+}
+
+fn assert_close(got: &[f64], want: &[f64], what: &str) {
+    assert_eq!(got.len(), want.len(), "{what}: length");
+    for j in 0..got.len() {
+        assert!(
+            (got[j] - want[j]).abs() <= 1e-13,
+            "{what}[{j}]: got {} want {}",
+            got[j],
+            want[j]
+        );
+    }
+}
+
+// A scripted trial: states, forced actions, payoffs (r_t follows x_t; the last is the final payoff).
+const XS: [f64; 3] = [0.5, -1.0, 1.7];
+const AS: [usize; 3] = [0, 1, 0];
+const RS: [f64; 3] = [0.2, -0.1, 0.9];
+
+#[test]
+fn script_has_greedy_and_non_greedy_actions() {
+    // The premises the hand computations below rely on.
+    let g: Vec<bool> = (0..3).map(|t| greedy(&P0, XS[t]) == AS[t]).collect();
+    assert!(g.contains(&true) && g.contains(&false), "{g:?}");
+}
+
+#[test]
+fn mcql_online_first_transitions_by_hand() {
+    let mut agent = tiny_agent(Rule::Mcql, Mode::Online);
+    agent.begin(&[XS[0]], 0.0, Some(AS[0])).unwrap();
+    // Fig. 1 steps 1, 5, 6: e_0 = ∇Q_0.
+    let mut w = P0;
+    let mut e = grad(&w, XS[0], AS[0]);
+    assert_close(agent.eligibility(), &e, "e_0");
+    assert_close(agent.net().params(), &P0, "no update at t = 0");
+    let mut q_prev = q(&w, XS[0], AS[0]);
+    for t in 1..3 {
+        agent.step(RS[t - 1], &[XS[t]], 0.0, Some(AS[t])).unwrap();
+        // eq. 9 / Fig. 1 step 4 with Q_t computed by w_{t−1}.
+        let q_t = q(&w, XS[t], AS[t]);
+        axpy(&mut w, ETA * (RS[t - 1] + GAMMA * q_t - q_prev), &e);
+        // Fig. 1 steps 5–6 with w_t.
+        e = scaled_sum(1.0, &grad(&w, XS[t], AS[t]), GAMMA * LAM, &e);
+        q_prev = q_t;
+        assert_close(agent.net().params(), &w, &format!("w_{t}"));
+        assert_close(agent.eligibility(), &e, &format!("e_{t}"));
+    }
+    agent.end(RS[2], None).unwrap();
+    axpy(&mut w, ETA * (RS[2] - q_prev), &e); // terminal: Q = 0
+    assert_close(agent.net().params(), &w, "w_end");
+    assert_eq!(agent.updates(), 3);
+}
+
+#[test]
+fn standard_online_uses_max_and_cuts_the_trace_after_a_non_greedy_action() {
+    let mut agent = tiny_agent(Rule::Standard, Mode::Online);
+    agent.begin(&[XS[0]], 0.0, Some(AS[0])).unwrap();
+    let mut w = P0;
+    let mut e = grad(&w, XS[0], AS[0]);
+    let mut q_prev = q(&w, XS[0], AS[0]);
+    assert_eq!(agent.last_greedy(), greedy(&P0, XS[0]) == AS[0]);
+    for t in 1..3 {
+        let is_greedy = greedy(&w, XS[t]) == AS[t];
+        let v = max_q(&w, XS[t]); // eq. 5: max_a Q_t
+        let q_t = q(&w, XS[t], AS[t]);
+        agent.step(RS[t - 1], &[XS[t]], 0.0, Some(AS[t])).unwrap();
+        assert_eq!(agent.last_greedy(), is_greedy, "t={t}");
+        axpy(&mut w, ETA * (RS[t - 1] + GAMMA * v - q_prev), &e);
+        let decay = if is_greedy { GAMMA * LAM } else { 0.0 }; // §3.1 λ cut
+        e = scaled_sum(1.0, &grad(&w, XS[t], AS[t]), decay, &e);
+        q_prev = q_t;
+        assert_close(agent.net().params(), &w, &format!("w_{t}"));
+        assert_close(agent.eligibility(), &e, &format!("e_{t}"));
+    }
+    agent.end(RS[2], None).unwrap();
+    axpy(&mut w, ETA * (RS[2] - q_prev), &e);
+    assert_close(agent.net().params(), &w, "w_end");
+}
+
+#[test]
+fn qlambda_online_fig2_by_hand() {
+    let mut agent = tiny_agent(Rule::Qlambda, Mode::Online);
+    agent.begin(&[XS[0]], 0.0, Some(AS[0])).unwrap();
+    // Fig. 2 steps 1, 5, 6 at t = 0: e_0 = 0, g_0 = ∇Q_0 stored.
+    let mut w = P0;
+    let mut e = [0.0; 8];
+    let mut g_prev = grad(&w, XS[0], AS[0]);
+    let mut q_prev = q(&w, XS[0], AS[0]);
+    let mut m_prev = max_q(&w, XS[0]);
+    assert_close(agent.eligibility(), &e, "e_0");
+    for t in 1..3 {
+        let m_t = max_q(&w, XS[t]);
+        let q_t = q(&w, XS[t], AS[t]);
+        agent.step(RS[t - 1], &[XS[t]], 0.0, Some(AS[t])).unwrap();
+        // eq. 12 / Fig. 2 step 4.
+        let target = RS[t - 1] + GAMMA * m_t;
+        let dw = scaled_sum(target - q_prev, &g_prev, target - m_prev, &e);
+        axpy(&mut w, ETA, &dw);
+        // Fig. 2 step 5, then step 6 with w_t.
+        e = scaled_sum(GAMMA * LAM, &e, GAMMA * LAM, &g_prev);
+        g_prev = grad(&w, XS[t], AS[t]);
+        q_prev = q_t;
+        m_prev = m_t;
+        assert_close(agent.net().params(), &w, &format!("w_{t}"));
+        assert_close(agent.eligibility(), &e, &format!("e_{t}"));
+    }
+    agent.end(RS[2], None).unwrap();
+    let dw = scaled_sum(RS[2] - q_prev, &g_prev, RS[2] - m_prev, &e);
+    axpy(&mut w, ETA, &dw);
+    assert_close(agent.net().params(), &w, "w_end");
+    assert_eq!(agent.updates(), 3);
+}
+
+#[test]
+fn online_bootstrap_replaces_the_terminal_zero() {
+    // Standard and Q(λ) bootstrap with γ max_a Q(x, ·); MCQ-L at T = 0 picks the greedy a'.
+    for rule in [Rule::Standard, Rule::Mcql, Rule::Qlambda] {
+        let mut agent = tiny_agent(rule, Mode::Online);
+        let mut plain = tiny_agent(rule, Mode::Online);
+        for a in [&mut agent, &mut plain] {
+            a.begin(&[XS[0]], 0.0, Some(AS[0])).unwrap();
+        }
+        let w = P0;
+        let x_last = -0.4;
+        let v = max_q(&w, x_last);
+        agent.end(0.3, Some((&[x_last], 0.0))).unwrap();
+        plain.end(0.3 + GAMMA * v, None).unwrap();
+        // r + γ V(x) with bootstrap equals the terminal update with payoff r + γ V(x).
+        assert_close(agent.net().params(), plain.net().params(), &format!("{rule}"));
+        assert_ne!(agent.net().params(), &P0[..]);
+    }
+}
+
+/// Backward replay of the scripted trial by eqs. 6–7, written out per rule.
+fn replay_by_hand(rule: Rule) -> [f64; 8] {
+    let n = XS.len();
+    let greedy_at: Vec<bool> = (0..n).map(|t| greedy(&P0, XS[t]) == AS[t]).collect();
+    let mut w = P0;
+    let mut target = RS[n - 1]; // Q'_{T−1} = r_{T−1} (terminal)
+    for t in (0..n).rev() {
+        if t + 1 < n {
+            let v1 = match rule {
+                Rule::Mcql => q(&w, XS[t + 1], AS[t + 1]),
+                _ => max_q(&w, XS[t + 1]),
+            };
+            let lam_t = if rule == Rule::Standard && !greedy_at[t + 1] {
+                0.0
+            } else {
+                LAM
+            };
+            target = RS[t] + GAMMA * ((1.0 - lam_t) * v1 + lam_t * target); // eq. 7
+        }
+        let q_t = q(&w, XS[t], AS[t]);
+        let g = grad(&w, XS[t], AS[t]);
+        axpy(&mut w, ETA * (target - q_t), &g); // eq. 6
+    }
+    w
+}
+
+#[test]
+fn replay_by_hand_for_each_rule() {
+    let mut finals = Vec::new();
+    for rule in [Rule::Standard, Rule::Mcql, Rule::Qlambda] {
+        let mut agent = tiny_agent(rule, Mode::Replay);
+        agent.begin(&[XS[0]], 0.0, Some(AS[0])).unwrap();
+        for t in 1..3 {
+            agent.step(RS[t - 1], &[XS[t]], 0.0, Some(AS[t])).unwrap();
+            // No learning during the trial.
+            assert_eq!(agent.net().params(), &P0[..]);
+            assert_eq!(agent.updates(), 0);
+        }
+        assert_eq!(agent.stored_pairs(), 3);
+        agent.end(RS[2], None).unwrap();
+        assert_eq!(agent.updates(), 3, "one update per replayed pair");
+        let want = replay_by_hand(rule);
+        assert_close(agent.net().params(), &want, &format!("replay {rule}"));
+        finals.push(want);
+    }
+    // The script has a non-greedy action, so the three rules must differ here.
+    assert_ne!(finals[0], finals[1]);
+    assert_ne!(finals[1], finals[2]);
+    assert_ne!(finals[0], finals[2]);
+}

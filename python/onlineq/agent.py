@@ -1,0 +1,229 @@
+"""The step-level learner API: drive a Rust learner from your own loop.
+
+>>> import numpy as np, onlineq
+>>> agent = onlineq.Agent(rule="mcql", mode="online", eta=1.0, lam=0.5, seed=0)
+>>> a = agent.begin(np.zeros(26), temperature=0.05)
+>>> agent.end(1.0)
+>>> agent.updates
+1
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import _core
+
+__all__ = ["AGENT_FORMAT", "Agent"]
+
+AGENT_FORMAT = 1
+"""Version of the agent file format (an .npz of plain arrays: no pickle, no code on load)."""
+
+_KEYS = ("w_hidden", "b_hidden", "w_out", "b_out")
+
+
+def _shapes(cfg: dict[str, Any]) -> dict[str, tuple[int, ...]]:
+    a, h, i = cfg["n_actions"], cfg["n_hidden"], cfg["n_inputs"]
+    if cfg["architecture"] == "shared":
+        return {"w_hidden": (h, i), "b_hidden": (h,), "w_out": (a, h), "b_out": (a,)}
+    return {"w_hidden": (a, h, i), "b_hidden": (a, h), "w_out": (a, h), "b_out": (a,)}
+
+
+class Agent:
+    """A connectionist Q-learner: one update rule in one mode (§3, §4).
+
+    Args:
+        rule: ``"standard"`` (eq. 5, λ cut on exploratory actions), ``"mcql"`` (eq. 9, SARSA(λ))
+            or ``"qlambda"`` (Peng's Q(λ), eq. 12).
+        mode: ``"online"`` (Fig. 1 / Fig. 2) or ``"replay"`` (Lin's backward replay, eqs. 6-7).
+        eta, lam, gamma: learning rate η > 0, TD parameter λ ∈ [0, 1], discount γ ∈ [0, 1].
+        n_inputs, n_actions, n_hidden: network shape (26, 6, 3 in the paper).
+        architecture: ``"separate"`` (one net per action, the paper's) or ``"shared"``.
+        init_range: initial weights are U(-init_range, init_range), from the seed's "weights"
+            stream.
+        seed: seeds the "weights" and "exploration" streams.
+    """
+
+    def __init__(
+        self,
+        rule: str = "mcql",
+        mode: str = "online",
+        eta: float = 1.0,
+        lam: float = 0.5,
+        gamma: float = 0.99,
+        n_inputs: int = 26,
+        n_actions: int = 6,
+        n_hidden: int = 3,
+        architecture: str = "separate",
+        init_range: float = 0.1,
+        seed: int = 0,
+    ) -> None:
+        cfg = {
+            "rule": rule,
+            "mode": mode,
+            "architecture": architecture,
+            "eta": eta,
+            "lam": lam,
+            "gamma": gamma,
+            "n_inputs": n_inputs,
+            "n_hidden": n_hidden,
+            "n_actions": n_actions,
+            "init_range": init_range,
+        }
+        _check_seed(seed)
+        self._core = _core.Agent(json.dumps(cfg), int(seed))
+
+    @classmethod
+    def _wrap(cls, core: Any) -> Agent:
+        self = cls.__new__(cls)
+        self._core = core
+        return self
+
+    # --- configuration -----------------------------------------------------------------------
+    @property
+    def config(self) -> dict[str, Any]:
+        """The learner's configuration (rule, mode, η, λ, γ, shape)."""
+        cfg: dict[str, Any] = json.loads(self._core.config_json())
+        return cfg
+
+    @property
+    def n_actions(self) -> int:
+        """Number of actions |A|."""
+        return int(self.config["n_actions"])
+
+    @property
+    def updates(self) -> int:
+        """Weight updates applied so far."""
+        return int(self._core.updates)
+
+    @property
+    def in_trial(self) -> bool:
+        """True between `begin` and `end`."""
+        return bool(self._core.in_trial)
+
+    # --- weights -------------------------------------------------------------------------------
+    @property
+    def weights(self) -> dict[str, np.ndarray]:
+        """Copies of the weights: w_hidden (A,H,I), b_hidden (A,H), w_out (A,H), b_out (A,)."""
+        flat = self._core.params()
+        out, k = {}, 0
+        for key, shape in _shapes(self.config).items():
+            n = int(np.prod(shape))
+            out[key] = flat[k : k + n].reshape(shape).copy()
+            k += n
+        return out
+
+    def set_weights(self, weights: dict[str, np.ndarray]) -> None:
+        """Replaces the weights (same layout as `weights`); checks every key and shape."""
+        shapes = _shapes(self.config)
+        unknown = set(weights) - set(shapes)
+        if unknown:
+            raise ValueError(f"weights: unknown keys {sorted(unknown)}; expected {list(_KEYS)}")
+        parts = []
+        for key, shape in shapes.items():
+            if key not in weights:
+                raise ValueError(f"weights: missing key {key!r}")
+            arr = np.asarray(weights[key], dtype=np.float64)
+            if arr.shape != shape:
+                raise ValueError(f"weights[{key!r}]: shape {arr.shape}, expected {shape}")
+            parts.append(arr.ravel())
+        self._core.set_params(np.ascontiguousarray(np.concatenate(parts)))
+
+    # --- acting and learning ---------------------------------------------------------------------
+    def q_values(self, obs: np.ndarray) -> np.ndarray:
+        """Q(x, a) for every action a, shape (A,)."""
+        return self._core.q_values(_obs(obs))
+
+    def begin(self, obs: np.ndarray, temperature: float = 0.0, action: int | None = None) -> int:
+        """First state of a trial; returns a_0 (Boltzmann at `temperature`, or `action`)."""
+        return int(self._core.begin(_obs(obs), float(temperature), _act(action)))
+
+    def step(
+        self,
+        reward: float,
+        obs: np.ndarray,
+        temperature: float = 0.0,
+        action: int | None = None,
+    ) -> int:
+        """Non-terminal transition (payoff `reward`, next state `obs`); returns the next action."""
+        return int(self._core.step(float(reward), _obs(obs), float(temperature), _act(action)))
+
+    def end(
+        self, reward: float, bootstrap_obs: np.ndarray | None = None, temperature: float = 0.0
+    ) -> None:
+        """Terminal transition with payoff `reward` (Q = 0 beyond it, unless `bootstrap_obs`)."""
+        boot = None if bootstrap_obs is None else _obs(bootstrap_obs)
+        self._core.end(float(reward), boot, float(temperature))
+
+    # --- files ---------------------------------------------------------------------------------
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Writes weights + config (+ exploration state) to an .npz file, atomically."""
+        path = Path(path)
+        meta = {
+            "format": AGENT_FORMAT,
+            "kind": "onlineq-agent",
+            "config": self.config,
+            "rng": json.loads(self._core.rng_json()),
+            "updates": self.updates,
+        }
+        tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+        with open(tmp, "wb") as f:
+            np.savez(f, meta=np.array(json.dumps(meta)), params=self._core.params())
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+        return path
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> Agent:
+        """Reads an agent file written by `save` (never runs code: `allow_pickle=False`)."""
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                meta = json.loads(str(z["meta"]))
+                params = np.array(z["params"], dtype=np.float64)
+        except (zipfile.BadZipFile, KeyError, ValueError, OSError, EOFError) as e:
+            raise ValueError(f"{path}: not a readable onlineq agent file ({e})") from e
+        if not isinstance(meta, dict) or meta.get("kind") != "onlineq-agent":
+            raise ValueError(f"{path}: not an onlineq agent file")
+        if meta.get("format") != AGENT_FORMAT:
+            raise ValueError(
+                f"{path}: agent file format {meta.get('format')}, this onlineq reads {AGENT_FORMAT}"
+            )
+        core = _core.Agent(json.dumps(meta["config"]), 0)
+        core.set_params(params)  # checks the length against the architecture
+        core.set_rng_json(json.dumps(meta["rng"]))
+        return cls._wrap(core)
+
+    def __repr__(self) -> str:
+        c = self.config
+        return (
+            f"Agent(rule={c['rule']!r}, mode={c['mode']!r}, eta={c['eta']}, lam={c['lam']}, "
+            f"gamma={c['gamma']}, shape={c['n_inputs']}-{c['n_hidden']}-{c['n_actions']}, "
+            f"architecture={c['architecture']!r}, updates={self.updates})"
+        )
+
+
+def _obs(obs: np.ndarray) -> np.ndarray:
+    arr = np.ascontiguousarray(obs, dtype=np.float64)
+    if arr.ndim != 1:
+        raise ValueError(f"obs: shape {arr.shape}, expected a 1-d array")
+    return arr
+
+
+def _act(action: int | None) -> int | None:
+    if action is None:
+        return None
+    if isinstance(action, bool) or not isinstance(action, (int, np.integer)):
+        raise ValueError(f"action = {action!r}: must be an integer in 0..n_actions or None")
+    return int(action)
+
+
+def _check_seed(seed: int) -> None:
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
+        raise ValueError(f"seed = {seed!r}: must be an integer in [0, 2**64)")

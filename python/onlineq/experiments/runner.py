@@ -1,0 +1,284 @@
+"""Running a sweep: `run_one` trains one run and writes its files; `run_sweep` drives a backend.
+
+`run_one(store_dir, run_spec) -> summary` is the single function every backend calls (a local
+process pool or Ray tasks), so a sweep gives the same bits whichever backend runs it: a run's
+result depends on nothing but its `RunSpec` (its config, seed included).
+
+The summary of a run (``summary.json``):
+
+- ``final_window``: the trials the final measures are taken over: the last 10,000, or the last
+  20 % of the trials when a run has fewer than 50,000 (``min(10000, max(1, trials // 5))``);
+- ``final_payoff``: mean payoff over that window (§5.3); ``successful``: final_payoff > 0.95;
+- ``final_trial_length``: mean steps of the *goal* trials within that window (the paper's
+  "average number of steps required to find the goal by the end", Tables 1-2); null if none;
+- ``goals`` / ``crashes`` / ``timeouts``: counts over all trials, and ``*_final`` over the window;
+- ``total_updates``, ``wall_time`` (seconds in `train`), ``diverged_at`` (trial or null),
+  ``status`` (``"ok"`` or ``"diverged"``: a diverged run is complete, kept, never successful);
+- ``files``: SHA-256 of ``log.parquet`` and ``agent.npz``; ``attempt``: a random id of the
+  attempt that wrote it (lets a test prove that a resumed sweep recomputed nothing complete).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import time
+import uuid
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from onlineq.config import TrainConfig
+
+from .store import (
+    AGENT,
+    LOG,
+    Store,
+    StoreError,
+    atomic_write,
+    package_version,
+    run_dir,
+    sha256_file,
+    write_log,
+    write_summary,
+)
+from .sweep import RunSpec, SweepConfig
+
+__all__ = [
+    "SUCCESS_THRESHOLD",
+    "TRAIN_FN",
+    "SweepReport",
+    "final_window",
+    "run_one",
+    "run_sweep",
+    "summarise",
+]
+
+TrainFn = Callable[[TrainConfig], Any]
+
+TRAIN_FN: TrainFn | None = None
+"""Override of `onlineq.train` (tests); None means the real one. Backends pass it to workers."""
+
+SUCCESS_THRESHOLD = 0.95
+"""A robot is successful if its mean payoff over the final window exceeds this (§5.3)."""
+
+
+def final_window(trials: int) -> int:
+    """Trials the final measures average over: 10,000, or 20 % of the trials below 50,000."""
+    return min(10_000, max(1, trials // 5))
+
+
+def _train_fn(train_fn: TrainFn | None) -> TrainFn:
+    if train_fn is not None:
+        return train_fn
+    if TRAIN_FN is not None:
+        return TRAIN_FN
+    import onlineq
+
+    return onlineq.train  # type: ignore[no-any-return]
+
+
+def _mean(x: np.ndarray) -> float | None:
+    return float(np.mean(x)) if len(x) else None
+
+
+def summarise(result: Any, spec: RunSpec) -> dict[str, Any]:
+    """The summary of a `TrainResult` (see the module docstring), without the file checksums."""
+    payoff = np.asarray(result.payoff, dtype=np.float64)
+    outcome = np.asarray(result.outcome, dtype=np.uint8)
+    steps = np.asarray(result.steps, dtype=np.uint32)
+    updates = np.asarray(result.updates, dtype=np.uint32)
+    n = len(payoff)
+    window = final_window(spec.config.trials)
+    tail = slice(max(0, n - window), n)
+    diverged_at = None if result.diverged_at is None else int(result.diverged_at)
+    diverged = diverged_at is not None
+    final_payoff = None if diverged else _mean(payoff[tail])
+    goal_tail = steps[tail][outcome[tail] == 1]
+    return {
+        "run_id": spec.run_id,
+        "replicate": spec.replicate,
+        "seed": spec.seed,
+        "cell": spec.cell,
+        "config": spec.config.model_dump(mode="json"),
+        "status": "diverged" if diverged else "ok",
+        "trials": int(n),
+        "final_window": window,
+        "final_payoff": final_payoff,
+        "successful": bool(final_payoff is not None and final_payoff > SUCCESS_THRESHOLD),
+        "final_trial_length": _mean(goal_tail.astype(np.float64)),
+        "final_steps": _mean(steps[tail].astype(np.float64)),
+        "goals": int(np.sum(outcome == 1)),
+        "crashes": int(np.sum(outcome == 2)),
+        "timeouts": int(np.sum(outcome == 3)),
+        "goals_final": int(np.sum(outcome[tail] == 1)),
+        "crashes_final": int(np.sum(outcome[tail] == 2)),
+        "timeouts_final": int(np.sum(outcome[tail] == 3)),
+        "total_updates": int(updates.sum(dtype=np.int64)),
+        "wall_time": float(result.wall_time),
+        "diverged_at": diverged_at,
+        "onlineq_version": package_version(),
+    }
+
+
+def run_one(
+    store_dir: str | os.PathLike[str],
+    run_spec: RunSpec | dict[str, Any],
+    train_fn: TrainFn | None = None,
+) -> dict[str, Any]:
+    """Trains one run and writes its log, agent and (last) summary into the store.
+
+    Whatever an earlier, unfinished attempt left in the run's directory is removed first.
+    Returns the summary. This is the function both backends run.
+    """
+    spec = run_spec if isinstance(run_spec, RunSpec) else RunSpec.model_validate(run_spec)
+    fn = _train_fn(train_fn)
+    d = run_dir(store_dir, spec.run_id)
+    if d.exists():
+        shutil.rmtree(d)
+    d.mkdir(parents=True)
+    result = fn(spec.config)
+    summary = summarise(result, spec)
+    write_log(
+        d / LOG,
+        {
+            "payoff": result.payoff,
+            "outcome": result.outcome,
+            "steps": result.steps,
+            "updates": result.updates,
+            "temperature": result.temperature,
+        },
+    )
+    atomic_write(d / AGENT, lambda p: _save_agent(result.agent, p), suffix=".npz")
+    summary["files"] = {LOG: sha256_file(d / LOG), AGENT: sha256_file(d / AGENT)}
+    summary["attempt"] = uuid.uuid4().hex
+    write_summary(d, summary)
+    return summary
+
+
+def _save_agent(agent: Any, path: Path) -> None:
+    written = agent.save(path)
+    if written is not None and Path(written) != path:
+        os.replace(written, path)
+
+
+@dataclass
+class SweepReport:
+    """What one invocation of `run_sweep` did."""
+
+    store: Path
+    total: int
+    skipped: list[str] = field(default_factory=list)
+    """Runs already complete (not recomputed)."""
+    redone: list[tuple[str, str, str]] = field(default_factory=list)
+    """(run id, state, reason) of partial or corrupt runs found and redone."""
+    ran: list[str] = field(default_factory=list)
+    diverged: list[tuple[str, int]] = field(default_factory=list)
+    failed: list[tuple[str, str]] = field(default_factory=list)
+    wall_time: float = 0.0
+
+    def lines(self) -> list[str]:
+        """A human-readable account."""
+        out = [
+            f"store {self.store}: {self.total} runs, {len(self.skipped)} already complete, "
+            f"{len(self.ran)} run now ({self.wall_time:.1f} s)"
+        ]
+        out += [f"  redone {rid}: was {state} ({why})" for rid, state, why in self.redone]
+        out += [f"  diverged {rid} at trial {t}" for rid, t in self.diverged]
+        out += [f"  FAILED {rid}: {err}" for rid, err in self.failed]
+        return out
+
+
+class SweepError(StoreError):
+    """Some runs of a sweep raised; the others were completed and stored."""
+
+    def __init__(self, report: SweepReport) -> None:
+        super().__init__("\n".join(report.lines()))
+        self.report = report
+
+
+def run_sweep(
+    config: SweepConfig,
+    out: str | os.PathLike[str],
+    backend: str | Any = "local",
+    workers: int | None = None,
+    address: str | None = None,
+    progress: bool = True,
+    train_fn: TrainFn | None = None,
+) -> SweepReport:
+    """Runs every run of `config` not yet complete in the store at `out`.
+
+    `backend` is ``"local"`` (processes), ``"ray"`` or a backend object with
+    ``run(store_dir, specs, train_fn, on_done)``. Partial and corrupt runs are reported and redone;
+    diverged runs are recorded and the sweep goes on; a run that raises is reported at the end
+    (`SweepError`) after all others finished.
+    """
+    from .backends import make_backend
+
+    t0 = time.perf_counter()
+    store = Store.create_or_open(out, config)
+    runner = make_backend(backend, workers=workers, address=address)
+    report = SweepReport(store=store.path, total=len(store.runs))
+    with store.lock():
+        todo: list[RunSpec] = []
+        for spec, chk in zip(store.runs, store.scan(refresh=True).values(), strict=True):
+            if chk.state == "complete":
+                report.skipped.append(spec.run_id)
+                continue
+            if chk.state in ("partial", "corrupt"):
+                report.redone.append((spec.run_id, chk.state, chk.reason))
+            store.clear_run(spec.run_id)
+            todo.append(spec)
+        for rid, state, why in report.redone:
+            print(f"redoing {rid}: {state} ({why})", flush=True)
+
+        def on_done(spec: RunSpec, summary: dict[str, Any] | None, error: str | None) -> None:
+            if error is not None:
+                report.failed.append((spec.run_id, error))
+                return
+            assert summary is not None
+            report.ran.append(spec.run_id)
+            if summary["diverged_at"] is not None:
+                report.diverged.append((spec.run_id, summary["diverged_at"]))
+
+        bar = _bar(len(store.runs), len(report.skipped), progress)
+        try:
+            runner.run(
+                store.path,
+                todo,
+                train_fn if train_fn is not None else TRAIN_FN,
+                lambda s, summ, err: (on_done(s, summ, err), bar.update(1)),
+            )
+        finally:
+            bar.close()
+        report.wall_time = time.perf_counter() - t0
+        store.record_session(
+            {
+                "backend": getattr(runner, "name", str(backend)),
+                "workers": getattr(runner, "workers", workers),
+                "cpu_count": os.cpu_count(),
+                "onlineq_version": package_version(),
+                "runs_total": report.total,
+                "runs_skipped": len(report.skipped),
+                "runs_ran": len(report.ran),
+                "redone": [list(r) for r in report.redone],
+                "diverged": [list(r) for r in report.diverged],
+                "failed": [list(r) for r in report.failed],
+                "wall_time": report.wall_time,
+                "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+            }
+        )
+    if report.failed:
+        raise SweepError(report)
+    return report
+
+
+def _bar(total: int, initial: int, enabled: bool) -> Any:
+    from tqdm.auto import tqdm
+
+    return tqdm(
+        total=total, initial=initial, unit="run", desc="sweep", disable=not enabled, smoothing=0.1
+    )

@@ -1,0 +1,133 @@
+"""The step-level Agent API: layout, forcing, errors leave state unchanged, save/load."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import onlineq
+
+
+def obs(seed: int = 0, n: int = 26) -> np.ndarray:
+    return np.random.default_rng(seed).uniform(0, 1, n)
+
+
+def test_weights_layout_and_set_weights_round_trip():
+    ag = onlineq.Agent(seed=0)
+    w = ag.weights
+    assert {k: v.shape for k, v in w.items()} == {
+        "w_hidden": (6, 3, 26),
+        "b_hidden": (6, 3),
+        "w_out": (6, 3),
+        "b_out": (6,),
+    }
+    assert all(np.all(np.abs(v) <= 0.1) for v in w.values())
+    w2 = {k: v * 2 for k, v in w.items()}
+    ag.set_weights(w2)
+    for k in w:
+        np.testing.assert_array_equal(ag.weights[k], w2[k])
+    shared = onlineq.Agent(architecture="shared", n_hidden=4, seed=1)
+    assert shared.weights["w_hidden"].shape == (4, 26)
+    assert shared.weights["w_out"].shape == (6, 4)
+
+
+def test_q_values_are_the_sigmoid_networks():
+    ag = onlineq.Agent(seed=3)
+    w, x = ag.weights, obs(1)
+    h = 1 / (1 + np.exp(-(np.einsum("ahi,i->ah", w["w_hidden"], x) + w["b_hidden"])))
+    q = 1 / (1 + np.exp(-(np.sum(w["w_out"] * h, axis=1) + w["b_out"])))
+    np.testing.assert_allclose(ag.q_values(x), q, rtol=1e-12)
+
+
+def test_forced_actions_and_seeded_exploration():
+    a1, a2 = onlineq.Agent(seed=5), onlineq.Agent(seed=5)
+    assert a1.begin(obs(0), action=4) == 4
+    a2.begin(obs(0), action=4)
+    seq1 = [a1.step(0.0, obs(k), temperature=1.0) for k in range(1, 30)]
+    seq2 = [a2.step(0.0, obs(k), temperature=1.0) for k in range(1, 30)]
+    assert seq1 == seq2 and len(set(seq1)) > 1
+
+
+def snapshot(ag: onlineq.Agent):
+    return ag.weights, ag.updates, ag.in_trial, ag._core.rng_json()
+
+
+def same(s1, s2) -> bool:
+    return all(np.array_equal(s1[0][k], s2[0][k]) for k in s1[0]) and s1[1:] == s2[1:]
+
+
+@pytest.mark.parametrize("mode", ["online", "replay"])
+@pytest.mark.parametrize("rule", ["standard", "mcql", "qlambda"])
+def test_bad_calls_raise_and_leave_the_agent_unchanged(rule, mode):
+    ag = onlineq.Agent(rule=rule, mode=mode, seed=2)
+    with pytest.raises(RuntimeError, match="begin"):
+        ag.step(0.0, obs(0))
+    with pytest.raises(RuntimeError, match="begin"):
+        ag.end(1.0)
+    ag.begin(obs(0), temperature=0.1)
+    ag.step(0.0, obs(1), temperature=0.1)
+    before = snapshot(ag)
+    bad_obs = obs(2)
+    bad_obs[3] = np.nan
+    cases = [
+        (lambda: ag.step(0.0, obs(2, 25)), "obs"),
+        (lambda: ag.step(0.0, bad_obs), "obs"),
+        (lambda: ag.step(0.0, obs(2), action=6), "action"),
+        (lambda: ag.step(0.0, obs(2), action=-1), "action"),
+        (lambda: ag.step(0.0, obs(2), temperature=-1.0), "temperature"),
+        (lambda: ag.step(float("nan"), obs(2)), "reward"),
+        (lambda: ag.end(float("inf")), "reward"),
+        (lambda: ag.q_values(obs(2, 27)), "obs"),
+    ]
+    for call, field in cases:
+        with pytest.raises(ValueError, match=field):
+            call()
+        assert same(before, snapshot(ag)), field
+
+
+@pytest.mark.parametrize(
+    ("kw", "field"),
+    [
+        ({"eta": 0.0}, "eta"),
+        ({"eta": -1.0}, "eta"),
+        ({"lam": 1.01}, "lam"),
+        ({"gamma": -0.5}, "gamma"),
+        ({"rule": "sarsa"}, "rule"),
+        ({"mode": "batch"}, "mode"),
+        ({"n_hidden": 0}, "n_hidden"),
+        ({"seed": -1}, "seed"),
+    ],
+)
+def test_bad_agent_config(kw, field):
+    with pytest.raises(ValueError, match=field):
+        onlineq.Agent(**kw)
+
+
+def test_save_load_round_trip_continues_identically(tmp_path):
+    ag = onlineq.Agent(rule="qlambda", seed=9)
+    ag.begin(obs(0), temperature=0.5)
+    ag.end(0.7)
+    path = ag.save(tmp_path / "a.npz")
+    back = onlineq.Agent.load(path)
+    assert back.config == ag.config
+    for k in ag.weights:
+        np.testing.assert_array_equal(back.weights[k], ag.weights[k])
+    s1 = [ag.begin(obs(1), temperature=1.0)] + [ag.step(0, obs(k), 1.0) for k in range(8)]
+    s2 = [back.begin(obs(1), temperature=1.0)] + [back.step(0, obs(k), 1.0) for k in range(8)]
+    assert s1 == s2
+
+
+def test_bad_agent_files_are_refused(tmp_path):
+    good = onlineq.Agent(seed=1).save(tmp_path / "good.npz")
+    data = good.read_bytes()
+    (tmp_path / "trunc.npz").write_bytes(data[: len(data) // 2])
+    (tmp_path / "text.npz").write_text("hello")
+    np.savez(tmp_path / "other.npz", x=np.zeros(3))
+    other_arch = onlineq.Agent(n_hidden=5, seed=1).save(tmp_path / "h5.npz")
+    for name in ("trunc.npz", "text.npz", "other.npz"):
+        with pytest.raises(ValueError, match="agent file"):
+            onlineq.Agent.load(tmp_path / name)
+    # an agent of another architecture loads as itself, and its weights have its own shape
+    assert onlineq.Agent.load(other_arch).weights["w_hidden"].shape == (6, 5, 26)
+    with pytest.raises(ValueError, match="shape"):
+        onlineq.Agent(seed=1).set_weights(onlineq.Agent.load(other_arch).weights)

@@ -1,0 +1,148 @@
+"""The Gymnasium environments: checker, determinism, pickling, spaces, rendering, geometry."""
+
+from __future__ import annotations
+
+import pickle
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import onlineq  # noqa: F401  (registers the environments)
+
+ENV_IDS = ["onlineq/RobotNav-v0", "onlineq/CircleWorld-v0"]
+
+
+def rollout(env: gym.Env, seed: int, n: int = 300) -> list:
+    rng = np.random.default_rng(seed)
+    obs, _ = env.reset(seed=seed)
+    out = [obs.copy()]
+    for _ in range(n):
+        obs, r, term, trunc, info = env.step(int(rng.integers(6)))
+        out.append((obs.copy(), r, term, trunc, info["outcome"]))
+        if term or trunc:
+            obs, _ = env.reset()
+            out.append(obs.copy())
+    return out
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize("observation", ["coded", "raw"])
+def test_check_env_passes_without_warnings(env_id, observation, recwarn):
+    env = gym.make(env_id, observation=observation)
+    check_env(env.unwrapped, skip_render_check=True)
+    assert not [w for w in recwarn if "gymnasium" in str(w.filename).lower()]
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_same_seed_same_rollout_and_different_seed_different_room(env_id):
+    a, b = gym.make(env_id), gym.make(env_id)
+    ra, rb = rollout(a, 5), rollout(b, 5)
+    assert len(ra) == len(rb)
+    for x, y in zip(ra, rb):
+        if isinstance(x, tuple):
+            np.testing.assert_array_equal(x[0], y[0])
+            assert x[1:] == y[1:]
+        else:
+            np.testing.assert_array_equal(x, y)
+    a.reset(seed=5)
+    room5 = a.unwrapped.room
+    a.reset(seed=6)
+    assert a.unwrapped.room != room5
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_env_pickles_mid_episode(env_id):
+    env = gym.make(env_id).unwrapped
+    env.reset(seed=11)
+    for a in (1, 1, 0, 2):
+        env.step(a)
+    clone = pickle.loads(pickle.dumps(env))
+    assert clone.room == env.room and clone.pose == env.pose
+    for a in (1, 3, 1, 1, 5, 1):
+        o1 = env.step(a)
+        o2 = clone.step(a)
+        np.testing.assert_array_equal(o1[0], o2[0])
+        assert o1[1:] == o2[1:]
+        if o1[2] or o1[3]:
+            break
+
+
+def test_observation_within_box_and_terminal_flags():
+    env = gym.make("onlineq/RobotNav-v0", max_steps=25).unwrapped
+    rng = np.random.default_rng(0)
+    seen = set()
+    obs, _ = env.reset(seed=0)
+    for _ in range(3000):
+        assert env.observation_space.contains(obs)
+        obs, r, term, trunc, info = env.step(int(rng.integers(6)))
+        out = info["outcome"]
+        if out == "running":
+            assert r == 0.0 and not term and not trunc
+        else:
+            seen.add(out)
+            assert term == (out in ("goal", "crash")) and trunc == (out == "timeout")
+            obs, _ = env.reset()
+    assert {"crash", "timeout"} <= seen
+
+
+def test_reset_seed_gives_trainer_room_sequence():
+    """reset(seed=s) then plain resets give rooms 0, 1, 2, ... of the seed's "rooms" stream."""
+    import json
+
+    from onlineq import _core
+
+    env = gym.make("onlineq/RobotNav-v0").unwrapped
+    cfg = onlineq.WorldConfig().to_core_json()
+    env.reset(seed=42)
+    for k in range(3):
+        assert env.room == json.loads(_core.generate_room(cfg, 42, k))
+        env.reset()
+
+
+def test_rgb_render_shows_the_room():
+    env = gym.make("onlineq/RobotNav-v0", render_mode="rgb_array")
+    env.reset(seed=1)
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+    # grey obstacles, a green goal and a blue robot are all in the picture
+    px = frame.reshape(-1, 3).astype(int)
+    grey = np.sum((np.abs(px[:, 0] - 115) < 8) & (np.abs(px[:, 1] - 115) < 8))
+    green = np.sum((px[:, 1] > px[:, 0] + 40) & (px[:, 1] > px[:, 2] + 40))
+    assert grey > 100 and green > 10
+
+
+def test_bad_action_is_rejected_and_changes_nothing():
+    env = gym.make("onlineq/RobotNav-v0").unwrapped
+    env.reset(seed=2)
+    pose = env.pose
+    for bad in (6, -1, 2.5, "1"):
+        with pytest.raises(ValueError, match="action"):
+            env.step(bad)
+    assert env.pose == pose and env._core.steps == 0
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [
+        ({"world": {"robot_radius": 6.0}}, "robot_radius"),
+        ({"world": {"move_distance": -1.0}}, "move_distance"),
+        ({"world": {"goal_radius": float("nan")}}, "goal_radius"),
+        ({"world": {"robt_radius": 0.1}}, "robt_radius"),
+        ({"observation": "pixels"}, "observation"),
+    ],
+)
+def test_bad_world_parameters_get_clear_errors(kwargs, field):
+    with pytest.raises(ValueError, match=field):
+        gym.make("onlineq/RobotNav-v0", **kwargs)
+
+
+def test_too_many_obstacles_fail_in_bounded_time():
+    dense = {
+        "obstacles": {"kind": "polygons", "count_min": 300, "count_max": 300},
+        "room_tries": 3,
+        "placement_tries": 50,
+    }
+    with pytest.raises(onlineq.GenerationError, match="obstacle"):
+        gym.make("onlineq/RobotNav-v0", world=dense)

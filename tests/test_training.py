@@ -1,0 +1,144 @@
+"""onlineq.train / evaluate / trajectory: logs consistent, determinism, errors, callbacks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import onlineq
+
+
+def test_train_log_is_consistent(tiny_train):
+    cfg = tiny_train()
+    res = onlineq.train(cfg)
+    assert res.trials == 30
+    assert set(np.unique(res.outcome)) <= {1, 2, 3}
+    assert np.all((res.steps >= 1) & (res.steps <= 40))
+    # on-line: one update per action (t = 1..n-1 plus the terminal one)
+    np.testing.assert_array_equal(res.updates, res.steps)
+    assert res.total_updates == int(res.steps.sum())
+    assert res.agent.updates == res.total_updates
+    np.testing.assert_allclose(res.temperature, [cfg.temperature(k) for k in range(30)])
+    # payoffs are in their defined sets
+    goal = res.outcome == 1
+    assert np.all(res.payoff[goal] == 1.0)
+    crash = res.outcome == 2
+    assert np.all((res.payoff[crash] > 0) & (res.payoff[crash] <= 0.5))
+    timeout = res.outcome == 3
+    assert np.all((res.payoff[timeout] > 0.3) & (res.payoff[timeout] <= 0.8))
+    assert np.all(res.steps[timeout] == 40)
+
+
+def test_same_seed_same_bits_and_different_seed_differs(tiny_train):
+    a = onlineq.train(tiny_train())
+    b = onlineq.train(tiny_train())
+    c = onlineq.train(tiny_train(seed=4))
+    for k in ("payoff", "outcome", "steps", "updates"):
+        np.testing.assert_array_equal(getattr(a, k), getattr(b, k))
+    for k, w in a.weights.items():
+        np.testing.assert_array_equal(w, b.weights[k])
+    assert not np.array_equal(a.weights["w_hidden"], c.weights["w_hidden"])
+
+
+def test_replay_counts_one_update_per_pair(tiny_train):
+    res = onlineq.train(tiny_train(mode="replay", rule="qlambda"))
+    np.testing.assert_array_equal(res.updates, res.steps)
+
+
+def test_progress_callback_and_interrupt(tiny_train):
+    calls = []
+    onlineq.train(tiny_train(), progress=lambda d, t: calls.append((d, t)), every=10)
+    assert calls[:3] == [(10, 30), (20, 30), (30, 30)]
+
+    class Stop(Exception):
+        pass
+
+    def boom(done, total):
+        raise Stop
+
+    with pytest.raises(Stop):
+        onlineq.train(tiny_train(), progress=boom, every=5)
+
+
+def test_training_improves_on_a_short_budget():
+    """A learning check, not a timing one: 3000 trials of on-line mcql beat the first 300."""
+    cfg = onlineq.TrainConfig(
+        rule="mcql", mode="online", eta=2.0, lam=0.25, trials=3000, t_trials=1500, seed=1
+    )
+    res = onlineq.train(cfg)
+    assert res.payoff[-500:].mean() > res.payoff[:300].mean() + 0.1
+
+
+def test_evaluate_counts_add_up_and_do_not_learn(tiny_train):
+    res = onlineq.train(tiny_train())
+    before = res.agent.weights
+    ev = onlineq.evaluate(res.agent, rooms=50, max_steps=30, temperature=0.0)
+    assert ev.goal + ev.crash + ev.timeout == 50
+    assert ev.mean_payoff == pytest.approx(float(ev.payoff.mean()))
+    assert np.all(ev.steps <= 30)
+    for k, w in res.agent.weights.items():
+        np.testing.assert_array_equal(w, before[k])
+    ev2 = onlineq.evaluate(res.agent, rooms=50, max_steps=30, temperature=0.0)
+    np.testing.assert_array_equal(ev.payoff, ev2.payoff)
+    circ = onlineq.evaluate(res.agent, rooms=5, world="circle", max_steps=30)
+    assert circ.rooms == 5
+
+
+def test_trajectory_follows_the_world(tiny_train):
+    res = onlineq.train(tiny_train())
+    tr = onlineq.trajectory(res.agent, world="circle", index=2, max_steps=60)
+    poses = tr["poses"]
+    assert poses.shape[1] == 3 and 2 <= len(poses) <= 61
+    assert tr["room"]["size"] == 25.0
+    assert all(ob["kind"] == "circle" for ob in tr["room"]["obstacles"])
+    start = tr["room"]["start"]
+    np.testing.assert_allclose(poses[0], [start["x"], start["y"], start["heading"]])
+    steps = np.linalg.norm(np.diff(poses[:, :2], axis=0), axis=1)
+    assert np.all(steps <= 0.25 + 1e-12)
+
+
+@pytest.mark.parametrize(
+    ("kw", "field"),
+    [
+        ({"eta": 0.0}, "eta"),
+        ({"lam": 1.5}, "lam"),
+        ({"gamma": -0.1}, "gamma"),
+        ({"trials": -5}, "trials"),
+        ({"rule": "sarsa"}, "rule"),
+        ({"mode": "offline"}, "mode"),
+        ({"lamda": 0.5}, "lamda"),
+        ({"eta": "fast"}, "eta"),
+    ],
+)
+def test_bad_config_is_rejected_with_the_field_named(kw, field):
+    with pytest.raises(ValueError, match=field):
+        onlineq.TrainConfig(**kw)
+
+
+def test_rust_validates_too():
+    """The core re-validates what crosses the boundary (defence in depth)."""
+    from onlineq import _core
+
+    with pytest.raises(ValueError, match="eta"):
+        _core.train('{"eta": -1.0, "trials": 1}')
+    with pytest.raises(ValueError, match="unknown field"):
+        _core.train('{"etaa": 1.0, "trials": 1}')
+
+
+def test_python_defaults_match_the_core():
+    import json
+
+    from onlineq import _core
+
+    assert json.loads(_core.default_world_config()) == onlineq.WorldConfig().model_dump(
+        mode="json"
+    )
+
+
+def test_rust_panic_is_a_python_exception():
+    from onlineq import _core
+
+    with pytest.raises(onlineq.InternalError, match="boom"):
+        _core._panic("boom")
+    # the interpreter is still alive and the extension still works
+    assert onlineq.train(onlineq.TrainConfig(trials=2, world={"max_steps": 5})).trials == 2
