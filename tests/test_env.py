@@ -56,8 +56,8 @@ def test_same_seed_same_rollout_and_different_seed_different_room(env_id):
 def test_env_pickles_mid_episode(env_id):
     env = gym.make(env_id).unwrapped
     env.reset(seed=11)
-    for a in (1, 1, 0, 2):
-        env.step(a)
+    for a in (3, 4, 5, 3):  # turns in place: the trial cannot end
+        assert env.step(a)[4]["outcome"] == "running"
     clone = pickle.loads(pickle.dumps(env))
     assert clone.room == env.room and clone.pose == env.pose
     for a in (1, 3, 1, 1, 5, 1):

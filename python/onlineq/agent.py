@@ -26,6 +26,9 @@ AGENT_FORMAT = 1
 """Version of the agent file format (an .npz of plain arrays: no pickle, no code on load)."""
 
 _KEYS = ("w_hidden", "b_hidden", "w_out", "b_out")
+RULES = ("standard", "mcql", "qlambda")
+MODES = ("online", "replay")
+ARCHITECTURES = ("separate", "shared")
 
 
 def _shapes(cfg: dict[str, Any]) -> dict[str, tuple[int, ...]]:
@@ -77,6 +80,13 @@ class Agent:
             "init_range": init_range,
         }
         _check_seed(seed)
+        for field, value, allowed in (
+            ("rule", rule, RULES),
+            ("mode", mode, MODES),
+            ("architecture", architecture, ARCHITECTURES),
+        ):
+            if value not in allowed:
+                raise ValueError(f"{field} = {value!r}: expected one of {', '.join(allowed)}")
         self._core = _core.Agent(json.dumps(cfg), int(seed))
 
     @classmethod
@@ -184,7 +194,7 @@ class Agent:
     def load(cls, path: str | os.PathLike[str]) -> Agent:
         """Reads an agent file written by `save` (never runs code: `allow_pickle=False`)."""
         try:
-            with np.load(path, allow_pickle=False) as z:
+            with open(path, "rb") as f, np.load(f, allow_pickle=False) as z:
                 meta = json.loads(str(z["meta"]))
                 params = np.array(z["params"], dtype=np.float64)
         except (zipfile.BadZipFile, KeyError, ValueError, OSError, EOFError) as e:

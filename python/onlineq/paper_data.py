@@ -44,7 +44,14 @@ TABLE_2: dict[str, dict[str, float]] = {
 
 TABLE_3: list[dict[str, Any]] = [
     {"max_steps": 100, "temperature": 0.0, "payoff": 0.984, "goal": 962, "crash": 5, "timeout": 23},
-    {"max_steps": 100, "temperature": 0.01, "payoff": 0.981, "goal": 960, "crash": 9, "timeout": 21},
+    {
+        "max_steps": 100,
+        "temperature": 0.01,
+        "payoff": 0.981,
+        "goal": 960,
+        "crash": 9,
+        "timeout": 21,
+    },
     {"max_steps": 200, "temperature": 0.0, "payoff": 0.991, "goal": 980, "crash": 5, "timeout": 15},
     {"max_steps": 200, "temperature": 0.01, "payoff": 0.993, "goal": 989, "crash": 9, "timeout": 2},
     {"max_steps": 500, "temperature": 0.0, "payoff": 0.991, "goal": 980, "crash": 5, "timeout": 15},
@@ -100,7 +107,11 @@ CLAIMS: dict[str, list[str]] = {
 FIGURE_6 = {
     "updates": 1.5e6,
     "successful_after_1_5M": {"standard": 0, "qlambda": 3},
-    "converged_updates": {"mcql": (None, 1.0e6), "qlambda": (2.0e6, None), "standard": (4.0e6, None)},
+    "converged_updates": {
+        "mcql": (None, 1.0e6),
+        "qlambda": (2.0e6, None),
+        "standard": (4.0e6, None),
+    },
 }
 """Fig. 6 in numbers: cells averaging > 0.95 after 1.5 M updates (MCQ-L's are the contour; the
 others "virtually blank"), and the updates to converge as (more than, less than) bounds."""

@@ -73,7 +73,11 @@ def draw_room(
 
 
 def render_rgb(fig: Any) -> np.ndarray:
-    """The figure's pixels as an (H, W, 3) uint8 array."""
+    """The figure's pixels as an (H, W, 3) uint8 array (drawn with the Agg renderer)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    if not isinstance(fig.canvas, FigureCanvasAgg):
+        FigureCanvasAgg(fig)
     fig.canvas.draw()
     buf = np.asarray(fig.canvas.buffer_rgba())
     return np.array(buf[:, :, :3], dtype=np.uint8)

@@ -1,2 +1,62 @@
-//! placeholder, replaced by the real benchmark
-fn main() {}
+//! Benchmarks of the robot world: one step with sensing and coding, one ray cast, one room
+//! generation (paper world, §5.1–5.2).
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use onlineq_core::rng::Rng;
+use onlineq_core::world::{cast_ray, generate_room, Outcome, RoomSequence, World, WorldConfig};
+use std::hint::black_box;
+
+/// `World::step` + `World::observe` with a fixed pseudo-random action stream, starting a new room
+/// (pre-generated, so generation is not timed) whenever a trial ends.
+fn step_sense_code(c: &mut Criterion) {
+    let cfg = WorldConfig::paper();
+    let seq = RoomSequence::new(1);
+    let rooms: Vec<_> = (0..64).map(|k| seq.room(&cfg, k).unwrap()).collect();
+    let mut world = World::new(cfg.clone(), rooms[0].clone()).unwrap();
+    let mut inputs = vec![0.0; cfg.n_inputs()];
+    let mut rng = Rng::from_seed(7);
+    let mut next_room = 1;
+    c.bench_function("world/step+observe", |b| {
+        b.iter(|| {
+            // Mostly forward moves so trials last a while, as a learning robot's do.
+            let a = if rng.uniform() < 0.8 {
+                1
+            } else {
+                (rng.next_u64() % 6) as usize
+            };
+            let r = world.step(black_box(a)).unwrap();
+            world.observe(&mut inputs);
+            black_box(&inputs);
+            if r.outcome != Outcome::Running {
+                // Cloning a stored room is the only allocation, once per trial.
+                world.reset(rooms[next_room % rooms.len()].clone());
+                next_room += 1;
+            }
+        })
+    });
+}
+
+fn ray_cast(c: &mut Criterion) {
+    let cfg = WorldConfig::paper();
+    let room = RoomSequence::new(1).room(&cfg, 0).unwrap();
+    let o = [room.start.x, room.start.y];
+    let max_range = cfg.effective_max_range();
+    let mut angle = 0.0f64;
+    c.bench_function("world/cast_ray", |b| {
+        b.iter(|| {
+            angle += 0.1;
+            black_box(cast_ray(&room, black_box(o), angle, max_range))
+        })
+    });
+}
+
+fn room_generation(c: &mut Criterion) {
+    let cfg = WorldConfig::paper();
+    let mut rng = Rng::from_seed(3);
+    c.bench_function("world/generate_room", |b| {
+        b.iter(|| black_box(generate_room(&cfg, &mut rng).unwrap()))
+    });
+}
+
+criterion_group!(benches, step_sense_code, ray_cast, room_generation);
+criterion_main!(benches);

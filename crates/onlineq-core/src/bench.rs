@@ -40,7 +40,12 @@ pub fn world_steps(cfg: &WorldConfig, steps: u64, seed: u64) -> Result<(u64, u64
 
 /// `steps` learner transitions (`step`, with `end` every `trial_len` steps) on random inputs, in
 /// ns; returns `(elapsed_ns, updates applied)`.
-pub fn learner_steps(cfg: &AgentConfig, steps: u64, trial_len: u64, seed: u64) -> Result<(u64, u64)> {
+pub fn learner_steps(
+    cfg: &AgentConfig,
+    steps: u64,
+    trial_len: u64,
+    seed: u64,
+) -> Result<(u64, u64)> {
     let mut agent = Agent::new(cfg.clone(), seed)?;
     let mut rng = Rng::stream(seed, "bench-inputs");
     let n_obs = 64;

@@ -225,7 +225,9 @@ pub fn train(
     let mut rooms = RoomSequence::new(cfg.seed);
     let mut world = World::new(cfg.world.clone(), rooms.next(&cfg.world)?)?;
     let mut obs = vec![0.0; cfg.world.n_inputs()];
-    let cap = usize::try_from(cfg.trials).unwrap_or(usize::MAX).min(1 << 26);
+    let cap = usize::try_from(cfg.trials)
+        .unwrap_or(usize::MAX)
+        .min(1 << 26);
     let mut log = TrialLog::with_capacity(cap);
     let every = every.max(1);
     let mut diverged_at = None;

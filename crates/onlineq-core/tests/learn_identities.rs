@@ -107,7 +107,10 @@ fn section_6_3_rules_coincide_under_greedy_actions_in_replay() {
             .collect();
         run_greedy(&mut agents, &s);
         let p: Vec<&[f64]> = agents.iter().map(|a| a.net().params()).collect();
-        assert_eq!(p[1], p[2], "{arch}: standard vs qlambda (same eq. 7 when no cut)");
+        assert_eq!(
+            p[1], p[2],
+            "{arch}: standard vs qlambda (same eq. 7 when no cut)"
+        );
         let d = max_rel_diff(p[0], p[1]);
         assert!(d < 1e-12, "{arch}: mcql vs standard rel diff {d}");
     }
@@ -116,10 +119,15 @@ fn section_6_3_rules_coincide_under_greedy_actions_in_replay() {
 #[test]
 fn rules_differ_once_an_exploratory_action_is_taken() {
     // The counterpart of §6.3: a single non-greedy action separates the rules.
-    let x = [[0.3, -0.2, 0.9, 0.1], [-0.5, 0.4, 0.2, -0.8], [0.7, 0.7, -0.1, 0.0]];
+    let x = [
+        [0.3, -0.2, 0.9, 0.1],
+        [-0.5, 0.4, 0.2, -0.8],
+        [0.7, 0.7, -0.1, 0.0],
+    ];
     let mut finals = Vec::new();
     for rule in [Rule::Mcql, Rule::Standard, Rule::Qlambda] {
-        let mut ag = Agent::new(config(rule, Mode::Online, Architecture::Separate, 0.7), 4).unwrap();
+        let mut ag =
+            Agent::new(config(rule, Mode::Online, Architecture::Separate, 0.7), 4).unwrap();
         let a0 = greedy_of(&mut ag, &x[0]);
         ag.begin(&x[0], 0.0, Some(a0)).unwrap();
         let a1 = (greedy_of(&mut ag, &x[1]) + 1) % N_ACT;
@@ -219,7 +227,9 @@ fn standard_trace_is_the_eq_5_sum_restarted_at_non_greedy_actions() {
             // e_t = Σ_k (γλ)^{t−k} ∇Q_k over the greedy run.
             let m = grads.len();
             for j in 0..n {
-                e[j] = (0..m).map(|k| gl.powi((m - 1 - k) as i32) * grads[k][j]).sum();
+                e[j] = (0..m)
+                    .map(|k| gl.powi((m - 1 - k) as i32) * grads[k][j])
+                    .sum();
             }
             q_prev = q[a];
             let d = max_rel_diff(agent.eligibility(), &e);

@@ -1,5 +1,6 @@
 //! The Q networks: forward pass against the closed form of eqs. 16–17 written out here, and the
-//! back-propagated gradient (Appendix A eqs. 18–19) against central finite differences.
+//! back-propagated gradient (Appendix A eqs. 18–19) against central finite differences
+//! (relative tolerance 1e-6).
 
 use onlineq_core::learn::{Architecture, QNet};
 use onlineq_core::rng::Rng;
@@ -16,7 +17,11 @@ fn q_closed_form(
     x: &[f64],
     a: usize,
 ) -> f64 {
-    let nets = if arch == Architecture::Separate { a_n } else { 1 };
+    let nets = if arch == Architecture::Separate {
+        a_n
+    } else {
+        1
+    };
     let k = if arch == Architecture::Separate { a } else { 0 };
     let wh = |k: usize, h: usize, i: usize| p[(k * h_n + h) * i_n + i];
     let bh = |k: usize, h: usize| p[nets * h_n * i_n + k * h_n + h];
@@ -59,7 +64,7 @@ fn forward_matches_the_closed_form_of_eqs_16_17() {
 
 #[test]
 fn gradient_matches_central_finite_differences() {
-    let h = 1e-6;
+    let h = 1e-3;
     let mut rng = Rng::from_seed(17);
     for arch in [Architecture::Separate, Architecture::Shared] {
         for &dims in &[(1, 1, 2), (4, 3, 3), (26, 3, 6)] {
@@ -73,18 +78,20 @@ fn gradient_matches_central_finite_differences() {
                     let mut nonzero = 0;
                     for j in 0..net.n_params() {
                         let p0 = net.params()[j];
-                        probe.params_mut()[j] = p0 + h;
-                        let up = probe.value(&x, a);
-                        probe.params_mut()[j] = p0 - h;
-                        let down = probe.value(&x, a);
+                        let mut at = |d: f64| {
+                            probe.params_mut()[j] = p0 + d;
+                            probe.value(&x, a)
+                        };
+                        // Five-point central difference: O(h^4) truncation error.
+                        let v = [at(2.0 * h), at(h), at(-h), at(-2.0 * h)];
+                        let fd = (-v[0] + 8.0 * v[1] - 8.0 * v[2] + v[3]) / (12.0 * h);
                         probe.params_mut()[j] = p0;
-                        let fd = (up - down) / (2.0 * h);
-                        if fd == 0.0 {
+                        if v.iter().all(|&vi| vi == v[0]) {
                             // Q_a does not depend on this parameter at all (eq. 14).
                             assert_eq!(g[j], 0.0, "{arch} {dims:?} a={a} j={j}");
                         } else {
                             nonzero += 1;
-                            let tol = 1e-6 * g[j].abs().max(fd.abs()) + 1e-10;
+                            let tol = 1e-6 * g[j].abs().max(fd.abs()) + 1e-12;
                             assert!(
                                 (g[j] - fd).abs() <= tol,
                                 "{arch} {dims:?} a={a} j={j}: analytic {} vs fd {fd}",
@@ -93,7 +100,11 @@ fn gradient_matches_central_finite_differences() {
                         }
                     }
                     // Q_a depends on one hidden layer (I+1)·H, its H output weights and bias.
-                    assert_eq!(nonzero, (dims.0 + 1) * dims.1 + dims.1 + 1, "{arch} {dims:?}");
+                    assert_eq!(
+                        nonzero,
+                        (dims.0 + 1) * dims.1 + dims.1 + 1,
+                        "{arch} {dims:?}"
+                    );
                 }
             }
         }

@@ -133,8 +133,10 @@ fn standard_online_uses_max_and_cuts_the_trace_after_a_non_greedy_action() {
     let mut e = grad(&w, XS[0], AS[0]);
     let mut q_prev = q(&w, XS[0], AS[0]);
     assert_eq!(agent.last_greedy(), greedy(&P0, XS[0]) == AS[0]);
+    let mut cuts = 0;
     for t in 1..3 {
         let is_greedy = greedy(&w, XS[t]) == AS[t];
+        cuts += usize::from(!is_greedy);
         let v = max_q(&w, XS[t]); // eq. 5: max_a Q_t
         let q_t = q(&w, XS[t], AS[t]);
         agent.step(RS[t - 1], &[XS[t]], 0.0, Some(AS[t])).unwrap();
@@ -146,6 +148,7 @@ fn standard_online_uses_max_and_cuts_the_trace_after_a_non_greedy_action() {
         assert_close(agent.net().params(), &w, &format!("w_{t}"));
         assert_close(agent.eligibility(), &e, &format!("e_{t}"));
     }
+    assert!(cuts > 0, "the script must exercise the λ cut");
     agent.end(RS[2], None).unwrap();
     axpy(&mut w, ETA * (RS[2] - q_prev), &e);
     assert_close(agent.net().params(), &w, "w_end");
@@ -186,23 +189,58 @@ fn qlambda_online_fig2_by_hand() {
 }
 
 #[test]
-fn online_bootstrap_replaces_the_terminal_zero() {
+fn bootstrap_replaces_the_terminal_zero() {
     // Standard and Q(λ) bootstrap with γ max_a Q(x, ·); MCQ-L at T = 0 picks the greedy a'.
-    for rule in [Rule::Standard, Rule::Mcql, Rule::Qlambda] {
-        let mut agent = tiny_agent(rule, Mode::Online);
-        let mut plain = tiny_agent(rule, Mode::Online);
-        for a in [&mut agent, &mut plain] {
-            a.begin(&[XS[0]], 0.0, Some(AS[0])).unwrap();
+    // In replay, Q'_{T−1} = r + γ V(x) with the weights of the trial (eq. 7).
+    for mode in [Mode::Online, Mode::Replay] {
+        for rule in [Rule::Standard, Rule::Mcql, Rule::Qlambda] {
+            let mut agent = tiny_agent(rule, mode);
+            let mut plain = tiny_agent(rule, mode);
+            for a in [&mut agent, &mut plain] {
+                a.begin(&[XS[0]], 0.0, Some(AS[0])).unwrap();
+                a.step(RS[0], &[XS[1]], 0.0, Some(AS[1])).unwrap();
+            }
+            let w: [f64; 8] = agent.net().params().try_into().unwrap();
+            let x_last = -0.4;
+            let v = max_q(&w, x_last);
+            agent.end(0.3, Some((&[x_last], 0.0))).unwrap();
+            plain.end(0.3 + GAMMA * v, None).unwrap();
+            let what = format!("{rule} {mode}");
+            assert_close(agent.net().params(), plain.net().params(), &what);
         }
-        let w = P0;
-        let x_last = -0.4;
-        let v = max_q(&w, x_last);
-        agent.end(0.3, Some((&[x_last], 0.0))).unwrap();
-        plain.end(0.3 + GAMMA * v, None).unwrap();
-        // r + γ V(x) with bootstrap equals the terminal update with payoff r + γ V(x).
-        assert_close(agent.net().params(), plain.net().params(), &format!("{rule}"));
-        assert_ne!(agent.net().params(), &P0[..]);
     }
+}
+
+#[test]
+fn mcql_bootstrap_uses_a_boltzmann_drawn_action() {
+    use onlineq_core::learn::select_action;
+    let temperature = 5.0; // near-uniform: a' is often not the greedy action
+    let x_last = 1.1;
+    let mut non_greedy = 0;
+    for seed in 0..20 {
+        for mode in [Mode::Online, Mode::Replay] {
+            let mut agent = tiny_agent(Rule::Mcql, mode);
+            agent.set_exploration_rng(onlineq_core::rng::Rng::from_seed(seed));
+            let mut plain = agent.clone();
+            for a in [&mut agent, &mut plain] {
+                a.begin(&[XS[0]], 0.0, Some(AS[0])).unwrap();
+            }
+            let mut qx = [0.0; 2];
+            agent.q_values(&[x_last], &mut qx).unwrap();
+            let mut shadow = agent.exploration_rng().clone();
+            let a_next = select_action(&qx, temperature, &mut shadow, &mut [0.0; 2]);
+            non_greedy += usize::from(a_next != greedy(&P0, x_last));
+            agent.end(0.3, Some((&[x_last], temperature))).unwrap();
+            plain.end(0.3 + GAMMA * qx[a_next], None).unwrap();
+            assert_close(
+                agent.net().params(),
+                plain.net().params(),
+                &format!("{mode}"),
+            );
+            assert_eq!(agent.exploration_rng(), &shadow, "exactly one draw for a'");
+        }
+    }
+    assert!(non_greedy > 0, "some a' must be non-greedy");
 }
 
 /// Backward replay of the scripted trial by eqs. 6–7, written out per rule.

@@ -106,7 +106,13 @@ fn brute_ray(room: &Room, o: [f64; 2], angle: f64, max_range: f64) -> f64 {
 
 fn config_strategy() -> impl Strategy<Value = WorldConfig> {
     let custom = (
-        (5.0..30.0f64, 0.05..0.4f64, 0.1..0.8f64, 0.05..0.6f64, 1.0..45.0f64),
+        (
+            5.0..30.0f64,
+            0.05..0.4f64,
+            0.1..0.8f64,
+            0.05..0.6f64,
+            1.0..45.0f64,
+        ),
         (
             proptest::option::of(0.5..20.0f64),
             prop::collection::vec(-180.0..180.0f64, 1..8),
@@ -182,7 +188,10 @@ fn check_placement(cfg: &WorldConfig, room: &Room) {
     assert!((0.0..TAU).contains(&room.start.heading));
     let sg = ((s[0] - room.goal[0]).powi(2) + (s[1] - room.goal[1]).powi(2)).sqrt();
     assert!(sg >= cfg.min_start_goal);
-    assert!(min_obstacle_dist(room, s) > r, "start disc touches an obstacle");
+    assert!(
+        min_obstacle_dist(room, s) > r,
+        "start disc touches an obstacle"
+    );
     assert!(
         min_obstacle_dist(room, room.goal) > g,
         "goal disc touches an obstacle"
@@ -275,7 +284,10 @@ fn check_pose(w: &World) {
     let (r, l) = (cfg.robot_radius, cfg.room_size);
     assert!(p.x >= r - 1e-9 && p.x <= l - r + 1e-9 && p.y >= r - 1e-9 && p.y <= l - r + 1e-9);
     let d = min_obstacle_dist(w.room(), [p.x, p.y]);
-    assert!(d >= r - 1e-9, "disc overlaps an obstacle: distance {d} < {r}");
+    assert!(
+        d >= r - 1e-9,
+        "disc overlaps an obstacle: distance {d} < {r}"
+    );
     assert!((0.0..TAU).contains(&p.heading));
 }
 
@@ -295,7 +307,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
 
     #[test]
     fn stepping_never_overlaps_and_readings_are_exact(

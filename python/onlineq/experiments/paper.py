@@ -190,6 +190,10 @@ def _fmt(v: float | None, digits: int = 3) -> str:
     return "—" if v is None or not math.isfinite(v) else f"{v:.{digits}f}"
 
 
+def _millions(v: float | None) -> str:
+    return "—" if v is None else f"{v / 1e6:.2f}"
+
+
 def _md_table(header: list[str], rows: list[list[str]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(r) + " |" for r in rows]
@@ -266,8 +270,15 @@ def _grid_figure(
             failed=r["failed"],
         )
         log, max_steps = _sample_log(store, s)
-        curves(axes[row, 1], np.arange(len(log["payoff"])), log["payoff"], log["steps"],
-               max_steps, window, xlabel="trials")
+        curves(
+            axes[row, 1],
+            np.arange(len(log["payoff"])),
+            log["payoff"],
+            log["steps"],
+            max_steps,
+            window,
+            xlabel="trials",
+        )
         axes[row, 1].set_title(
             f"{RULE_NAMES[rule]}, η = {s['eta']:g}, λ = {s['lam']:g} "
             f"(smoothed over {window} trials; dotted: steps / {max_steps})",
@@ -318,16 +329,16 @@ def _contour_md(data: dict[str, Any], png: str) -> str:
                 str(sum(c["diverged"] for c in cells)),
             ]
         )
-    table = _md_table(
-        ["rule", "successful", "mean final payoff", "min", "max", "diverged"], rows
-    )
+    table = _md_table(["rule", "successful", "mean final payoff", "min", "max", "diverged"], rows)
     return f"![{png}]({png})\n\n{table}"
 
 
 # -- Figures 4 and 5, Tables 1 and 2 ---------------------------------------------------------
 
 
-def figure_4(store: Store | str | os.PathLike[str], out: str | os.PathLike[str]) -> ExperimentResult:
+def figure_4(
+    store: Store | str | os.PathLike[str], out: str | os.PathLike[str]
+) -> ExperimentResult:
     """Fig. 4: backward replay, contour of the final payoff per rule + sample training curves."""
     st, out = _store(store), Path(out)
     data, png = _grid_figure(st, out, "figure_4", "replay")
@@ -357,7 +368,9 @@ def figure_4(store: Store | str | os.PathLike[str], out: str | os.PathLike[str])
     )
 
 
-def figure_5(store: Store | str | os.PathLike[str], out: str | os.PathLike[str]) -> ExperimentResult:
+def figure_5(
+    store: Store | str | os.PathLike[str], out: str | os.PathLike[str]
+) -> ExperimentResult:
     """Fig. 5: the same as Fig. 4 with on-line updates; compared with Fig. 4 when available."""
     st, out = _store(store), Path(out)
     data, png = _grid_figure(st, out, "figure_5", "online")
@@ -377,10 +390,12 @@ def figure_5(store: Store | str | os.PathLike[str], out: str | os.PathLike[str])
         on = sum(_successes(online, r).successes for r in RULES)
         re = sum(_successes(replay, r).successes for r in RULES)
         n = sum(_successes(online, r).n for r in RULES)
-        spread_on = float(np.nanstd([c["final_payoff"] for r in RULES
-                                     for c in online["rules"][r]["cells"]]))
-        spread_re = float(np.nanstd([c["final_payoff"] for r in RULES
-                                     for c in replay["rules"][r]["cells"]]))
+        spread_on = float(
+            np.nanstd([c["final_payoff"] for r in RULES for c in online["rules"][r]["cells"]])
+        )
+        spread_re = float(
+            np.nanstd([c["final_payoff"] for r in RULES for c in replay["rules"][r]["cells"]])
+        )
         holds = on > re and _successes(online, "mcql").successes == max(
             _successes(online, r).successes for r in RULES
         )
@@ -415,9 +430,9 @@ def _table(st: Store, out: Path, name: str, mode: str, paper: dict[str, Any]) ->
         good = [s for s in ss if s["successful"]]
         rate = Rate(len(good), len(ss))
         upd = _nanmean([s["total_updates"] / 1e6 for s in good])
-        length = _nanmean([
-            s["final_trial_length"] for s in good if s["final_trial_length"] is not None
-        ])
+        length = _nanmean(
+            [s["final_trial_length"] for s in good if s["final_trial_length"] is not None]
+        )
         rows.append(
             {
                 "rule": rule,
@@ -484,14 +499,19 @@ def _table(st: Store, out: Path, name: str, mode: str, paper: dict[str, Any]) ->
         name,
         ExperimentResult(
             name,
-            f"Table {name[-1]}: successful robots, {'backward replay' if mode == 'replay' else 'on-line'}",
+            f"Table {name[-1]}: successful robots, "
+            + ("backward replay" if mode == "replay" else "on-line"),
             _setting(st, mode),
             f"{caption}\n\n{ours}",
             _md_table(
                 ["rule", "successful (of 36)", "updates (M)", "trial length"],
                 [
-                    [RULE_NAMES[r], str(paper[r]["successful"]), str(paper[r]["updates_millions"]),
-                     str(paper[r]["trial_length"])]
+                    [
+                        RULE_NAMES[r],
+                        str(paper[r]["successful"]),
+                        str(paper[r]["updates_millions"]),
+                        str(paper[r]["trial_length"]),
+                    ]
                     for r in RULES
                 ],
             ),
@@ -545,8 +565,10 @@ def _converged_updates(payoff: np.ndarray, updates: np.ndarray, window: int) -> 
     return float(cum[min(len(cum) - 1, idx[0] + window - 1)])
 
 
-def figure_6(store: Store | str | os.PathLike[str], out: str | os.PathLike[str]) -> ExperimentResult:
-    """Fig. 6: on-line MCQ-L, contour of the payoff after 1.5 M updates; Fig. 5 curves vs updates."""
+def figure_6(
+    store: Store | str | os.PathLike[str], out: str | os.PathLike[str]
+) -> ExperimentResult:
+    """Fig. 6: on-line MCQ-L: contour of the payoff after 1.5 M updates; curves vs updates."""
     st, out = _store(store), Path(out)
     trials = st.config.run_base().trials
     scale = trials / FULL_TRIALS
@@ -567,18 +589,34 @@ def figure_6(store: Store | str | os.PathLike[str], out: str | os.PathLike[str])
                     vals.append(v)
                     reached.append(ok)
                 z[i, j] = _nanmean(vals)
-                cells.append({"eta": eta, "lam": lam, "payoff": z[i, j], "payoffs": vals,
-                              "reached": reached,
-                              "above": sum(v > SUCCESS_THRESHOLD for v in vals if math.isfinite(v)),
-                              "n": len(vals)})
-        per_rule[rule] = {"cells": cells, "z": z,
-                          "above": sum(c["above"] for c in cells),
-                          "robots": sum(c["n"] for c in cells)}
+                cells.append(
+                    {
+                        "eta": eta,
+                        "lam": lam,
+                        "payoff": z[i, j],
+                        "payoffs": vals,
+                        "reached": reached,
+                        "above": sum(v > SUCCESS_THRESHOLD for v in vals if math.isfinite(v)),
+                        "n": len(vals),
+                    }
+                )
+        per_rule[rule] = {
+            "cells": cells,
+            "z": z,
+            "above": sum(c["above"] for c in cells),
+            "robots": sum(c["n"] for c in cells),
+        }
     fig = new_figure(11, 4.5)
     ax_c, ax_u = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1, 1.5]})
     sample = grid["rules"]["mcql"]["sample"]
-    cs = contour(ax_c, etas, lams, per_rule["mcql"]["z"], marked=(sample["eta"], sample["lam"]),
-                 title=f"MCQ-L on-line: payoff after {threshold / 1e6:g} M updates")
+    cs = contour(
+        ax_c,
+        etas,
+        lams,
+        per_rule["mcql"]["z"],
+        marked=(sample["eta"], sample["lam"]),
+        title=f"MCQ-L on-line: payoff after {threshold / 1e6:g} M updates",
+    )
     if cs is not None:
         fig.colorbar(cs, ax=ax_c, shrink=0.8)
     sw = smoothing_window(trials)
@@ -588,22 +626,31 @@ def figure_6(store: Store | str | os.PathLike[str], out: str | os.PathLike[str])
         s = grid["rules"][rule]["sample"]
         log, max_steps = _sample_log(st, s)
         cum = np.cumsum(log["updates"].astype(np.int64))
-        curves(ax_u, cum, log["payoff"], log["steps"], max_steps, sw,
-               label=f"{RULE_NAMES[rule]} η={s['eta']:g} λ={s['lam']:g}", color=colors[rule],
-               xlabel="updates")
-        converged[rule] = {"eta": s["eta"], "lam": s["lam"], "run_id": s["run_ids"][0],
-                           "updates": _converged_updates(log["payoff"], log["updates"], sw),
-                           "total_updates": int(cum[-1]) if len(cum) else 0}
+        curves(
+            ax_u,
+            cum,
+            log["payoff"],
+            log["steps"],
+            max_steps,
+            sw,
+            label=f"{RULE_NAMES[rule]} η={s['eta']:g} λ={s['lam']:g}",
+            color=colors[rule],
+            xlabel="updates",
+        )
+        converged[rule] = {
+            "eta": s["eta"],
+            "lam": s["lam"],
+            "run_id": s["run_ids"][0],
+            "updates": _converged_updates(log["payoff"], log["updates"], sw),
+            "total_updates": int(cum[-1]) if len(cum) else 0,
+        }
     ax_u.axvline(threshold, color="grey", lw=0.8, ls="--")
     ax_u.legend(fontsize=7, loc="lower right")
     ax_u.set_title(f"Fig. 5 sample curves against updates (smoothed over {sw} trials)", fontsize=9)
     save(fig, out / "figure_6.png")
     above = {r: per_rule[r]["above"] for r in RULES}
     order = [r for r in RULES if converged[r]["updates"] is not None]
-    conv_text = ", ".join(
-        f"{RULE_NAMES[r]} {_fmt(converged[r]['updates'] / 1e6 if converged[r]['updates'] else None, 2)} M"
-        for r in RULES
-    )
+    conv_text = ", ".join(f"{RULE_NAMES[r]} {_millions(converged[r]['updates'])} M" for r in RULES)
     holds = above["mcql"] > above["qlambda"] >= above["standard"]
     conv_ok = (
         len(order) == 3
@@ -618,12 +665,23 @@ def figure_6(store: Store | str | os.PathLike[str], out: str | os.PathLike[str])
         "MCQ-L < 1 M, Q(λ) > 2 M, standard 4 M)."
     )
     ours = _md_table(
-        ["rule", f"robots > 0.95 after {threshold / 1e6:g} M updates", "sample cell",
-         "sample converged at (M updates)", "sample total updates (M)"],
-        [[RULE_NAMES[r], f"{above[r]}/{per_rule[r]['robots']}",
-          f"η={converged[r]['eta']:g}, λ={converged[r]['lam']:g}",
-          _fmt(converged[r]["updates"] / 1e6 if converged[r]["updates"] else None, 2),
-          _fmt(converged[r]["total_updates"] / 1e6, 2)] for r in RULES],
+        [
+            "rule",
+            f"robots > 0.95 after {threshold / 1e6:g} M updates",
+            "sample cell",
+            "sample converged at (M updates)",
+            "sample total updates (M)",
+        ],
+        [
+            [
+                RULE_NAMES[r],
+                f"{above[r]}/{per_rule[r]['robots']}",
+                f"η={converged[r]['eta']:g}, λ={converged[r]['lam']:g}",
+                _fmt(converged[r]["updates"] / 1e6 if converged[r]["updates"] else None, 2),
+                _fmt(converged[r]["total_updates"] / 1e6, 2),
+            ]
+            for r in RULES
+        ],
     )
     data = {
         "updates_threshold": threshold,
@@ -631,8 +689,10 @@ def figure_6(store: Store | str | os.PathLike[str], out: str | os.PathLike[str])
         "smoothing_window": sw,
         "etas": etas,
         "lams": lams,
-        "rules": {r: {"cells": per_rule[r]["cells"], "above": above[r],
-                      "robots": per_rule[r]["robots"]} for r in RULES},
+        "rules": {
+            r: {"cells": per_rule[r]["cells"], "above": above[r], "robots": per_rule[r]["robots"]}
+            for r in RULES
+        },
         "converged": converged,
     }
     return _write(
@@ -675,29 +735,66 @@ def table_3(store: Store | str | os.PathLike[str], out: str | os.PathLike[str]) 
         rows = []
         for m in TABLE3_STEPS:
             for t in TABLE3_TEMPS:
-                ev = onlineq.evaluate(agent, rooms=rooms, max_steps=m, temperature=t,
-                                      world=r.config.world, seed=r.seed)
-                rows.append({"max_steps": m, "temperature": t, "payoff": ev.mean_payoff,
-                             "goal": ev.goal, "crash": ev.crash, "timeout": ev.timeout,
-                             "rooms": rooms})
+                ev = onlineq.evaluate(
+                    agent,
+                    rooms=rooms,
+                    max_steps=m,
+                    temperature=t,
+                    world=r.config.world,
+                    seed=r.seed,
+                )
+                rows.append(
+                    {
+                        "max_steps": m,
+                        "temperature": t,
+                        "payoff": ev.mean_payoff,
+                        "goal": ev.goal,
+                        "crash": ev.crash,
+                        "timeout": ev.timeout,
+                        "rooms": rooms,
+                    }
+                )
         robots.append({"run_id": r.run_id, "seed": r.seed, "rows": rows})
     main = robots[0]["rows"]
     md_rows = []
     for row, p in zip(main, paper_data.TABLE_3, strict=True):
-        md_rows.append([str(row["max_steps"]), "none" if row["temperature"] == 0 else
-                        f"{row['temperature']:g}", _fmt(row["payoff"]), str(row["goal"]),
-                        str(row["crash"]), str(row["timeout"]),
-                        f"{p['payoff']:.3f} / {p['goal']} / {p['crash']} / {p['timeout']}"])
-    ours = _md_table(["max steps", "T", "mean payoff", "goal", "crash", "timeout (safe)",
-                      "paper: payoff / goal / crash / safe"], md_rows)
+        md_rows.append(
+            [
+                str(row["max_steps"]),
+                "none" if row["temperature"] == 0 else f"{row['temperature']:g}",
+                _fmt(row["payoff"]),
+                str(row["goal"]),
+                str(row["crash"]),
+                str(row["timeout"]),
+                f"{p['payoff']:.3f} / {p['goal']} / {p['crash']} / {p['timeout']}",
+            ]
+        )
+    ours = _md_table(
+        [
+            "max steps",
+            "T",
+            "mean payoff",
+            "goal",
+            "crash",
+            "timeout (safe)",
+            "paper: payoff / goal / crash / safe",
+        ],
+        md_rows,
+    )
     if len(robots) > 1:
         across = []
         for k, row in enumerate(main):
             vals = [rb["rows"][k]["payoff"] for rb in robots]
-            across.append([str(row["max_steps"]), f"{row['temperature']:g}",
-                           f"{np.mean(vals):.3f} [{min(vals):.3f}, {max(vals):.3f}]"])
+            across.append(
+                [
+                    str(row["max_steps"]),
+                    f"{row['temperature']:g}",
+                    f"{np.mean(vals):.3f} [{min(vals):.3f}, {max(vals):.3f}]",
+                ]
+            )
         ours += f"\n\nAcross {len(robots)} robots (seeds):\n\n" + _md_table(
-            ["max steps", "T", "mean payoff [min, max]"], across)
+            ["max steps", "T", "mean payoff [min, max]"], across
+        )
     by = {(r["max_steps"], r["temperature"]): r for r in main}
     goal_rate = by[(200, 0.0)]["goal"] / rooms
     t100, t200, t500 = (by[(m, 0.0)]["timeout"] for m in TABLE3_STEPS)
@@ -721,10 +818,20 @@ def table_3(store: Store | str | os.PathLike[str], out: str | os.PathLike[str]) 
             f"without learning on {rooms} new rooms (its seed's test-rooms stream), max trial "
             "length 100 / 200 / 500, greedy or T = 0.01.",
             ours,
-            _md_table(["max steps", "T", "payoff", "goal", "crash", "safe"],
-                      [[str(p["max_steps"]), "none" if p["temperature"] == 0 else "0.01",
-                        f"{p['payoff']:.3f}", str(p["goal"]), str(p["crash"]),
-                        str(p["timeout"])] for p in paper_data.TABLE_3]),
+            _md_table(
+                ["max steps", "T", "payoff", "goal", "crash", "safe"],
+                [
+                    [
+                        str(p["max_steps"]),
+                        "none" if p["temperature"] == 0 else "0.01",
+                        f"{p['payoff']:.3f}",
+                        str(p["goal"]),
+                        str(p["crash"]),
+                        str(p["timeout"]),
+                    ]
+                    for p in paper_data.TABLE_3
+                ],
+            ),
             verdict,
             holds,
             [],
@@ -742,13 +849,16 @@ def _circle_world(world: Any) -> Any:
     return WorldConfig.model_validate(d)
 
 
-def _first_goal(agent: Any, world: Any, seed: int, max_steps: int, tries: int = 50) -> dict[str, Any]:
+def _first_goal(
+    agent: Any, world: Any, seed: int, max_steps: int, tries: int = 50
+) -> dict[str, Any]:
     import onlineq
 
     first = None
     for index in range(tries):
-        traj = onlineq.trajectory(agent, world=world, seed=seed, index=index, temperature=0.0,
-                                  max_steps=max_steps)
+        traj = onlineq.trajectory(
+            agent, world=world, seed=seed, index=index, temperature=0.0, max_steps=max_steps
+        )
         traj["index"] = index
         if first is None:
             first = traj
@@ -758,7 +868,9 @@ def _first_goal(agent: Any, world: Any, seed: int, max_steps: int, tries: int = 
     return first
 
 
-def figure_7(store: Store | str | os.PathLike[str], out: str | os.PathLike[str]) -> ExperimentResult:
+def figure_7(
+    store: Store | str | os.PathLike[str], out: str | os.PathLike[str]
+) -> ExperimentResult:
     """Fig. 7: the Table 3 robot's trajectory in a training room and in the circle world."""
     import onlineq
     from onlineq.plots import draw_room
@@ -773,24 +885,36 @@ def figure_7(store: Store | str | os.PathLike[str], out: str | os.PathLike[str])
     shown = {}
     outcome_names = {1: "goal", 2: "crash", 3: "timeout"}
     for ax, (label, w, steps) in zip(
-        axes, [("training room", world, world.max_steps), ("circle world", circle, CIRCLE_STEPS)],
+        axes,
+        [("training room", world, world.max_steps), ("circle world", circle, CIRCLE_STEPS)],
         strict=True,
     ):
         traj = _first_goal(agent, w, run.seed, steps)
         poses = np.asarray(traj["poses"])
-        draw_room(ax, traj["room"], pose=tuple(poses[-1]) if len(poses) else None,
-                  robot_radius=w.robot_radius, goal_radius=w.goal_radius,
-                  trail=poses[:, :2] if len(poses) else None,
-                  title=f"{label}: test room {traj['index']}, {outcome_names.get(traj['outcome'])}"
-                        f" in {max(0, len(poses) - 1)} steps")
-        shown[label] = {"index": traj["index"], "outcome": traj["outcome"],
-                        "payoff": traj["payoff"], "steps": max(0, len(poses) - 1)}
+        draw_room(
+            ax,
+            traj["room"],
+            pose=tuple(poses[-1]) if len(poses) else None,
+            robot_radius=w.robot_radius,
+            goal_radius=w.goal_radius,
+            trail=poses[:, :2] if len(poses) else None,
+            title=f"{label}: test room {traj['index']}, {outcome_names.get(traj['outcome'])}"
+            f" in {max(0, len(poses) - 1)} steps",
+        )
+        shown[label] = {
+            "index": traj["index"],
+            "outcome": traj["outcome"],
+            "payoff": traj["payoff"],
+            "steps": max(0, len(poses) - 1),
+        }
     save(fig, out / "figure_7.png")
     rooms = 20 if st.config.quick else CIRCLE_ROOMS
-    ev = onlineq.evaluate(agent, rooms=rooms, max_steps=CIRCLE_STEPS, temperature=0.0,
-                          world=circle, seed=run.seed)
-    ev_train = onlineq.evaluate(agent, rooms=rooms, max_steps=world.max_steps, temperature=0.0,
-                                world=world, seed=run.seed)
+    ev = onlineq.evaluate(
+        agent, rooms=rooms, max_steps=CIRCLE_STEPS, temperature=0.0, world=circle, seed=run.seed
+    )
+    ev_train = onlineq.evaluate(
+        agent, rooms=rooms, max_steps=world.max_steps, temperature=0.0, world=world, seed=run.seed
+    )
     rate, rate_train = ev.goal / rooms, ev_train.goal / rooms
     holds = shown["training room"]["outcome"] == 1 and shown["circle world"]["outcome"] == 1
     verdict = (
@@ -799,9 +923,14 @@ def figure_7(store: Store | str | os.PathLike[str], out: str | os.PathLike[str])
         f"rooms (greedy, {CIRCLE_STEPS} steps there); the figure shows the first test room of "
         "each where it reaches the goal (index in the titles)."
     )
-    data = {"run_id": run.run_id, "shown": shown, "circle_goal_rate": rate,
-            "training_goal_rate": rate_train, "rooms": rooms,
-            "circle": {"goal": ev.goal, "crash": ev.crash, "timeout": ev.timeout}}
+    data = {
+        "run_id": run.run_id,
+        "shown": shown,
+        "circle_goal_rate": rate,
+        "training_goal_rate": rate_train,
+        "rooms": rooms,
+        "circle": {"goal": ev.goal, "crash": ev.crash, "timeout": ev.timeout},
+    }
     return _write(
         out,
         "figure_7",
@@ -810,11 +939,20 @@ def figure_7(store: Store | str | os.PathLike[str], out: str | os.PathLike[str])
             "Figure 7: trajectories in a training room and in the circle world",
             f"The Table 3 robot ({run.run_id}); circle world: room {circle.room_size:g} wide "
             "(2.5 times the training room), circular obstacles, no further training.",
-            "![figure_7.png](figure_7.png)\n\n" + _md_table(
+            "![figure_7.png](figure_7.png)\n\n"
+            + _md_table(
                 ["world", "goal rate (greedy)", "shown room", "outcome", "steps"],
-                [[k, f"{(rate_train if k == 'training room' else rate):.0%} of {rooms}",
-                  str(v["index"]), str(outcome_names.get(v["outcome"])), str(v["steps"])]
-                 for k, v in shown.items()]),
+                [
+                    [
+                        k,
+                        f"{(rate_train if k == 'training room' else rate):.0%} of {rooms}",
+                        str(v["index"]),
+                        str(outcome_names.get(v["outcome"])),
+                        str(v["steps"]),
+                    ]
+                    for k, v in shown.items()
+                ],
+            ),
             "\n".join(f"- {c}" for c in paper_data.CLAIMS["figure_7"]),
             verdict,
             holds,
@@ -827,33 +965,44 @@ def figure_7(store: Store | str | os.PathLike[str], out: str | os.PathLike[str])
 # -- Figure 8 --------------------------------------------------------------------------------
 
 
-def figure_8(store: Store | str | os.PathLike[str], out: str | os.PathLike[str]) -> ExperimentResult:
+def figure_8(
+    store: Store | str | os.PathLike[str], out: str | os.PathLike[str]
+) -> ExperimentResult:
     """Fig. 8: MCQ-L (η = 1, λ = 0.5) with γ = 0.99 and γ = 1.0, payoff and steps vs trials."""
     st, out = _store(store), Path(out)
-    variants = {0.99: dict(FIG8_CELL), 1.0: {**FIG8_CELL, "gamma": 1.0}}
+    variants = [dict(FIG8_CELL), {**FIG8_CELL, "gamma": 1.0}]
     fig = new_figure(8, 4.5)
     ax = fig.subplots()
     rows = {}
-    for (gamma, cell), color in zip(variants.items(), ("tab:blue", "tab:red"), strict=True):
+    for cell, color in zip(variants, ("tab:blue", "tab:red"), strict=True):
         runs = _runs(st, cell)
         ss = [st.summary(r.run_id) for r in runs]
         log = st.log(runs[0].run_id)
         cfg = runs[0].config
         window = smoothing_window(cfg.trials)
-        curves(ax, np.arange(len(log["payoff"])), log["payoff"], log["steps"],
-               cfg.world.max_steps, window, label=f"γ = {cfg.gamma:g}", color=color)
+        curves(
+            ax,
+            np.arange(len(log["payoff"])),
+            log["payoff"],
+            log["steps"],
+            cfg.world.max_steps,
+            window,
+            label=f"γ = {cfg.gamma:g}",
+            color=color,
+        )
         rows[f"{cfg.gamma:g}"] = {
             "gamma": cfg.gamma,
             "run_ids": [s["run_id"] for s in ss],
             "final_payoff": _nanmean([_value(s) for s in ss]),
-            "final_steps": _nanmean([s["final_steps"] for s in ss
-                                     if s["final_steps"] is not None]),
+            "final_steps": _nanmean([s["final_steps"] for s in ss if s["final_steps"] is not None]),
             "timeouts_final": float(np.mean([s["timeouts_final"] for s in ss])),
             "final_window": ss[0]["final_window"],
         }
     ax.legend(fontsize=8, loc="center right")
-    ax.set_title(f"MCQ-L on-line, η = 1.0, λ = 0.5 (smoothed over {window} trials; "
-                 "dotted: steps / max)", fontsize=9)
+    ax.set_title(
+        f"MCQ-L on-line, η = 1.0, λ = 0.5 (smoothed over {window} trials; dotted: steps / max)",
+        fontsize=9,
+    )
     save(fig, out / "figure_8.png")
     d, u = rows["0.99"], rows["1"]
     holds = u["final_payoff"] < d["final_payoff"] and u["final_steps"] > d["final_steps"]
@@ -865,8 +1014,10 @@ def figure_8(store: Store | str | os.PathLike[str], out: str | os.PathLike[str])
     )
     ours = _md_table(
         ["γ", "final payoff", "mean steps (final window)", "time-outs (final window)"],
-        [[k, _fmt(v["final_payoff"]), _fmt(v["final_steps"], 1), _fmt(v["timeouts_final"], 1)]
-         for k, v in rows.items()],
+        [
+            [k, _fmt(v["final_payoff"]), _fmt(v["final_steps"], 1), _fmt(v["timeouts_final"], 1)]
+            for k, v in rows.items()
+        ],
     )
     return _write(
         out,
@@ -888,26 +1039,50 @@ def figure_8(store: Store | str | os.PathLike[str], out: str | os.PathLike[str])
 # -- statistics beyond the paper -------------------------------------------------------------
 
 
-def statistics(store: Store | str | os.PathLike[str], out: str | os.PathLike[str]) -> ExperimentResult:
+def statistics(
+    store: Store | str | os.PathLike[str], out: str | os.PathLike[str]
+) -> ExperimentResult:
     """Measured comparisons: on-line vs replay per rule, MCQ-L and Q(λ) vs standard per mode."""
     st, out = _store(store), Path(out)
     grids = {m: _grid(st, m) for m in ("online", "replay")}
     comps: list[Comparison] = []
     for rule in RULES:
-        comps.append(compare(f"on-line {RULE_NAMES[rule]}", _successes(grids["online"], rule),
-                             f"replay {RULE_NAMES[rule]}", _successes(grids["replay"], rule)))
-    pooled = {m: Rate(sum(_successes(grids[m], r).successes for r in RULES),
-                      sum(_successes(grids[m], r).n for r in RULES)) for m in grids}
-    comps.append(compare("on-line (all rules)", pooled["online"], "replay (all rules)",
-                         pooled["replay"]))
+        comps.append(
+            compare(
+                f"on-line {RULE_NAMES[rule]}",
+                _successes(grids["online"], rule),
+                f"replay {RULE_NAMES[rule]}",
+                _successes(grids["replay"], rule),
+            )
+        )
+    pooled = {
+        m: Rate(
+            sum(_successes(grids[m], r).successes for r in RULES),
+            sum(_successes(grids[m], r).n for r in RULES),
+        )
+        for m in grids
+    }
+    comps.append(
+        compare("on-line (all rules)", pooled["online"], "replay (all rules)", pooled["replay"])
+    )
     for mode in ("online", "replay"):
         for rule in ("mcql", "qlambda"):
-            comps.append(compare(f"{mode} {RULE_NAMES[rule]}", _successes(grids[mode], rule),
-                                 f"{mode} Standard", _successes(grids[mode], "standard")))
-    rates = [[f"{m} {RULE_NAMES[r]}", _successes(grids[m], r).text()]
-             for m in ("online", "replay") for r in RULES]
+            comps.append(
+                compare(
+                    f"{mode} {RULE_NAMES[rule]}",
+                    _successes(grids[mode], rule),
+                    f"{mode} Standard",
+                    _successes(grids[mode], "standard"),
+                )
+            )
+    rates = [
+        [f"{m} {RULE_NAMES[r]}", _successes(grids[m], r).text()]
+        for m in ("online", "replay")
+        for r in RULES
+    ]
     ours = (
-        "Success rates (Wilson 95 % intervals):\n\n" + _md_table(["group", "successful"], rates)
+        "Success rates (Wilson 95 % intervals):\n\n"
+        + _md_table(["group", "successful"], rates)
         + "\n\nComparisons (difference of rates, Newcombe 95 % interval):\n\n"
         + "\n".join(f"- {c.text()}" for c in comps)
     )
@@ -924,9 +1099,17 @@ def statistics(store: Store | str | os.PathLike[str], out: str | os.PathLike[str
         "seeds": st.config.seeds,
         "robots_per_rule_and_mode": n_per,
         "comparisons": [
-            {"a": c.label_a, "b": c.label_b, "a_successes": c.a.successes, "a_n": c.a.n,
-             "b_successes": c.b.successes, "b_n": c.b.n, "diff": c.diff, "ci95": list(c.ci),
-             "verdict": c.verdict}
+            {
+                "a": c.label_a,
+                "b": c.label_b,
+                "a_successes": c.a.successes,
+                "a_n": c.a.n,
+                "b_successes": c.b.successes,
+                "b_n": c.b.n,
+                "diff": c.diff,
+                "ci95": list(c.ci),
+                "verdict": c.verdict,
+            }
             for c in comps
         ],
     }
@@ -1037,8 +1220,9 @@ def reproduce(
     t0 = time.perf_counter()
     out = Path(out)
     cfg = paper_sweep(quick=quick, seeds=seeds)
-    report = run_sweep(cfg, out / "store", backend=backend, workers=workers, address=address,
-                       progress=progress)
+    report = run_sweep(
+        cfg, out / "store", backend=backend, workers=workers, address=address, progress=progress
+    )
     for line in report.lines():
         print(line, flush=True)
     return write_report(out / "store", out, wall_time=time.perf_counter() - t0)

@@ -4,7 +4,7 @@ Figures are built with `matplotlib.figure.Figure` (no pyplot, no global state, n
 work headless and in worker processes.
 
 Curves are smoothed with a centred moving average over `smoothing_window(trials)` trials
-(``max(1, trials // 100)``: 500 trials for the paper's 50,000); the paper does not say how its
+(``trials // 100``, at least 10: 500 trials for the paper's 50,000); the paper does not say how its
 curves were smoothed. "Normalised steps" is steps per trial / the maximum trial length, dotted,
 as in Figs. 4, 5 and 8.
 """
@@ -31,8 +31,8 @@ CONTOUR_LEVELS = np.linspace(0.0, 1.0, 11)
 
 
 def smoothing_window(trials: int) -> int:
-    """Trials averaged per point of a training curve: ``max(1, trials // 100)``."""
-    return max(1, trials // 100)
+    """Trials averaged per point of a training curve: ``trials // 100``, at least 10."""
+    return max(1, min(trials, max(10, trials // 100)))
 
 
 def moving_average(x: np.ndarray, window: int) -> np.ndarray:
@@ -80,11 +80,12 @@ def contour(
         cs = ax.contourf(etas, lams, zm, levels=CONTOUR_LEVELS, cmap="viridis", extend="neither")
         ax.contour(etas, lams, zm, levels=[0.95], colors="white", linewidths=1.0)
     ee, ll = np.meshgrid(etas, lams)
-    ax.plot(ee.ravel(), ll.ravel(), "k.", ms=3)
+    ax.plot(ee.ravel(), ll.ravel(), "k.", ms=4, clip_on=False, zorder=5)
     if failed is not None and np.any(failed):
-        ax.plot(ee[failed], ll[failed], "rx", ms=6)
+        ax.plot(ee[failed], ll[failed], "rx", ms=7, clip_on=False, zorder=6)
     if marked is not None:
-        ax.plot([marked[0]], [marked[1]], "+", color="red", ms=14, mew=2)
+        ax.plot([marked[0]], [marked[1]], "+", color="red", ms=16, mew=2.5, clip_on=False,
+                zorder=7)
     ax.set_xlabel("η")
     ax.set_ylabel("λ")
     ax.set_title(title, fontsize=9)

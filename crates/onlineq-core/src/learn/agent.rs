@@ -327,7 +327,11 @@ impl Agent {
         if t >= 0.0 {
             Ok(())
         } else {
-            Err(Error::argument(field, t, "must be >= 0 and not NaN (0 = greedy)"))
+            Err(Error::argument(
+                field,
+                t,
+                "must be >= 0 and not NaN (0 = greedy)",
+            ))
         }
     }
 

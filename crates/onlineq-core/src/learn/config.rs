@@ -191,7 +191,10 @@ const ARCHITECTURES: [(&str, Architecture); 2] = [
 ];
 
 fn name_of<T: PartialEq + Copy>(v: T, names: &[(&'static str, T)]) -> &'static str {
-    names.iter().find(|&&(_, x)| x == v).map_or("?", |&(n, _)| n)
+    names
+        .iter()
+        .find(|&&(_, x)| x == v)
+        .map_or("?", |&(n, _)| n)
 }
 
 impl FromStr for Rule {
@@ -249,16 +252,76 @@ mod tests {
     #[test]
     fn each_bad_field_is_named() {
         let cases: Vec<(&str, AgentConfig)> = vec![
-            ("agent.eta", AgentConfig { eta: 0.0, ..Default::default() }),
-            ("agent.eta", AgentConfig { eta: f64::INFINITY, ..Default::default() }),
-            ("agent.lam", AgentConfig { lam: 1.5, ..Default::default() }),
-            ("agent.lam", AgentConfig { lam: f64::NAN, ..Default::default() }),
-            ("agent.gamma", AgentConfig { gamma: -0.1, ..Default::default() }),
-            ("agent.n_inputs", AgentConfig { n_inputs: 0, ..Default::default() }),
-            ("agent.n_hidden", AgentConfig { n_hidden: 0, ..Default::default() }),
-            ("agent.n_actions", AgentConfig { n_actions: 0, ..Default::default() }),
-            ("agent.init_range", AgentConfig { init_range: -1.0, ..Default::default() }),
-            ("agent.n_hidden", AgentConfig { n_hidden: usize::MAX / 2, ..Default::default() }),
+            (
+                "agent.eta",
+                AgentConfig {
+                    eta: 0.0,
+                    ..Default::default()
+                },
+            ),
+            (
+                "agent.eta",
+                AgentConfig {
+                    eta: f64::INFINITY,
+                    ..Default::default()
+                },
+            ),
+            (
+                "agent.lam",
+                AgentConfig {
+                    lam: 1.5,
+                    ..Default::default()
+                },
+            ),
+            (
+                "agent.lam",
+                AgentConfig {
+                    lam: f64::NAN,
+                    ..Default::default()
+                },
+            ),
+            (
+                "agent.gamma",
+                AgentConfig {
+                    gamma: -0.1,
+                    ..Default::default()
+                },
+            ),
+            (
+                "agent.n_inputs",
+                AgentConfig {
+                    n_inputs: 0,
+                    ..Default::default()
+                },
+            ),
+            (
+                "agent.n_hidden",
+                AgentConfig {
+                    n_hidden: 0,
+                    ..Default::default()
+                },
+            ),
+            (
+                "agent.n_actions",
+                AgentConfig {
+                    n_actions: 0,
+                    ..Default::default()
+                },
+            ),
+            (
+                "agent.init_range",
+                AgentConfig {
+                    init_range: -1.0,
+                    ..Default::default()
+                },
+            ),
+            (
+                "agent.n_hidden",
+                AgentConfig {
+                    n_hidden: usize::MAX / 2,
+                    ..Default::default()
+                },
+            ),
         ];
         for (field, c) in cases {
             match c.validate() {

@@ -32,7 +32,11 @@ pub fn greedy_action(q: &[f64]) -> usize {
 /// # References
 /// eq. 15.
 pub fn boltzmann_probabilities(q: &[f64], temperature: f64, out: &mut [f64]) {
-    assert_eq!(q.len(), out.len(), "boltzmann_probabilities: length mismatch");
+    assert_eq!(
+        q.len(),
+        out.len(),
+        "boltzmann_probabilities: length mismatch"
+    );
     let best = greedy_action(q);
     if temperature == 0.0 {
         out.fill(0.0);
@@ -166,7 +170,11 @@ mod tests {
             let f = counts[a] as f64 / n as f64;
             // 5 binomial standard deviations.
             let sd = (p[a] * (1.0 - p[a]) / n as f64).sqrt();
-            assert!((f - p[a]).abs() < 5.0 * sd + 1e-12, "a={a} f={f} p={}", p[a]);
+            assert!(
+                (f - p[a]).abs() < 5.0 * sd + 1e-12,
+                "a={a} f={f} p={}",
+                p[a]
+            );
         }
     }
 }

@@ -38,7 +38,9 @@ pub fn checked_n_params(
         Architecture::Separate => n_actions,
         Architecture::Shared => 1,
     };
-    let hidden = nets.checked_mul(n_hidden)?.checked_mul(n_inputs.checked_add(1)?)?;
+    let hidden = nets
+        .checked_mul(n_hidden)?
+        .checked_mul(n_inputs.checked_add(1)?)?;
     let out = n_actions.checked_mul(n_hidden.checked_add(1)?)?;
     hidden.checked_add(out)
 }
@@ -278,7 +280,11 @@ impl QNet {
     pub fn value_and_gradient(&self, x: &[f64], action: usize, grad: &mut [f64]) -> f64 {
         assert_eq!(x.len(), self.n_inputs, "gradient: x has the wrong length");
         assert!(action < self.n_actions, "gradient: action out of range");
-        assert_eq!(grad.len(), self.params.len(), "gradient: grad has the wrong length");
+        assert_eq!(
+            grad.len(),
+            self.params.len(),
+            "gradient: grad has the wrong length"
+        );
         grad.fill(0.0);
         let (i_n, h_n) = (self.n_inputs, self.n_hidden);
         let k = self.hidden_of(action);

@@ -122,7 +122,8 @@ impl Replay {
                 } else {
                     lam
                 };
-                target = rewards[t] + gamma * ((1.0 - lam_t) * v1 + lam_t * target); // eq. 7
+                target = rewards[t] + gamma * ((1.0 - lam_t) * v1 + lam_t * target);
+                // eq. 7
             }
             let x = &xs[t * n_in..(t + 1) * n_in];
             let q_t = net.value_and_gradient(x, actions[t], g); // Q_t and ∇Q_t, current weights

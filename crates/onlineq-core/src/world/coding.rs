@@ -17,7 +17,7 @@ pub fn sigmoid(z: f64) -> f64 {
 
 /// Codes the raw readings `raw` (`n_rays` ranges, goal distance, goal angle in radians) into
 /// `out` (`c.n_inputs(n_rays)` values in [0, 1]), in this order:
-/// for each ray i, for each range centre c_j: σ((c_j − raw[i]) / (c_j · range_scale_ratio));
+/// for each ray i, for each range centre c_j: σ((c_j − `raw[i]`) / (c_j · range_scale_ratio));
 /// for each distance centre: σ((c_j − d) / (c_j · distance_scale_ratio));
 /// for each angle centre (radians): σ((θ − c_j) / s), s = angle_scale_deg in radians.
 ///
@@ -27,8 +27,16 @@ pub fn sigmoid(z: f64) -> f64 {
 /// # References
 /// §5.2: 3 inputs per range, 5 for the goal distance, 6 for the goal angle (26 in all).
 pub fn code(c: &CodingConfig, n_rays: usize, raw: &[f64], out: &mut [f64]) {
-    assert_eq!(raw.len(), n_rays + 2, "code: raw must have n_rays + 2 entries");
-    assert_eq!(out.len(), c.n_inputs(n_rays), "code: out must have n_inputs entries");
+    assert_eq!(
+        raw.len(),
+        n_rays + 2,
+        "code: raw must have n_rays + 2 entries"
+    );
+    assert_eq!(
+        out.len(),
+        c.n_inputs(n_rays),
+        "code: out must have n_inputs entries"
+    );
     let mut k = 0;
     for &range in &raw[..n_rays] {
         for &cj in &c.range_centres {

@@ -293,7 +293,11 @@ impl ObstacleConfig {
 impl CodingConfig {
     /// Checks centres and scales; `prefix` is the dotted path of this config (`world.coding`).
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        centres(&format!("{prefix}.range_centres"), &self.range_centres, true)?;
+        centres(
+            &format!("{prefix}.range_centres"),
+            &self.range_centres,
+            true,
+        )?;
         positive(
             &format!("{prefix}.range_scale_ratio"),
             self.range_scale_ratio,
@@ -317,7 +321,9 @@ impl CodingConfig {
 
     /// Number of coded inputs for `n_rays` range finders.
     pub fn n_inputs(&self, n_rays: usize) -> usize {
-        n_rays * self.range_centres.len() + self.distance_centres.len() + self.angle_centres_deg.len()
+        n_rays * self.range_centres.len()
+            + self.distance_centres.len()
+            + self.angle_centres_deg.len()
     }
 }
 
@@ -373,7 +379,11 @@ impl WorldConfig {
         }
         positive("world.move_distance", self.move_distance)?;
         if self.max_steps < 1 {
-            return Err(Error::config("world.max_steps", self.max_steps, "must be >= 1"));
+            return Err(Error::config(
+                "world.max_steps",
+                self.max_steps,
+                "must be >= 1",
+            ));
         }
         centres("world.ray_angles_deg", &self.ray_angles_deg, false)?;
         if let Some(r) = self.max_range {
@@ -393,7 +403,11 @@ impl WorldConfig {
             ));
         }
         if self.room_tries < 1 {
-            return Err(Error::config("world.room_tries", self.room_tries, "must be >= 1"));
+            return Err(Error::config(
+                "world.room_tries",
+                self.room_tries,
+                "must be >= 1",
+            ));
         }
         Ok(())
     }
@@ -490,7 +504,10 @@ mod tests {
             radius_min: 0.5,
             radius_max: 1.5,
         };
-        assert_eq!(field_of(c.validate().unwrap_err()), "world.obstacles.points");
+        assert_eq!(
+            field_of(c.validate().unwrap_err()),
+            "world.obstacles.points"
+        );
         c.obstacles = ObstacleConfig::Circles {
             count_min: 3,
             count_max: 5,

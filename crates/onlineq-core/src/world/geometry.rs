@@ -397,7 +397,10 @@ mod tests {
         let t = first_contact(&r, [5.0, 5.0], [1.0, 0.0], 10.0, 0.2).unwrap();
         assert!((t - 4.8).abs() < 1e-12);
         assert!(first_contact(&r, [5.0, 5.0], [1.0, 0.0], 1.0, 0.2).is_none());
-        assert_eq!(first_contact(&r, [0.1, 5.0], [1.0, 0.0], 1.0, 0.2), Some(0.0));
+        assert_eq!(
+            first_contact(&r, [0.1, 5.0], [1.0, 0.0], 1.0, 0.2),
+            Some(0.0)
+        );
         let r = room(vec![square(4.0, 4.0, 6.0, 6.0)]);
         // Face hit: centre stops 0.2 before x = 4.
         let t = first_contact(&r, [2.0, 5.0], [1.0, 0.0], 3.0, 0.2).unwrap();
@@ -414,7 +417,10 @@ mod tests {
         }]);
         let t = first_contact(&r, [2.0, 5.0], [1.0, 0.0], 3.0, 0.2).unwrap();
         assert!((t - 1.8).abs() < 1e-12);
-        assert_eq!(first_contact(&r, [3.85, 5.0], [-1.0, 0.0], 1.0, 0.2), Some(0.0));
+        assert_eq!(
+            first_contact(&r, [3.85, 5.0], [-1.0, 0.0], 1.0, 0.2),
+            Some(0.0)
+        );
     }
 
     #[test]

@@ -107,7 +107,10 @@ impl Obstacle {
                     check_finite(&f, v)?;
                 }
                 check_finite(&format!("obstacles[{i}].centre"), centre)?;
-                let scale = vertices.iter().map(|v| dist(*v, *centre)).fold(0.0, f64::max);
+                let scale = vertices
+                    .iter()
+                    .map(|v| dist(*v, *centre))
+                    .fold(0.0, f64::max);
                 let tol = 1e-12 * scale * scale;
                 for k in 0..n {
                     let turn = orient(vertices[k], vertices[(k + 1) % n], vertices[(k + 2) % n]);

@@ -56,7 +56,10 @@ pub struct StepResult {
 /// §5.2: "turn left 15°, turn right 15°, or keep the same heading, and either move forward a fixed
 /// distance d, or remain on the same spot".
 pub fn step_pose(cfg: &WorldConfig, room: &Room, pose: &Pose, action: usize) -> (Pose, bool) {
-    assert!(action < N_ACTIONS, "action {action} must be in 0..{N_ACTIONS}");
+    assert!(
+        action < N_ACTIONS,
+        "action {action} must be in 0..{N_ACTIONS}"
+    );
     let turn = [cfg.turn_deg, 0.0, -cfg.turn_deg][action % 3].to_radians();
     let heading = wrap_two_pi(pose.heading + turn);
     let turned = Pose { heading, ..*pose };
@@ -234,6 +237,13 @@ impl World {
         self.pose = pose;
         self.refresh();
     }
+
+    /// Restores a saved trial state (pose, steps taken, outcome so far), e.g. after unpickling.
+    pub fn restore(&mut self, pose: Pose, steps: u32, outcome: Outcome) {
+        self.steps = steps;
+        self.outcome = outcome;
+        self.set_pose(pose);
+    }
 }
 
 #[cfg(test)]
@@ -273,8 +283,15 @@ mod tests {
         for (a, &(h, dx, dy)) in expect.iter().enumerate() {
             let (q, crashed) = step_pose(&cfg, &room, &p, a);
             assert!(!crashed);
-            assert!((q.heading - h).abs() < 1e-12, "action {a} heading {}", q.heading);
-            assert!((q.x - p.x - dx).abs() < 1e-12 && (q.y - p.y - dy).abs() < 1e-12, "action {a}");
+            assert!(
+                (q.heading - h).abs() < 1e-12,
+                "action {a} heading {}",
+                q.heading
+            );
+            assert!(
+                (q.x - p.x - dx).abs() < 1e-12 && (q.y - p.y - dy).abs() < 1e-12,
+                "action {a}"
+            );
         }
     }
 
@@ -307,7 +324,11 @@ mod tests {
         let r = w.step(1).unwrap();
         assert_eq!(r.outcome, Outcome::Crash);
         let p = w.pose();
-        assert!((p.x - (5.1 - 0.05)).abs() < 1e-12, "stops touching at x = {}", p.x);
+        assert!(
+            (p.x - (5.1 - 0.05)).abs() < 1e-12,
+            "stops touching at x = {}",
+            p.x
+        );
         let d = dist(p.position(), room.goal);
         assert!((r.payoff - payoff(&cfg, Outcome::Crash, d)).abs() < 1e-15);
         let before = format!("{w:?}");
@@ -321,7 +342,13 @@ mod tests {
         let cfg = WorldConfig::paper();
         let mut w = World::new(cfg.clone(), empty_room([5.75, 5.0])).unwrap();
         let r = w.step(1).unwrap();
-        assert_eq!(r, StepResult { outcome: Outcome::Goal, payoff: 1.0 });
+        assert_eq!(
+            r,
+            StepResult {
+                outcome: Outcome::Goal,
+                payoff: 1.0
+            }
+        );
         let mut w = World::new(cfg, empty_room([5.7500001, 5.0])).unwrap();
         assert_eq!(w.step(1).unwrap().outcome, Outcome::Running);
     }
@@ -360,7 +387,11 @@ mod tests {
         w.observe(&mut obs);
         code(&cfg.coding, 5, &raw, &mut expect);
         assert_eq!(obs, expect);
-        w.set_pose(Pose { x: 1.0, y: 1.0, heading: PI });
+        w.set_pose(Pose {
+            x: 1.0,
+            y: 1.0,
+            heading: PI,
+        });
         w.sense(&mut raw);
         assert!((raw[2] - 1.0).abs() < 1e-12);
     }

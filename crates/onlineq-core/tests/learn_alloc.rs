@@ -1,0 +1,85 @@
+//! `begin`, `step` and `end` allocate nothing after construction, for every rule and mode: all
+//! buffers are preallocated, and the replay buffer is reused across trials (§4: on-line learning
+//! keeps only weights, eligibilities and the last Q).
+//!
+//! A counting global allocator (this test binary only) records allocations made by this thread.
+// The allocator wrapper needs `unsafe impl GlobalAlloc`; it only forwards to `System`.
+#![allow(unsafe_code)]
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use onlineq_core::learn::{Agent, AgentConfig, Architecture, Mode, Rule};
+use onlineq_core::rng::Rng;
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn bump() {
+    // `try_with`: the thread-local may already be gone while a thread shuts down.
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+}
+
+// SAFETY: every method forwards unchanged to the system allocator.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        bump();
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        bump();
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        bump();
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(|c| c.get())
+}
+
+#[test]
+fn begin_step_end_do_not_allocate() {
+    let mut rng = Rng::from_seed(1);
+    let xs: Vec<Vec<f64>> = (0..200)
+        .map(|_| (0..26).map(|_| rng.uniform()).collect())
+        .collect();
+    for arch in [Architecture::Separate, Architecture::Shared] {
+        for rule in [Rule::Standard, Rule::Mcql, Rule::Qlambda] {
+            for mode in [Mode::Online, Mode::Replay] {
+                let cfg = AgentConfig {
+                    rule,
+                    mode,
+                    architecture: arch,
+                    ..AgentConfig::default()
+                };
+                let mut agent = Agent::new(cfg, 3).unwrap();
+                let before = allocations();
+                // Three 200-step trials (the paper's timeout), with Boltzmann selection and a
+                // bootstrapped end in the last one.
+                for trial in 0..3 {
+                    agent.begin(&xs[0], 0.05, None).unwrap();
+                    for x in &xs[1..] {
+                        agent.step(0.0, x, 0.05, None).unwrap();
+                    }
+                    let boot = (trial == 2).then_some((&xs[7][..], 0.05));
+                    agent.end(0.5, boot).unwrap();
+                }
+                let n = allocations() - before;
+                assert_eq!(n, 0, "{arch} {rule} {mode}: {n} allocations");
+                assert_eq!(agent.updates(), 600);
+            }
+        }
+    }
+}

@@ -1,0 +1,10 @@
+"""``python -m onlineq.experiments``: the experiments' subcommands on their own."""
+
+from __future__ import annotations
+
+import sys
+
+from .cli import main
+
+if __name__ == "__main__":
+    sys.exit(main())

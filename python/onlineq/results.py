@@ -1,0 +1,107 @@
+"""Loading a results store into pandas: `load(dir)` and, on request, the per-trial logs.
+
+>>> import onlineq.results
+>>> df = onlineq.results.load("out/reproduce/store")                    # doctest: +SKIP
+>>> df, logs = onlineq.results.load("out/reproduce/store", logs=True)   # doctest: +SKIP
+>>> logs["online-mcql-eta2-lam0.25-s0"].payoff.rolling(500).mean()      # doctest: +SKIP
+
+Every file is verified against the checksums in its run's summary before use. A run that is not
+complete (missing, partial or corrupt) is never silently used: it keeps its row, with its
+``state`` and ``reason`` and no results, and it is listed in ``df.attrs["incomplete"]``.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Literal, overload
+
+import pandas as pd
+
+from onlineq.experiments.store import Store
+
+__all__ = ["load"]
+
+_SUMMARY_COLUMNS = (
+    "status",
+    "trials",
+    "final_window",
+    "final_payoff",
+    "successful",
+    "final_trial_length",
+    "final_steps",
+    "goals",
+    "crashes",
+    "timeouts",
+    "goals_final",
+    "crashes_final",
+    "timeouts_final",
+    "total_updates",
+    "wall_time",
+    "diverged_at",
+    "attempt",
+)
+
+
+def _flat(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.update(_flat(v, f"{prefix}{k}."))
+        elif not isinstance(v, list):
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+@overload
+def load(store_dir: str | os.PathLike[str], logs: Literal[False] = ...) -> pd.DataFrame: ...
+
+
+@overload
+def load(
+    store_dir: str | os.PathLike[str], logs: Literal[True]
+) -> tuple[pd.DataFrame, dict[str, pd.DataFrame]]: ...
+
+
+def load(
+    store_dir: str | os.PathLike[str], logs: bool = False
+) -> pd.DataFrame | tuple[pd.DataFrame, dict[str, pd.DataFrame]]:
+    """The summaries of a store as a DataFrame: one row per run of the manifest, in run order.
+
+    Columns: ``run_id``, ``replicate``, ``seed``, ``state`` (complete / partial / corrupt /
+    missing), ``reason``, the summary fields (``final_payoff``, ``successful``,
+    ``total_updates``, ...; empty for incomplete runs), and the run's config flattened
+    (``rule``, ``mode``, ``eta``, ``lam``, ``gamma``, ..., ``world.max_steps``, ...).
+
+    With ``logs=True`` returns ``(summaries, logs)``, where `logs` maps each complete run's id to
+    its per-trial DataFrame (columns payoff, outcome, steps, updates, temperature; index = trial).
+
+    Raises `onlineq.experiments.store.NotAStoreError` if `store_dir` is not a store, and
+    `StoreVersionError` if it was written in an incompatible format.
+    """
+    st = Store.open(store_dir)
+    rows = []
+    incomplete = []
+    per_run: dict[str, pd.DataFrame] = {}
+    for spec in st.runs:
+        chk = st.check(spec.run_id, refresh=True)
+        row: dict[str, Any] = {
+            "run_id": spec.run_id,
+            "replicate": spec.replicate,
+            "seed": spec.seed,
+            "state": chk.state,
+            "reason": chk.reason,
+        }
+        s = chk.summary or {}
+        for col in _SUMMARY_COLUMNS:
+            row[col] = s.get(col)
+        row.update(_flat(spec.config.model_dump(mode="json")))
+        row["seed"] = spec.seed
+        rows.append(row)
+        if chk.state != "complete":
+            incomplete.append(spec.run_id)
+        elif logs:
+            per_run[spec.run_id] = pd.DataFrame(st.log(spec.run_id))
+    df = pd.DataFrame(rows)
+    df.attrs["incomplete"] = incomplete
+    df.attrs["store"] = str(st.path)
+    return (df, per_run) if logs else df
