@@ -19,11 +19,47 @@ import os
 import re
 import time
 from pathlib import Path
+from typing import Any
 
 from onlineq.experiments.paper import ExperimentResult, run_experiments
 from onlineq.experiments.store import Store, atomic_write_bytes, package_version
 
 __all__ = ["markdown_to_html", "write_report"]
+
+
+def _changed(d: dict[str, Any], default: dict[str, Any], prefix: str = "") -> list[str]:
+    out = []
+    for k, v in d.items():
+        if isinstance(v, dict) and isinstance(default.get(k), dict):
+            out += _changed(v, default[k], f"{prefix}{k}.")
+        elif default.get(k) != v:
+            out.append(f"{prefix}{k} = {json.dumps(v)}")
+    return out
+
+
+def _config_lines(st: Store) -> list[str]:
+    from onlineq.config import TrainConfig
+
+    cfg = st.config.canonical()
+    base = st.config.run_base().model_dump(mode="json")
+    changed = _changed(base, TrainConfig().model_dump(mode="json"))
+    what = (
+        f"experiments {', '.join(st.config.experiment_names)}"
+        if st.config.experiments
+        else f"grid {json.dumps(cfg['grid'])}"
+    )
+    lines = [
+        f"- sweep `{cfg['name']}`: {what}; quick = {cfg['quick']}; seeds = {cfg['seeds']}",
+        "- every run: the paper's defaults (`TrainConfig()`)"
+        + (f", except {'; '.join(changed)}" if changed else "")
+        + "; the run's own seed is derived from its cell (full configs: `manifest.json`)",
+    ]
+    if st.config.quick:
+        lines.append(
+            "- **quick mode**: a smoke test. Robots get far too few trials to learn the task, "
+            "so the verdicts below say nothing about the paper; run the full `reproduce`."
+        )
+    return lines
 
 
 def _header(st: Store, wall_time: float | None) -> str:
@@ -48,14 +84,9 @@ def _header(st: Store, wall_time: float | None) -> str:
         f"- runs: {len(st.runs)} ({', '.join(f'{v} {k}' for k, v in sorted(states.items()))})",
         f"- wall time: sweeps {sweep_time:.1f} s over {len(sessions)} invocation(s); training "
         f"compute {compute:.1f} s (sum over runs)"
-        + (f"; this command {wall_time:.1f} s in total" if wall_time is not None else ""),
+        + (f"; this command {wall_time:.1f} s in total, report included" if wall_time else ""),
         f"- report written {time.strftime('%Y-%m-%d %H:%M:%S %z')}",
-        "",
-        "Sweep config:",
-        "",
-        "```json",
-        json.dumps(st.config.canonical(), indent=1, sort_keys=True),
-        "```",
+        *_config_lines(st),
         "",
     ]
     return "\n".join(lines)
@@ -103,14 +134,17 @@ def write_report(
 ) -> Path:
     """Writes ``report.md``, ``report.html`` and every experiment's files into `out_dir`.
 
-    `wall_time`: the caller's total time (e.g. `reproduce`'s), shown in the header. `names`:
+    `wall_time`: seconds the caller spent before this call (e.g. `reproduce`'s sweep); the
+    header shows it plus the time taken by the report. `names`:
     the experiments to include (default: all the store's). Returns the path of ``report.md``.
     """
+    t0 = time.perf_counter()
     st = Store.open(store_dir)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     results = run_experiments(st, out, names) if st.config.experiments else []
-    parts = [_header(st, wall_time)]
+    total = None if wall_time is None else wall_time + time.perf_counter() - t0
+    parts = [_header(st, total)]
     if results:
         parts += ["## Summary", "", _summary_table(results), ""]
         parts += [_section(r) for r in results]

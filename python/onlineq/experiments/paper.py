@@ -24,7 +24,9 @@ Choices where the paper is open (also in docs/experiments.md):
   training rooms; the same rooms for all six settings of Table 3.
 - Fig. 7: the first test room (index 0, 1, ...) in which the robot reaches the goal, and the
   same for the circle world (500 steps allowed there: the room is 2.5 times larger); the figure's
-  title says which index it is. The verdict uses the goal rate over many circle rooms.
+  title says which index it is. The verdict uses the goal rates over as many rooms as Table 3:
+  it holds if the robot reaches at least 90 % of training-like goals and, in the circle world, at
+  least 0.8 times that rate.
 - Fig. 8: both robots on-line (the paper does not say; on-line is its preferred mode).
 """
 
@@ -86,7 +88,6 @@ FIG6_WINDOW = 1000
 TABLE3_STEPS = (100, 200, 500)
 TABLE3_TEMPS = (0.0, 0.01)
 CIRCLE_STEPS = 500
-CIRCLE_ROOMS = 100
 
 
 class MissingRunsError(StoreError):
@@ -908,7 +909,7 @@ def figure_7(
             "steps": max(0, len(poses) - 1),
         }
     save(fig, out / "figure_7.png")
-    rooms = 20 if st.config.quick else CIRCLE_ROOMS
+    rooms = 100 if st.config.quick else paper_data.TABLE_3_ROOMS
     ev = onlineq.evaluate(
         agent, rooms=rooms, max_steps=CIRCLE_STEPS, temperature=0.0, world=circle, seed=run.seed
     )
@@ -916,12 +917,13 @@ def figure_7(
         agent, rooms=rooms, max_steps=world.max_steps, temperature=0.0, world=world, seed=run.seed
     )
     rate, rate_train = ev.goal / rooms, ev_train.goal / rooms
-    holds = shown["training room"]["outcome"] == 1 and shown["circle world"]["outcome"] == 1
+    holds = rate_train >= 0.9 and rate >= 0.8 * rate_train
     verdict = (
         f"{'Holds' if holds else 'Does not hold'} here: the robot reaches the goal in "
         f"{rate_train:.0%} of {rooms} training-like rooms and {rate:.0%} of {rooms} circle-world "
-        f"rooms (greedy, {CIRCLE_STEPS} steps there); the figure shows the first test room of "
-        "each where it reaches the goal (index in the titles)."
+        f"rooms (greedy, {CIRCLE_STEPS} steps there; 'holds' = at least 90 % in training rooms "
+        "and at least 0.8 times that rate in circle rooms); the figure shows the first test "
+        "room of each where it reaches the goal (index in the titles)."
     )
     data = {
         "run_id": run.run_id,

@@ -84,8 +84,7 @@ def contour(
     if failed is not None and np.any(failed):
         ax.plot(ee[failed], ll[failed], "rx", ms=7, clip_on=False, zorder=6)
     if marked is not None:
-        ax.plot([marked[0]], [marked[1]], "+", color="red", ms=16, mew=2.5, clip_on=False,
-                zorder=7)
+        ax.plot([marked[0]], [marked[1]], "+", color="red", ms=16, mew=2.5, clip_on=False, zorder=7)
     ax.set_xlabel("η")
     ax.set_ylabel("λ")
     ax.set_title(title, fontsize=9)

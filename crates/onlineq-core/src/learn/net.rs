@@ -24,6 +24,26 @@ pub fn sigmoid(s: f64) -> f64 {
     1.0 / (1.0 + (-s).exp())
 }
 
+/// `Σ_i w_i x_i` with four interleaved partial sums (a fixed order, so the same bits on every
+/// platform, and independent chains the CPU can overlap).
+#[inline]
+fn dot(w: &[f64], x: &[f64]) -> f64 {
+    debug_assert_eq!(w.len(), x.len());
+    let mut acc = [0.0; 4];
+    let (wc, xc) = (w.chunks_exact(4), x.chunks_exact(4));
+    let (wr, xr) = (wc.remainder(), xc.remainder());
+    for (wq, xq) in wc.zip(xc) {
+        for j in 0..4 {
+            acc[j] += wq[j] * xq[j];
+        }
+    }
+    let mut tail = 0.0;
+    for (wi, xi) in wr.iter().zip(xr) {
+        tail += wi * xi;
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
 /// Number of parameters of a network, or `None` if it overflows `usize`.
 ///
 /// # References
@@ -194,11 +214,7 @@ impl QNet {
     fn hidden_unit(&self, k: usize, h: usize, x: &[f64]) -> f64 {
         let row = (k * self.n_hidden + h) * self.n_inputs;
         let w = &self.params[row..row + self.n_inputs];
-        let mut s = self.params[self.off_bh + k * self.n_hidden + h];
-        for (wi, xi) in w.iter().zip(x) {
-            s += wi * xi;
-        }
-        sigmoid(s)
+        sigmoid(self.params[self.off_bh + k * self.n_hidden + h] + dot(w, x))
     }
 
     /// Writes `Q(x, a)` for every action into `q` (the forward pass).
