@@ -22,8 +22,11 @@ def _config() -> SweepConfig:
     # long enough runs (~0.1-0.3 s each) that a kill lands mid-sweep
     return SweepConfig(
         base=tiny(trials=1500, max_steps=200),
-        grid={"mode": ["online", "replay"], "rule": ["standard", "qlambda", "mcql"],
-              "lam": [0.0, 1.0]},
+        grid={
+            "mode": ["online", "replay"],
+            "rule": ["standard", "qlambda", "mcql"],
+            "lam": [0.0, 1.0],
+        },
     )
 
 

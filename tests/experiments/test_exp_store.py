@@ -113,9 +113,12 @@ def test_damaged_runs_are_detected_reported_and_redone(
         b[len(b) // 2] ^= 0xFF
         (d / "log.parquet").write_bytes(bytes(b))
     elif damage.startswith("truncate_"):
-        f = d / {"log": "log.parquet", "agent": "agent.npz", "summary": "summary.json"}[
-            damage.split("_")[1]
-        ]
+        f = (
+            d
+            / {"log": "log.parquet", "agent": "agent.npz", "summary": "summary.json"}[
+                damage.split("_")[1]
+            ]
+        )
         f.write_bytes(f.read_bytes()[: f.stat().st_size // 2])
     elif damage == "delete_summary":
         (d / "summary.json").unlink()

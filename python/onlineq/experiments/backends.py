@@ -1,7 +1,8 @@
 """Backends: where the runs of a sweep execute. Both call the same `runner.run_one`.
 
 - `LocalBackend`: a `concurrent.futures.ProcessPoolExecutor` (``forkserver`` context on Linux,
-  ``spawn`` elsewhere: no state is inherited by fork), one task per run.
+  ``spawn`` elsewhere: no state is inherited by fork), one task per run. On Linux its workers die
+  with the sweep (``PR_SET_PDEATHSIG``), so a killed sweep leaves no orphan writing a run.
 - `RayBackend`: one ``ray.remote`` task per run. With no `address` it starts a private local Ray
   instance bound to 127.0.0.1, without the dashboard, with `workers` CPUs, and shuts it down after.
   With an `address` it connects to that cluster (and disconnects after); its workers must see the
@@ -33,6 +34,28 @@ OnDone = Callable[[RunSpec, "dict[str, Any] | None", "str | None"], Any]
 def _error(e: BaseException) -> str:
     last = traceback.format_exception_only(type(e), e)[-1].strip()
     return last
+
+
+def _die_with_parent() -> None:
+    """Pool initializer: on Linux, the worker gets SIGKILL when its parent dies.
+
+    So a sweep killed at any moment leaves no orphan worker finishing (and writing) a run while
+    the resumed sweep redoes it. (With ``forkserver`` the parent is the fork server, which exits
+    when the sweep's process dies.)
+    """
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+    import signal
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        pr_set_pdeathsig = 1
+        libc.prctl(pr_set_pdeathsig, signal.SIGKILL, 0, 0, 0)
+    except (OSError, AttributeError):  # pragma: no cover - no prctl
+        return
+    if os.getppid() == 1:  # the parent died before prctl took effect
+        os._exit(1)
 
 
 class Backend:
@@ -67,7 +90,9 @@ class LocalBackend(Backend):
         method = "forkserver" if sys.platform.startswith("linux") else "spawn"
         ctx = mp.get_context(method)
         n = min(self.workers or 1, len(specs))
-        with ProcessPoolExecutor(max_workers=n, mp_context=ctx) as pool:
+        with ProcessPoolExecutor(
+            max_workers=n, mp_context=ctx, initializer=_die_with_parent
+        ) as pool:
             futures: dict[Future[dict[str, Any]], RunSpec] = {
                 pool.submit(run_one, str(store_dir), spec.model_dump(mode="json"), train_fn): spec
                 for spec in specs

@@ -122,8 +122,8 @@ impl Replay {
                 } else {
                     lam
                 };
+                // eq. 7: Q'_t = r_t + γ[(1 − λ_t) V_{t+1} + λ_t Q'_{t+1}]
                 target = rewards[t] + gamma * ((1.0 - lam_t) * v1 + lam_t * target);
-                // eq. 7
             }
             let x = &xs[t * n_in..(t + 1) * n_in];
             let q_t = net.value_and_gradient(x, actions[t], g); // Q_t and ∇Q_t, current weights

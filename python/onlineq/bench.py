@@ -1,0 +1,187 @@
+"""`onlineq bench`: how fast the hot path is, measured (issue 5). Prints a table; `--json` writes
+the same figures. Each figure is measured `--repeat` times; the table shows the median and the
+spread (min-max). Nothing here is asserted anywhere: these are measurements, not tests.
+
+Rows:
+- world step: one step with sensing and coding (random actions), in Rust.
+- learner step: one on-line transition or one replayed pair, per rule x mode, on random inputs.
+- training step: a whole `train` run divided by its updates (world + learner + bookkeeping).
+- NumPy reference: the reference world + reference agent doing the same training work.
+- peak RSS: of a training process at two trial counts (flat = O(weights)).
+- sweep throughput: training runs per second with 1 and 2 worker processes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from .config import TrainConfig, WorldConfig
+
+__all__ = ["main", "measure"]
+
+
+def _stats(values: list[float]) -> dict[str, float]:
+    return {"median": statistics.median(values), "min": min(values), "max": max(values)}
+
+
+def _world_ns(steps: int) -> float:
+    ns, n = _core.bench_world(WorldConfig().to_core_json(), steps, 0)
+    return ns / n
+
+
+def _learner_ns(rule: str, mode: str, steps: int) -> float:
+    cfg = {"rule": rule, "mode": mode, "eta": 1.0, "lam": 0.5, "gamma": 0.99}
+    ns, updates = _core.bench_learner(json.dumps(cfg), steps, 50, 0)
+    return ns / updates
+
+
+def _train_ns(trials: int) -> tuple[float, int]:
+    from .training import train
+
+    cfg = TrainConfig(rule="mcql", eta=2.0, lam=0.25, trials=trials, seed=1)
+    t0 = time.perf_counter()
+    res = train(cfg)
+    return (time.perf_counter() - t0) * 1e9 / res.total_updates, res.total_updates
+
+
+def _reference_ns(updates: int) -> float:
+    """The NumPy reference world + agent on the training task, ns per update."""
+    from . import reference
+    from .reference import world as rw
+
+    cfg = TrainConfig(rule="mcql", eta=2.0, lam=0.25, seed=1)
+    wj = cfg.world.to_core_json()
+    rcfg = rw.make_config({})
+    agent = reference.Agent(rule="mcql", eta=2.0, lam=0.25, rng=np.random.default_rng(1))
+    done, k = 0, 0
+    t0 = time.perf_counter()
+    while done < updates:
+        room = json.loads(_core.generate_room(wj, 1, k))
+        k += 1
+        world = rw.World(rcfg, room)
+        a = agent.begin(world.observe(), temperature=0.05)
+        while True:
+            out, pay = world.step(a)
+            if out != 0:
+                agent.end(pay)
+                break
+            a = agent.step(0.0, world.observe(), temperature=0.05)
+        done = agent.updates
+    return (time.perf_counter() - t0) * 1e9 / done
+
+
+_RSS_SCRIPT = """
+import resource, onlineq
+onlineq.train(onlineq.TrainConfig(trials={trials}, seed=2))
+print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+"""
+
+
+def _peak_rss_kib(trials: int) -> int:
+    out = subprocess.run(
+        [sys.executable, "-c", _RSS_SCRIPT.format(trials=trials)],
+        capture_output=True, text=True, check=True,
+    )
+    return int(out.stdout.strip().splitlines()[-1])
+
+
+def _one_run(seed: int, trials: int) -> int:
+    from .training import train
+
+    return train(TrainConfig(trials=trials, seed=seed)).total_updates
+
+
+def _sweep_seconds(workers: int, runs: int, trials: int) -> float:
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        list(pool.map(_one_run, [0], [10]))  # warm the workers (imports) before timing
+        t0 = time.perf_counter()
+        list(pool.map(_one_run, range(runs), [trials] * runs))
+        return time.perf_counter() - t0
+
+
+def measure(repeat: int = 5, quick: bool = False) -> dict[str, Any]:
+    """Every figure of the table, as a dict (see the module docstring)."""
+    scale = 0.2 if quick else 1.0
+    n_world = int(400_000 * scale)
+    n_learn = int(400_000 * scale)
+    out: dict[str, Any] = {"repeat": repeat, "quick": quick, "cores": os.cpu_count()}
+    out["world_step_ns"] = _stats([_world_ns(n_world) for _ in range(repeat)])
+    learner = {}
+    for mode in ("online", "replay"):
+        for rule in ("standard", "mcql", "qlambda"):
+            learner[f"{mode}-{rule}"] = _stats(
+                [_learner_ns(rule, mode, n_learn) for _ in range(repeat)]
+            )
+    out["learner_step_ns"] = learner
+    trials = int(5000 * scale) or 500
+    train_ns = [_train_ns(trials) for _ in range(repeat)]
+    out["train_step_ns"] = _stats([t for t, _ in train_ns])
+    ref_updates = int(4000 * scale) or 1000
+    ref = [_reference_ns(ref_updates) for _ in range(max(1, repeat // 2))]
+    out["reference_step_ns"] = _stats(ref)
+    out["speedup_vs_reference"] = out["reference_step_ns"]["median"] / out["train_step_ns"][
+        "median"
+    ]
+    out["peak_rss_kib"] = {
+        str(t): _peak_rss_kib(t) for t in ((1000, 10_000) if quick else (1000, 50_000))
+    }
+    runs, tr = (4, int(3000 * scale) or 600), None
+    tr = runs[1]
+    s1 = [_sweep_seconds(1, runs[0], tr) for _ in range(max(1, repeat // 2))]
+    s2 = [_sweep_seconds(2, runs[0], tr) for _ in range(max(1, repeat // 2))]
+    out["sweep_runs_per_s"] = {
+        "1": runs[0] / statistics.median(s1),
+        "2": runs[0] / statistics.median(s2),
+    }
+    out["parallel_efficiency"] = statistics.median(s1) / (2 * statistics.median(s2))
+    out["ru_maxrss_self_kib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return out
+
+
+def _row(name: str, s: dict[str, float], unit: str = "ns") -> str:
+    return f"| {name} | {s['median']:.1f} {unit} | {s['min']:.1f}–{s['max']:.1f} |"
+
+
+def format_table(m: dict[str, Any]) -> str:
+    """The figures as a markdown table."""
+    lines = [f"onlineq bench (median of {m['repeat']}, spread min–max, {m['cores']} cores)", "",
+             "| what | median | spread |", "|---|---|---|",
+             _row("world step + sensing + coding", m["world_step_ns"])]
+    for k, s in m["learner_step_ns"].items():
+        mode, rule = k.split("-")
+        what = "replayed pair" if mode == "replay" else "on-line step"
+        lines.append(_row(f"learner {what}, {rule}", s))
+    lines.append(_row("training step, on-line mcql (world + learner)", m["train_step_ns"]))
+    lines.append(_row("NumPy reference, same training work", m["reference_step_ns"]))
+    lines.append(f"| speed-up over the NumPy reference | {m['speedup_vs_reference']:.0f}× | |")
+    for t, kib in m["peak_rss_kib"].items():
+        lines.append(f"| peak RSS of a {int(t):,}-trial run | {kib / 1024:.1f} MiB | |")
+    for w, r in m["sweep_runs_per_s"].items():
+        lines.append(f"| sweep throughput, {w} worker(s) | {r:.2f} runs/s | |")
+    lines.append(f"| parallel efficiency, 2 workers vs 1 | {100 * m['parallel_efficiency']:.0f}% | |")
+    return "\n".join(lines)
+
+
+def main(args: argparse.Namespace) -> int:
+    """`onlineq bench`."""
+    if args.repeat < 1:
+        raise ValueError(f"--repeat = {args.repeat}: must be >= 1")
+    m = measure(repeat=args.repeat, quick=args.quick)
+    print(format_table(m))
+    if args.json_out:
+        with open(args.json_out, "w") as f:
+            json.dump(m, f, indent=2)
+        print(f"wrote {args.json_out}")
+    return 0
