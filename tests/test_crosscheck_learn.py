@@ -156,3 +156,23 @@ def test_training_run_matches_reference_agent_in_reference_world():
             a = ref.step(0.0, world.observe(), temperature=0.0)
         assert world.steps == res.steps[k] and pay == pytest.approx(res.payoff[k], abs=1e-12)
     assert_same_weights(res.agent, ref)
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_ties_count_as_greedy_in_both_implementations(mode):
+    """With all weights 0 every Q ties, so any action is greedy: in a two-action trial standard
+    cuts no trace and coincides with mcql. (Were greedy "the first argmax", forcing action 4 at
+    t = 1 would cut standard's trace and the final weights would differ.)"""
+    xs = np.random.default_rng(3).uniform(0, 1, (2, 26))
+    out = []
+    for rule in ("standard", "mcql"):
+        rust = onlineq.Agent(rule=rule, mode=mode, eta=0.5, lam=0.9, init_range=0.0, seed=0)
+        ref = reference.Agent(rule=rule, mode=mode, eta=0.5, lam=0.9, weights=rust.weights)
+        for agent in (rust, ref):
+            agent.begin(xs[0], action=3)
+            agent.step(0.0, xs[1], action=4)
+            agent.end(1.0)
+        assert_same_weights(rust, ref, tol=1e-12)
+        out.append(rust)
+    assert_same_weights(out[0], out[1], tol=1e-12)
+    assert np.abs(out[0].weights["w_out"][3]).max() > 1e-3  # the first action's net learned

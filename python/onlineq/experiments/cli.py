@@ -41,12 +41,12 @@ def _add_backend(p: argparse.ArgumentParser) -> None:
         "--workers",
         type=_positive,
         default=None,
-        help="worker processes / Ray CPUs (default None: all cores, os.cpu_count())",
+        help="worker processes / Ray CPUs (if omitted: all cores, os.cpu_count())",
     )
     p.add_argument(
         "--address",
         default=None,
-        help="Ray cluster address (default None: start a private local Ray on "
+        help="Ray cluster address (if omitted: start a private local Ray on "
         "127.0.0.1 without dashboard); the store must be on a shared filesystem",
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -90,14 +90,14 @@ def register(subparsers: Any) -> None:
         formatter_class=Formatter,
     )
     p.add_argument("store", help="results store directory")
-    p.add_argument("--out", default=None, help="output directory (default None: <store>/..)")
+    p.add_argument("--out", default=None, help="output directory (if omitted: <store>/..)")
     p.add_argument(
         "--only",
         action="append",
         default=None,
         metavar="NAME",
         help=f"only this experiment (repeatable): {names}, statistics "
-        "(default None: every one the store has runs for)",
+        "(if omitted: every one the store has runs for)",
     )
     p.set_defaults(func=_plot)
 
@@ -107,7 +107,7 @@ def register(subparsers: Any) -> None:
         formatter_class=Formatter,
     )
     p.add_argument("store", help="results store directory")
-    p.add_argument("--out", default=None, help="output directory (default None: <store>/..)")
+    p.add_argument("--out", default=None, help="output directory (if omitted: <store>/..)")
     p.set_defaults(func=_report)
 
     p = subparsers.add_parser(
@@ -132,7 +132,7 @@ def register(subparsers: Any) -> None:
     p.add_argument(
         "--out",
         default=None,
-        help="output directory (default None: out/reproduce, or out/reproduce-quick with --quick)",
+        help="output directory (if omitted: out/reproduce, or out/reproduce-quick with --quick)",
     )
     _add_backend(p)
     p.set_defaults(func=_reproduce)

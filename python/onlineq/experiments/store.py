@@ -24,7 +24,6 @@ Guarantees:
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import hashlib
 import json
 import os
@@ -369,7 +368,15 @@ class Store:
 
     @contextlib.contextmanager
     def lock(self) -> Iterator[None]:
-        """An exclusive lock on the store for one running sweep (released by the OS on a kill)."""
+        """An exclusive lock on the store for one running sweep (released by the OS on a kill).
+
+        POSIX only (``fcntl.flock``); elsewhere this is a no-op.
+        """
+        try:
+            import fcntl
+        except ImportError:  # pragma: no cover - not POSIX
+            yield
+            return
         with open(self.path / ".lock", "a+") as f:
             try:
                 fcntl.flock(f.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)

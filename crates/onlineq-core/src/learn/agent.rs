@@ -3,7 +3,7 @@
 
 use crate::error::{Error, Result};
 use crate::learn::config::{AgentConfig, Mode, Rule};
-use crate::learn::exploration::{greedy_action, select_action};
+use crate::learn::exploration::select_action;
 use crate::learn::net::QNet;
 use crate::learn::online::{max_q, Fig1, Fig2, Selection};
 use crate::learn::replay::Replay;
@@ -223,7 +223,7 @@ impl Agent {
     }
 
     /// Whether the last action returned by `begin`/`step` (forced or drawn) was greedy, i.e.
-    /// `a_t == greedy_action(Q(x_t, ·))` at selection time.
+    /// `Q(x_t, a_t) == max_a Q(x_t, a)` at selection time (every tied maximiser is greedy).
     ///
     /// # References
     /// §3.1 (λ = 0 after non-greedy actions), §5.2.
@@ -278,7 +278,9 @@ impl Agent {
             Some(a) => a,
             None => select_action(&self.q, temperature, &mut self.exploration, &mut self.probs),
         };
-        (a, a == greedy_action(&self.q))
+        // Greedy = achieves max_a Q(x_t, a) at selection time; with ties every maximiser is
+        // greedy (the TD errors of eq. 8 add up along any of them).
+        (a, self.q[a] >= max_q(&self.q))
     }
 
     /// V(x) for a bootstrapped end: max_a Q(x, a) (standard, Q(λ)) or Q(x, a') with a' drawn by
