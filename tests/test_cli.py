@@ -52,9 +52,21 @@ def test_every_option_documents_its_default():
 
 def test_cli_reports_bad_input_cleanly(tmp_path):
     r = subprocess.run(
-        [sys.executable, "-m", "onlineq.cli", "train", "--eta", "-1", "--trials", "2",
-         "--out", str(tmp_path / "x"), "--quiet"],
-        capture_output=True, text=True,
+        [
+            sys.executable,
+            "-m",
+            "onlineq.cli",
+            "train",
+            "--eta",
+            "-1",
+            "--trials",
+            "2",
+            "--out",
+            str(tmp_path / "x"),
+            "--quiet",
+        ],
+        capture_output=True,
+        text=True,
     )
     assert r.returncode == 2
     assert "eta" in r.stderr and "Traceback" not in r.stderr
@@ -62,7 +74,8 @@ def test_cli_reports_bad_input_cleanly(tmp_path):
 
 
 def test_version_flag():
-    r = subprocess.run([sys.executable, "-m", "onlineq.cli", "--version"], capture_output=True,
-                       text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "onlineq.cli", "--version"], capture_output=True, text=True
+    )
     assert r.returncode == 0 and "onlineq" in r.stdout
     assert np.__name__  # numpy importable alongside

@@ -27,6 +27,7 @@ def scripted_trials(seed: int, n_inputs: int, n_trials: int = 6):
 def play(agent, trials, actions_rng, greedy_only=False, bootstrap=False):
     """Feeds the same trials to an agent; actions forced (random, or the greedy one)."""
     for xs, payoff, boot in trials:
+
         def pick(x):
             if greedy_only:
                 return int(np.argmax(agent.q_values(x)))
@@ -49,10 +50,25 @@ def end_bootstrap(agent, payoff, x):
 
 
 def make_pair(rule, mode, lam, architecture="separate", eta=0.7, gamma=0.95, seed=0):
-    rust = onlineq.Agent(rule=rule, mode=mode, eta=eta, lam=lam, gamma=gamma,
-                         architecture=architecture, init_range=0.5, seed=seed)
-    ref = reference.Agent(rule=rule, mode=mode, eta=eta, lam=lam, gamma=gamma,
-                          architecture=architecture, weights=rust.weights)
+    rust = onlineq.Agent(
+        rule=rule,
+        mode=mode,
+        eta=eta,
+        lam=lam,
+        gamma=gamma,
+        architecture=architecture,
+        init_range=0.5,
+        seed=seed,
+    )
+    ref = reference.Agent(
+        rule=rule,
+        mode=mode,
+        eta=eta,
+        lam=lam,
+        gamma=gamma,
+        architecture=architecture,
+        weights=rust.weights,
+    )
     return rust, ref
 
 
@@ -75,8 +91,9 @@ def test_rust_matches_reference_with_exploratory_actions(rule, mode, lam, archit
     assert rust.updates == ref.updates == sum(len(xs) - 1 for xs, _, _ in trials)
     assert_same_weights(rust, ref)
     # the weights did move: the check is not vacuous
-    fresh = onlineq.Agent(rule=rule, mode=mode, lam=lam, architecture=architecture,
-                          init_range=0.5, seed=0)
+    fresh = onlineq.Agent(
+        rule=rule, mode=mode, lam=lam, architecture=architecture, init_range=0.5, seed=0
+    )
     assert np.max(np.abs(rust.weights["w_out"] - fresh.weights["w_out"])) > 1e-4
 
 
@@ -93,8 +110,7 @@ def test_greedy_actions_make_the_three_rules_identical(mode):
     for other in agents[1:]:
         assert_same_weights(agents[0], other, tol=1e-12)
     # ... and exploratory actions break the identity (so the check can fail)
-    b = [onlineq.Agent(rule=r, mode=mode, eta=0.3, lam=0.7, init_range=0.5, seed=4)
-         for r in RULES]
+    b = [onlineq.Agent(rule=r, mode=mode, eta=0.3, lam=0.7, init_range=0.5, seed=4) for r in RULES]
     for a in b:
         play(a, trials, np.random.default_rng(9))
     diffs = [np.max(np.abs(b[0].weights["w_hidden"] - x.weights["w_hidden"])) for x in b[1:]]
@@ -103,10 +119,23 @@ def test_greedy_actions_make_the_three_rules_identical(mode):
 
 def test_hand_computed_mcql_transition():
     """One transition of eq. 9 worked out by hand on a 1-input, 1-hidden, 2-action net."""
-    ag = onlineq.Agent(rule="mcql", mode="online", eta=0.5, lam=0.8, gamma=0.9,
-                       n_inputs=1, n_actions=2, n_hidden=1, seed=0)
-    w = {"w_hidden": np.array([[[0.4]], [[-0.3]]]), "b_hidden": np.array([[0.1], [0.2]]),
-         "w_out": np.array([[0.7], [0.5]]), "b_out": np.array([-0.2, 0.3])}
+    ag = onlineq.Agent(
+        rule="mcql",
+        mode="online",
+        eta=0.5,
+        lam=0.8,
+        gamma=0.9,
+        n_inputs=1,
+        n_actions=2,
+        n_hidden=1,
+        seed=0,
+    )
+    w = {
+        "w_hidden": np.array([[[0.4]], [[-0.3]]]),
+        "b_hidden": np.array([[0.1], [0.2]]),
+        "w_out": np.array([[0.7], [0.5]]),
+        "b_out": np.array([-0.2, 0.3]),
+    }
     ag.set_weights(w)
     f = lambda s: 1 / (1 + np.exp(-s))  # noqa: E731
     x0, x1 = np.array([1.0]), np.array([0.5])
@@ -114,8 +143,12 @@ def test_hand_computed_mcql_transition():
     q0 = f(0.7 * h0 - 0.2)
     # Fig. 1 step 5: gradient of Q(x0, a=0) (eqs. 18, 19)
     go = q0 * (1 - q0)
-    g = {"w_out": go * h0, "b_out": go, "w_hidden": go * 0.7 * h0 * (1 - h0) * 1.0,
-         "b_hidden": go * 0.7 * h0 * (1 - h0)}
+    g = {
+        "w_out": go * h0,
+        "b_out": go,
+        "w_hidden": go * 0.7 * h0 * (1 - h0) * 1.0,
+        "b_hidden": go * 0.7 * h0 * (1 - h0),
+    }
     h1 = f(-0.3 * 0.5 + 0.2)
     q1 = f(0.5 * h1 + 0.3)  # Q(x1, a=1), the action taken next
     ag.begin(x0, action=0)
@@ -138,8 +171,17 @@ def test_training_run_matches_reference_agent_in_reference_world():
     from onlineq import _core
     from onlineq.reference import world as rw
 
-    cfg = onlineq.TrainConfig(rule="qlambda", eta=1.5, lam=0.5, trials=3, t_start=0.0,
-                              t_end=0.0, seed=8, init_range=0.5, world={"max_steps": 60})
+    cfg = onlineq.TrainConfig(
+        rule="qlambda",
+        eta=1.5,
+        lam=0.5,
+        trials=3,
+        t_start=0.0,
+        t_end=0.0,
+        seed=8,
+        init_range=0.5,
+        world={"max_steps": 60},
+    )
     res = onlineq.train(cfg)
     init = onlineq.Agent(rule="qlambda", eta=1.5, lam=0.5, init_range=0.5, seed=8)
     ref = reference.Agent(rule="qlambda", eta=1.5, lam=0.5, weights=init.weights)

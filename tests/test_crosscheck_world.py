@@ -25,8 +25,14 @@ def ref_config(w: onlineq.WorldConfig) -> dict:
     [
         onlineq.WorldConfig(),
         onlineq.WorldConfig.circle_world(),
-        onlineq.WorldConfig(robot_radius=0.35, move_distance=0.6, turn_deg=40, max_steps=60,
-                            ray_angles_deg=[-90, -10, 0, 45], max_range=4.0),
+        onlineq.WorldConfig(
+            robot_radius=0.35,
+            move_distance=0.6,
+            turn_deg=40,
+            max_steps=60,
+            ray_angles_deg=[-90, -10, 0, 45],
+            max_range=4.0,
+        ),
     ],
     ids=["paper", "circle", "odd"],
 )
@@ -41,8 +47,9 @@ def test_sensors_coding_and_steps_match_reference(world):
         core.set_room(json.dumps(room))
         oracle = ref.World(rcfg, room)
         for _ in range(world.max_steps):
-            np.testing.assert_allclose(core.sense(), ref.sense(rcfg, room, oracle.pose),
-                                       rtol=0, atol=1e-9)
+            np.testing.assert_allclose(
+                core.sense(), ref.sense(rcfg, room, oracle.pose), rtol=0, atol=1e-9
+            )
             np.testing.assert_allclose(core.observe(), oracle.observe(), rtol=0, atol=1e-9)
             a = int(rng.choice(6, p=[0.3, 0.3, 0.3, 0.04, 0.02, 0.04]))
             out_c, pay_c = core.step(a)
@@ -65,8 +72,12 @@ def test_reference_and_rust_agree_on_hand_placed_thin_obstacle():
         "goal": [9.0, 5.0],
         "start": {"x": 5.0, "y": 5.0, "heading": 0.0},
         "obstacles": [
-            {"kind": "polygon", "vertices": [[5.3, 4.0], [5.32, 4.0], [5.32, 6.0], [5.3, 6.0]],
-             "centre": [5.31, 5.0], "bound_radius": 1.0001},
+            {
+                "kind": "polygon",
+                "vertices": [[5.3, 4.0], [5.32, 4.0], [5.32, 6.0], [5.3, 6.0]],
+                "centre": [5.31, 5.0],
+                "bound_radius": 1.0001,
+            },
         ],
     }
     w = onlineq.WorldConfig(move_distance=1.0, robot_radius=0.05)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import onlineq  # noqa: F401  (registers the environments)
+import onlineq
 
 ENV_IDS = ["onlineq/RobotNav-v0", "onlineq/CircleWorld-v0"]
 
@@ -40,7 +40,7 @@ def test_same_seed_same_rollout_and_different_seed_different_room(env_id):
     a, b = gym.make(env_id), gym.make(env_id)
     ra, rb = rollout(a, 5), rollout(b, 5)
     assert len(ra) == len(rb)
-    for x, y in zip(ra, rb):
+    for x, y in zip(ra, rb, strict=True):
         if isinstance(x, tuple):
             np.testing.assert_array_equal(x[0], y[0])
             assert x[1:] == y[1:]

@@ -50,13 +50,13 @@ def test_progress_callback_and_interrupt(tiny_train):
     onlineq.train(tiny_train(), progress=lambda d, t: calls.append((d, t)), every=10)
     assert calls[:3] == [(10, 30), (20, 30), (30, 30)]
 
-    class Stop(Exception):
+    class StopError(Exception):
         pass
 
     def boom(done, total):
-        raise Stop
+        raise StopError
 
-    with pytest.raises(Stop):
+    with pytest.raises(StopError):
         onlineq.train(tiny_train(), progress=boom, every=5)
 
 
@@ -130,9 +130,7 @@ def test_python_defaults_match_the_core():
 
     from onlineq import _core
 
-    assert json.loads(_core.default_world_config()) == onlineq.WorldConfig().model_dump(
-        mode="json"
-    )
+    assert json.loads(_core.default_world_config()) == onlineq.WorldConfig().model_dump(mode="json")
 
 
 def test_rust_panic_is_a_python_exception():

@@ -1,10 +1,27 @@
 """Type stubs of the private extension `onlineq._core` (checked by mypy.stubtest)."""
 
 from collections.abc import Callable
-from typing import Any
+from typing import Any, final
 
 import numpy as np
 import numpy.typing as npt
+
+__all__ = [
+    "N_ACTIONS",
+    "Agent",
+    "GenerationError",
+    "InternalError",
+    "World",
+    "__version__",
+    "_panic",
+    "bench_learner",
+    "bench_world",
+    "default_world_config",
+    "evaluate",
+    "generate_room",
+    "train",
+    "trajectory",
+]
 
 __version__: str
 N_ACTIONS: int
@@ -12,6 +29,7 @@ N_ACTIONS: int
 class GenerationError(ValueError): ...
 class InternalError(RuntimeError): ...
 
+@final
 class World:
     def __new__(cls, config_json: str, seed: int = 0, stream: str = "rooms") -> World: ...
     def reset(self, seed: int | None = None) -> None: ...
@@ -35,6 +53,7 @@ class World:
     @staticmethod
     def from_state_json(text: str) -> World: ...
 
+@final
 class Agent:
     def __new__(cls, config_json: str, seed: int) -> Agent: ...
     def config_json(self) -> str: ...

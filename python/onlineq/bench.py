@@ -92,7 +92,9 @@ print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
 def _peak_rss_kib(trials: int) -> int:
     out = subprocess.run(
         [sys.executable, "-c", _RSS_SCRIPT.format(trials=trials)],
-        capture_output=True, text=True, check=True,
+        capture_output=True,
+        text=True,
+        check=True,
     )
     return int(out.stdout.strip().splitlines()[-1])
 
@@ -131,9 +133,9 @@ def measure(repeat: int = 5, quick: bool = False) -> dict[str, Any]:
     ref_updates = int(4000 * scale) or 1000
     ref = [_reference_ns(ref_updates) for _ in range(max(1, repeat // 2))]
     out["reference_step_ns"] = _stats(ref)
-    out["speedup_vs_reference"] = out["reference_step_ns"]["median"] / out["train_step_ns"][
-        "median"
-    ]
+    out["speedup_vs_reference"] = (
+        out["reference_step_ns"]["median"] / out["train_step_ns"]["median"]
+    )
     out["peak_rss_kib"] = {
         str(t): _peak_rss_kib(t) for t in ((1000, 10_000) if quick else (1000, 50_000))
     }
@@ -156,9 +158,13 @@ def _row(name: str, s: dict[str, float], unit: str = "ns") -> str:
 
 def format_table(m: dict[str, Any]) -> str:
     """The figures as a markdown table."""
-    lines = [f"onlineq bench (median of {m['repeat']}, spread min–max, {m['cores']} cores)", "",
-             "| what | median | spread |", "|---|---|---|",
-             _row("world step + sensing + coding", m["world_step_ns"])]
+    lines = [
+        f"onlineq bench (median of {m['repeat']}, spread min–max, {m['cores']} cores)",
+        "",
+        "| what | median | spread |",
+        "|---|---|---|",
+        _row("world step + sensing + coding", m["world_step_ns"]),
+    ]
     for k, s in m["learner_step_ns"].items():
         mode, rule = k.split("-")
         what = "replayed pair" if mode == "replay" else "on-line step"
@@ -170,7 +176,9 @@ def format_table(m: dict[str, Any]) -> str:
         lines.append(f"| peak RSS of a {int(t):,}-trial run | {kib / 1024:.1f} MiB | |")
     for w, r in m["sweep_runs_per_s"].items():
         lines.append(f"| sweep throughput, {w} worker(s) | {r:.2f} runs/s | |")
-    lines.append(f"| parallel efficiency, 2 workers vs 1 | {100 * m['parallel_efficiency']:.0f}% | |")
+    lines.append(
+        f"| parallel efficiency, 2 workers vs 1 | {100 * m['parallel_efficiency']:.0f}% | |"
+    )
     return "\n".join(lines)
 
 

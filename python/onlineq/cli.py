@@ -112,12 +112,24 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 def _add_train_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--rule", default="mcql", choices=["standard", "mcql", "qlambda"],
-                   help="update rule: standard (eq. 5), mcql (eq. 9), qlambda (eq. 12)")
-    p.add_argument("--mode", default="online", choices=["online", "replay"],
-                   help="on-line (Fig. 1/2) or Lin's backward replay (eqs. 6-7)")
-    p.add_argument("--architecture", default="separate", choices=["separate", "shared"],
-                   help="one network per action (the paper's) or one shared network")
+    p.add_argument(
+        "--rule",
+        default="mcql",
+        choices=["standard", "mcql", "qlambda"],
+        help="update rule: standard (eq. 5), mcql (eq. 9), qlambda (eq. 12)",
+    )
+    p.add_argument(
+        "--mode",
+        default="online",
+        choices=["online", "replay"],
+        help="on-line (Fig. 1/2) or Lin's backward replay (eqs. 6-7)",
+    )
+    p.add_argument(
+        "--architecture",
+        default="separate",
+        choices=["separate", "shared"],
+        help="one network per action (the paper's) or one shared network",
+    )
     p.add_argument("--eta", type=float, default=1.0, help="learning rate eta")
     p.add_argument("--lambda", dest="lam", type=float, default=0.5, help="TD parameter lambda")
     p.add_argument("--gamma", type=float, default=0.99, help="discount factor gamma")
@@ -128,8 +140,9 @@ def _add_train_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--t-end", type=float, default=0.01, help="final temperature T")
     p.add_argument("--t-trials", type=int, default=20_000, help="trials over which T falls")
     p.add_argument("--max-steps", type=int, default=None, help="timeout (default: world's 200)")
-    p.add_argument("--bootstrap-timeout", action="store_true",
-                   help="bootstrap from the last state on timeout")
+    p.add_argument(
+        "--bootstrap-timeout", action="store_true", help="bootstrap from the last state on timeout"
+    )
     p.add_argument("--world", default="paper", choices=["paper", "circle"], help="world")
 
 
@@ -145,23 +158,28 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"onlineq {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    p = sub.add_parser("rooms", help="draw random rooms with the robot's rays (no training)",
-                       formatter_class=Formatter)
+    p = sub.add_parser(
+        "rooms",
+        help="draw random rooms with the robot's rays (no training)",
+        formatter_class=Formatter,
+    )
     p.add_argument("--n", type=int, default=6, help="number of rooms")
     p.add_argument("--seed", type=int, default=0, help="seed of the room sequence")
     p.add_argument("--world", default="paper", choices=["paper", "circle"], help="world")
     p.add_argument("--out", default="out/rooms.png", help="PNG file to write")
     p.set_defaults(func=_rooms)
 
-    p = sub.add_parser("train", help="train one robot with a progress bar",
-                       formatter_class=Formatter)
+    p = sub.add_parser(
+        "train", help="train one robot with a progress bar", formatter_class=Formatter
+    )
     _add_train_options(p)
     p.add_argument("--out", default="runs/train", help="directory for agent, log and summary")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_train)
 
-    p = sub.add_parser("evaluate", help="test a saved agent without learning",
-                       formatter_class=Formatter)
+    p = sub.add_parser(
+        "evaluate", help="test a saved agent without learning", formatter_class=Formatter
+    )
     p.add_argument("agent", help="agent file (agent.npz) written by train")
     p.add_argument("--rooms", type=int, default=1000, help="number of new rooms")
     p.add_argument("--max-steps", type=int, default=200, help="maximum trial length")
@@ -170,8 +188,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="seed of the test rooms")
     p.set_defaults(func=_evaluate)
 
-    p = sub.add_parser("bench", help="measure ns per step, update and run; speed-up over NumPy",
-                       formatter_class=Formatter)
+    p = sub.add_parser(
+        "bench",
+        help="measure ns per step, update and run; speed-up over NumPy",
+        formatter_class=Formatter,
+    )
     p.add_argument("--repeat", type=int, default=5, help="measurements per figure")
     p.add_argument("--json", dest="json_out", default=None, help="also write the figures here")
     p.add_argument("--quick", action="store_true", help="smaller workloads")

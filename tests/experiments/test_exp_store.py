@@ -243,3 +243,13 @@ def test_files_get_the_usual_permissions(reference: Path) -> None:
     os.umask(mask)
     for f in (reference / "manifest.json", *reference.glob("runs/*/summary.json")):
         assert os.stat(f).st_mode & 0o777 == 0o666 & ~mask, f
+
+
+def test_a_second_sweep_on_a_running_store_is_refused(reference: Path, tmp_path: Path) -> None:
+    import shutil
+
+    path = tmp_path / "store"
+    shutil.copytree(reference, path)
+    with Store.open(path).lock(), pytest.raises(StoreError, match="another sweep is running"):
+        run_sweep(_cfg(), path, workers=1, progress=False)
+    assert run_sweep(_cfg(), path, workers=1, progress=False).ran == []  # lock released

@@ -10,7 +10,12 @@ use crate::errors::{guard, parse_json};
 /// `(elapsed_ns, steps)` of `steps` world steps with sensing and coding.
 #[pyfunction]
 #[pyo3(signature = (world_json, steps, seed = 0))]
-pub fn bench_world(py: Python<'_>, world_json: &str, steps: u64, seed: u64) -> PyResult<(u64, u64)> {
+pub fn bench_world(
+    py: Python<'_>,
+    world_json: &str,
+    steps: u64,
+    seed: u64,
+) -> PyResult<(u64, u64)> {
     let cfg: WorldConfig = parse_json("world config", world_json)?;
     py.detach(|| guard(|| bench::world_steps(&cfg, steps, seed)))
 }
