@@ -6,9 +6,10 @@ use onlineq_core::rng::Rng;
 use onlineq_core::world::{cast_ray, generate_room, Outcome, RoomSequence, World, WorldConfig};
 use std::hint::black_box;
 
-/// `World::step` + `World::observe` with a fixed pseudo-random action stream, starting a new room
-/// (pre-generated, so generation is not timed) whenever a trial ends.
-fn step_sense_code(c: &mut Criterion) {
+/// `World::step` + `World::observe` with a fixed pseudo-random action stream (`p_straight`: the
+/// chance of "straight + move", else a uniform action), starting a new room (pre-generated, so
+/// generation is not timed) whenever a trial ends.
+fn bench_steps(c: &mut Criterion, name: &str, p_straight: f64) {
     let cfg = WorldConfig::paper();
     let seq = RoomSequence::new(1);
     let rooms: Vec<_> = (0..64).map(|k| seq.room(&cfg, k).unwrap()).collect();
@@ -16,10 +17,9 @@ fn step_sense_code(c: &mut Criterion) {
     let mut inputs = vec![0.0; cfg.n_inputs()];
     let mut rng = Rng::from_seed(7);
     let mut next_room = 1;
-    c.bench_function("world/step+observe", |b| {
+    c.bench_function(name, |b| {
         b.iter(|| {
-            // Mostly forward moves so trials last a while, as a learning robot's do.
-            let a = if rng.uniform() < 0.8 {
+            let a = if rng.uniform() < p_straight {
                 1
             } else {
                 (rng.next_u64() % 6) as usize
@@ -34,6 +34,17 @@ fn step_sense_code(c: &mut Criterion) {
             }
         })
     });
+}
+
+/// Mostly forward moves so trials last a while, as a learning robot's do.
+fn step_sense_code(c: &mut Criterion) {
+    bench_steps(c, "world/step+observe", 0.8);
+}
+
+/// Uniform random actions (as `onlineq bench` uses): two thirds of the steps turn, so the ray
+/// directions must be recomputed.
+fn step_sense_code_uniform(c: &mut Criterion) {
+    bench_steps(c, "world/step+observe/uniform", 0.0);
 }
 
 fn ray_cast(c: &mut Criterion) {
@@ -58,5 +69,11 @@ fn room_generation(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, step_sense_code, ray_cast, room_generation);
+criterion_group!(
+    benches,
+    step_sense_code,
+    step_sense_code_uniform,
+    ray_cast,
+    room_generation
+);
 criterion_main!(benches);

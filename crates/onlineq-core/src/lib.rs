@@ -8,6 +8,7 @@
 
 pub mod bench;
 pub mod error;
+pub mod fastmath;
 pub mod learn;
 pub mod rng;
 pub mod train;

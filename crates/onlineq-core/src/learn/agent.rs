@@ -54,11 +54,10 @@ impl Agent {
         cfg.validate()?;
         let mut net = QNet::new(cfg.architecture, cfg.n_inputs, cfg.n_hidden, cfg.n_actions);
         net.init_uniform(&mut Rng::stream(seed, "weights"), cfg.init_range);
-        let n = net.n_params();
         let learner = match (cfg.mode, cfg.rule) {
-            (Mode::Replay, _) => Learner::Replay(Replay::new(&cfg, n)),
-            (Mode::Online, Rule::Qlambda) => Learner::Fig2(Fig2::new(&cfg, n)),
-            (Mode::Online, _) => Learner::Fig1(Fig1::new(&cfg, n)),
+            (Mode::Replay, _) => Learner::Replay(Replay::new(&cfg, &net)),
+            (Mode::Online, Rule::Qlambda) => Learner::Fig2(Fig2::new(&cfg, &net)),
+            (Mode::Online, _) => Learner::Fig1(Fig1::new(&cfg, &net)),
         };
         Ok(Agent {
             q: vec![0.0; cfg.n_actions],

@@ -12,21 +12,21 @@
 //! | `b_out`    | (A)              | (A)            |
 
 use crate::error::{Error, Result};
+use crate::fastmath::sigmoid_in_place;
 use crate::learn::config::Architecture;
 use crate::rng::Rng;
 
-/// The logistic sigmoid f(s) = 1 / (1 + e^(−s)) used by every unit.
+/// The logistic sigmoid f(s) = 1 / (1 + e^(−s)) used by every unit
+/// ([`crate::fastmath::sigmoid`]: within a few ulp of libm's formula, vectorisable).
 ///
 /// # References
 /// eq. 16, §5.2 (f(σ) = 1/(1 + e^(−σ))).
-#[inline]
-pub fn sigmoid(s: f64) -> f64 {
-    1.0 / (1.0 + (-s).exp())
-}
+pub use crate::fastmath::sigmoid;
 
 /// `Σ_i w_i x_i` with four interleaved partial sums (a fixed order, so the same bits on every
-/// platform, and independent chains the CPU can overlap).
-#[inline]
+/// platform and every SIMD width: lane `l` sums the elements `i ≡ l (mod 4)`, then
+/// `(l0 + l1) + (l2 + l3) + tail`).
+#[inline(always)]
 fn dot(w: &[f64], x: &[f64]) -> f64 {
     debug_assert_eq!(w.len(), x.len());
     let mut acc = [0.0; 4];
@@ -37,11 +37,61 @@ fn dot(w: &[f64], x: &[f64]) -> f64 {
             acc[j] += wq[j] * xq[j];
         }
     }
+    finish(acc, wr, xr)
+}
+
+/// The end of [`dot`]: `(l0 + l1) + (l2 + l3) + Σ tail`.
+#[inline(always)]
+fn finish(acc: [f64; 4], wr: &[f64], xr: &[f64]) -> f64 {
     let mut tail = 0.0;
     for (wi, xi) in wr.iter().zip(xr) {
         tail += wi * xi;
     }
     (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+/// Hidden units (over all networks) up to which [`QNet::forward`] batches its sigmoids.
+const FAST_HIDDEN: usize = 64;
+
+/// `o_j = b_j + w_j · x` for every hidden unit j (eq. 17), `w` row-major (len(o), len(x)).
+/// Rows go in blocks of 4 (then 2, then 1) that share each load of `x`; every row keeps exactly
+/// the lanes and order of [`dot`], so the bits equal `b_j + dot(w_j, x)`. Dispatched like
+/// [`sigmoid_in_place`].
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))]
+fn pre_activations(w: &[f64], b: &[f64], x: &[f64], o: &mut [f64]) {
+    let n = x.len();
+    let mut j = 0;
+    while j + 4 <= o.len() {
+        row_block::<4>(&w[j * n..(j + 4) * n], &b[j..j + 4], x, &mut o[j..j + 4]);
+        j += 4;
+    }
+    if j + 2 <= o.len() {
+        row_block::<2>(&w[j * n..(j + 2) * n], &b[j..j + 2], x, &mut o[j..j + 2]);
+        j += 2;
+    }
+    if j < o.len() {
+        row_block::<1>(&w[j * n..(j + 1) * n], &b[j..j + 1], x, &mut o[j..j + 1]);
+    }
+}
+
+/// `R` rows of [`pre_activations`] at once: `R` four-lane accumulators, one pass over `x`.
+#[inline(always)]
+fn row_block<const R: usize>(w: &[f64], b: &[f64], x: &[f64], o: &mut [f64]) {
+    let n = x.len();
+    let m4 = n - n % 4;
+    let mut acc = [[0.0; 4]; R];
+    for k in (0..m4).step_by(4) {
+        let xq = &x[k..k + 4];
+        for (r, acc_r) in acc.iter_mut().enumerate() {
+            let wq = &w[r * n + k..r * n + k + 4];
+            for l in 0..4 {
+                acc_r[l] += wq[l] * xq[l];
+            }
+        }
+    }
+    for (r, acc_r) in acc.into_iter().enumerate() {
+        o[r] = b[r] + finish(acc_r, &w[r * n + m4..(r + 1) * n], &x[m4..]);
+    }
 }
 
 /// Number of parameters of a network, or `None` if it overflows `usize`.
@@ -210,7 +260,7 @@ impl QNet {
     }
 
     /// Activation o_h = f(σ_h) of hidden unit `h` of hidden layer `k` (eqs. 16–17).
-    #[inline]
+    #[inline(always)]
     fn hidden_unit(&self, k: usize, h: usize, x: &[f64]) -> f64 {
         let row = (k * self.n_hidden + h) * self.n_inputs;
         let w = &self.params[row..row + self.n_inputs];
@@ -227,6 +277,10 @@ impl QNet {
     pub fn forward(&self, x: &[f64], q: &mut [f64]) {
         assert_eq!(x.len(), self.n_inputs, "forward: x has the wrong length");
         assert_eq!(q.len(), self.n_actions, "forward: q has the wrong length");
+        if self.off_bh / self.n_inputs.max(1) <= FAST_HIDDEN {
+            self.forward_batched(x, q);
+            return;
+        }
         let (h_n, wo, bo) = (self.n_hidden, self.off_wo, self.off_bo);
         match self.arch {
             Architecture::Separate => {
@@ -255,6 +309,29 @@ impl QNet {
         }
     }
 
+    /// [`QNet::forward`] for networks with at most [`FAST_HIDDEN`] hidden units in all: every
+    /// hidden pre-activation first (the same sums as [`QNet::hidden_unit`]), then the sigmoids
+    /// in one loop the compiler vectorises, then the outputs. Same numbers as the unit-by-unit
+    /// path.
+    fn forward_batched(&self, x: &[f64], q: &mut [f64]) {
+        let (h_n, wo, bo) = (self.n_hidden, self.off_wo, self.off_bo);
+        let m = self.off_wo - self.off_bh; // hidden units in all (nets × H)
+        let mut o = [0.0; FAST_HIDDEN];
+        let o = &mut o[..m];
+        let (w_h, b_h) = (&self.params[..self.off_bh], &self.params[self.off_bh..wo]);
+        pre_activations(w_h, b_h, x, o); // eq. 17
+        sigmoid_in_place(o); // eq. 16
+        for (a, qa) in q.iter_mut().enumerate() {
+            let k = self.hidden_of(a);
+            let mut s = self.params[bo + a];
+            for h in 0..h_n {
+                s += self.params[wo + a * h_n + h] * o[k * h_n + h];
+            }
+            *qa = s;
+        }
+        sigmoid_in_place(q);
+    }
+
     /// `Q(x, action)` alone.
     ///
     /// # Panics
@@ -272,6 +349,80 @@ impl QNet {
             s += self.params[wo + action * h_n + h] * self.hidden_unit(k, h, x);
         }
         sigmoid(s)
+    }
+
+    /// The parameters `Q_action` depends on, as four ascending, disjoint index ranges: its
+    /// hidden weights, hidden biases, output weights and output bias. For `Separate` that is
+    /// network `action` alone (eq. 14: every other gradient is zero); for `Shared`, the whole
+    /// hidden layer plus row `action` of the output layer.
+    ///
+    /// # References
+    /// §4 (∇_w Q_t only for the selected action), eq. 14, Appendix A.
+    #[inline]
+    pub fn support(&self, action: usize) -> [std::ops::Range<usize>; 4] {
+        let (i_n, h_n) = (self.n_inputs, self.n_hidden);
+        let k = self.hidden_of(action);
+        let wh = k * h_n * i_n;
+        let bh = self.off_bh + k * h_n;
+        let wo = self.off_wo + action * h_n;
+        let bo = self.off_bo + action;
+        [wh..wh + h_n * i_n, bh..bh + h_n, wo..wo + h_n, bo..bo + 1]
+    }
+
+    /// Length of a compact gradient: the total length of [`QNet::support`] (H·I + 2H + 1).
+    ///
+    /// # References
+    /// Appendix A.
+    pub fn support_len(&self) -> usize {
+        self.n_hidden * self.n_inputs + 2 * self.n_hidden + 1
+    }
+
+    /// Returns `Q(x, action)` and writes ∇_w Q(x, action) restricted to
+    /// [`QNet::support`]`(action)`, concatenated, into `g` (length [`QNet::support_len`]). The
+    /// same numbers as [`QNet::value_and_gradient`], without touching the zero entries.
+    ///
+    /// # Panics
+    /// If `x.len() != n_inputs`, `action >= n_actions` or `g.len() != support_len()`.
+    ///
+    /// # References
+    /// Appendix A eqs. 16–19.
+    pub fn value_and_gradient_compact(&self, x: &[f64], action: usize, g: &mut [f64]) -> f64 {
+        assert_eq!(x.len(), self.n_inputs, "gradient: x has the wrong length");
+        assert!(action < self.n_actions, "gradient: action out of range");
+        assert_eq!(
+            g.len(),
+            self.support_len(),
+            "gradient: g has the wrong length"
+        );
+        let (i_n, h_n) = (self.n_inputs, self.n_hidden);
+        let k = self.hidden_of(action);
+        let wo_row = self.off_wo + action * h_n;
+        // compact layout: [w_hidden (H·I) | b_hidden (H) | w_out (H) | b_out (1)]
+        let (gw, rest) = g.split_at_mut(h_n * i_n);
+        let (gbh, rest) = rest.split_at_mut(h_n);
+        let (gwo, gbo) = rest.split_at_mut(h_n);
+        // Forward pass for Q_action (eqs. 16–17); o_h is parked in its dQ/dw_out slot.
+        let rows = k * h_n * i_n..(k + 1) * h_n * i_n;
+        let biases = self.off_bh + k * h_n..self.off_bh + (k + 1) * h_n;
+        pre_activations(&self.params[rows], &self.params[biases], x, gwo);
+        sigmoid_in_place(gwo);
+        let mut s_o = self.params[self.off_bo + action];
+        for h in 0..h_n {
+            s_o += self.params[wo_row + h] * gwo[h];
+        }
+        let q = sigmoid(s_o);
+        let d_o = q * (1.0 - q); // f'(σ_o) = f(σ_o)(1 − f(σ_o))
+        gbo[0] = d_o; // eq. 18 with o_j = 1 (bias)
+        for h in 0..h_n {
+            let o = gwo[h];
+            gwo[h] = d_o * o; // eq. 18: f'(σ_i) o_j
+            let d_h = d_o * self.params[wo_row + h] * o * (1.0 - o); // eq. 19
+            gbh[h] = d_h; // eq. 19 with o_k = 1 (bias)
+            for (gi, xi) in gw[h * i_n..(h + 1) * i_n].iter_mut().zip(x) {
+                *gi = d_h * xi; // eq. 19: · o_k
+            }
+        }
+        q
     }
 
     /// Writes the full-length gradient ∇_w Q(x, action) into `grad` (zero for every parameter

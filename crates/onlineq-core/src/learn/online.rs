@@ -24,7 +24,7 @@ pub(crate) struct Selection<'a> {
     pub action: usize,
     /// `Q(x_t, a)` for every action, with the weights at selection time.
     pub q: &'a [f64],
-    /// `a_t == greedy_action(Q(x_t, ·))`.
+    /// `Q(x_t, a_t) == max_a Q(x_t, ·)`: the action is greedy.
     pub greedy: bool,
 }
 
@@ -40,6 +40,10 @@ pub(crate) fn max_q(q: &[f64]) -> f64 {
 /// The on-line learner of Fig. 1 for standard Q-learning (eq. 5, λ cut on non-greedy actions)
 /// and MCQ-L (eq. 9).
 ///
+/// The gradient ∇Q_t is kept compact: only the entries on [`QNet::support`] of `a_t` (the
+/// selected action's network, eq. 14), so one step makes a single pass over all the weights
+/// (step 4 fused with the decay of step 6) and touches the selected network once more.
+///
 /// # References
 /// Fig. 1, eqs. 5, 9, 13, 14.
 #[derive(Clone, Debug, PartialEq)]
@@ -51,23 +55,23 @@ pub(crate) struct Fig1 {
     decay: f64,
     /// Eligibilities e_t (one per weight, Appendix A).
     e: Vec<f64>,
-    /// Scratch for ∇Q_t.
+    /// Scratch for the compact ∇Q_t.
     g: Vec<f64>,
     /// Q_{t−1} = Q(x_{t−1}, a_{t−1}) as computed at its selection.
     q_prev: f64,
 }
 
 impl Fig1 {
-    /// A learner for a network of `n_params` weights.
-    pub(crate) fn new(cfg: &AgentConfig, n_params: usize) -> Fig1 {
+    /// A learner for `net`.
+    pub(crate) fn new(cfg: &AgentConfig, net: &QNet) -> Fig1 {
         debug_assert!(cfg.rule != Rule::Qlambda);
         Fig1 {
             rule: cfg.rule,
             eta: cfg.eta,
             gamma: cfg.gamma,
             decay: cfg.gamma * cfg.lam,
-            e: vec![0.0; n_params],
-            g: vec![0.0; n_params],
+            e: vec![0.0; net.n_params()],
+            g: vec![0.0; net.support_len()],
             q_prev: 0.0,
         }
     }
@@ -77,22 +81,27 @@ impl Fig1 {
         &self.e
     }
 
-    /// Fig. 1 steps 5–6: `g = ∇Q_t` with the current (already updated) weights, then
-    /// `e_t = g + γλ e_{t−1}`, or `e_t = g` for standard Q-learning after a non-greedy action.
-    fn trace(&mut self, net: &QNet, sel: &Selection) {
-        net.gradient(sel.x, sel.action, &mut self.g); // Fig. 1 step 5
-        let decay = if self.rule == Rule::Standard && !sel.greedy {
-            0.0 // §3.1, §5.2: λ = 0 whenever a non-greedy action is performed
+    /// The decay of Fig. 1 step 6 for this selection: γλ, or 0 (a cut) for standard Q-learning
+    /// after a non-greedy action (§3.1, §5.2).
+    fn decay_for(&self, sel: &Selection) -> f64 {
+        if self.rule == Rule::Standard && !sel.greedy {
+            0.0 // λ = 0 whenever a non-greedy action is performed
         } else {
             self.decay
-        };
-        traces::accumulate(&mut self.e, &self.g, decay); // Fig. 1 step 6, eq. 13
+        }
+    }
+
+    /// Fig. 1 step 5 (`g = ∇Q_t` with the current, already updated weights) and the gradient
+    /// half of step 6: `e_t = g + γλ e_{t−1}`, where `e` already holds `γλ e_{t−1}`.
+    fn add_gradient(&mut self, net: &QNet, sel: &Selection) {
+        net.value_and_gradient_compact(sel.x, sel.action, &mut self.g); // Fig. 1 step 5
+        traces::add_compact(&mut self.e, &net.support(sel.action), &self.g); // step 6, eq. 13
     }
 
     /// The first state of a trial (t = 0): Fig. 1 steps 1, 2, 5, 6 (step 4 is skipped at t = 0).
     pub(crate) fn begin(&mut self, net: &QNet, sel: &Selection) {
         self.e.fill(0.0); // Fig. 1 step 1: e_0 = 0
-        self.trace(net, sel); // Fig. 1 steps 5–6
+        self.add_gradient(net, sel); // Fig. 1 steps 5–6: e_0 = ∇Q_0 + γλ·0
         self.q_prev = sel.q[sel.action];
     }
 
@@ -103,8 +112,12 @@ impl Fig1 {
             Rule::Standard => max_q(sel.q), // eq. 5: max_a Q(x_t, a)
             _ => sel.q[sel.action],         // eq. 9: Q_t of the action selected
         };
-        self.update(net, reward, v); // Fig. 1 step 4
-        self.trace(net, sel); // Fig. 1 steps 5–6, with w_t
+        // Fig. 1 step 4, w_t = w_{t−1} + η (r_{t−1} + γ V_t − Q_{t−1}) e_{t−1}, fused with the
+        // decay half of step 6 (e ← γλ e_{t−1}, or 0 for a cut): one pass over the weights.
+        let delta = reward + self.gamma * v - self.q_prev;
+        let decay = self.decay_for(sel);
+        traces::update_then_decay(net.params_mut(), &mut self.e, self.eta * delta, decay);
+        self.add_gradient(net, sel); // Fig. 1 steps 5–6, with w_t
         self.q_prev = sel.q[sel.action];
         1
     }
@@ -112,18 +125,16 @@ impl Fig1 {
     /// The terminal transition: Fig. 1 step 4 with `Q_t` replaced by `v_next` (0 at a terminal
     /// state, or a bootstrap value). Returns the number of weight updates applied (1).
     pub(crate) fn end(&mut self, net: &mut QNet, reward: f64, v_next: f64) -> u64 {
-        self.update(net, reward, v_next);
+        let delta = reward + self.gamma * v_next - self.q_prev;
+        traces::add_scaled(net.params_mut(), self.eta * delta, &self.e); // Fig. 1 step 4
         1
-    }
-
-    /// Fig. 1 step 4: `w_t = w_{t−1} + η (r_{t−1} + γ V_t − Q_{t−1}) e_{t−1}`.
-    fn update(&mut self, net: &mut QNet, reward: f64, v: f64) {
-        let delta = reward + self.gamma * v - self.q_prev;
-        traces::add_scaled(net.params_mut(), self.eta * delta, &self.e);
     }
 }
 
 /// The on-line learner of Fig. 2 for Q(λ) (eq. 12).
+///
+/// `∇Q_{t−1}` is stored compact with its support (the selected action's network), so steps 4
+/// and 5 are one pass over the weights.
 ///
 /// # References
 /// Fig. 2, eqs. 11, 12.
@@ -135,8 +146,11 @@ pub(crate) struct Fig2 {
     decay: f64,
     /// Eligibilities e_t = Σ_{k<t} (γλ)^{t−k} ∇Q_k (eq. 11).
     e: Vec<f64>,
-    /// ∇Q_{t−1}, stored between steps (§4: "the network output gradients ... are stored").
+    /// ∇Q_{t−1} on its support, stored between steps (§4: "the network output gradients ... are
+    /// stored").
     g_prev: Vec<f64>,
+    /// Where `g_prev` sits in the flat weight vector.
+    supp_prev: traces::Support,
     /// Q_{t−1} as computed at its selection.
     q_prev: f64,
     /// max_a Q(x_{t−1}, a) as computed at selection of a_{t−1}.
@@ -144,14 +158,15 @@ pub(crate) struct Fig2 {
 }
 
 impl Fig2 {
-    /// A learner for a network of `n_params` weights.
-    pub(crate) fn new(cfg: &AgentConfig, n_params: usize) -> Fig2 {
+    /// A learner for `net`.
+    pub(crate) fn new(cfg: &AgentConfig, net: &QNet) -> Fig2 {
         Fig2 {
             eta: cfg.eta,
             gamma: cfg.gamma,
             decay: cfg.gamma * cfg.lam,
-            e: vec![0.0; n_params],
-            g_prev: vec![0.0; n_params],
+            e: vec![0.0; net.n_params()],
+            g_prev: vec![0.0; net.support_len()],
+            supp_prev: net.support(0),
             q_prev: 0.0,
             m_prev: 0.0,
         }
@@ -162,39 +177,51 @@ impl Fig2 {
         &self.e
     }
 
+    /// Fig. 2 step 6: `∇Q_t` with the current weights, kept for the next step.
+    fn store_gradient(&mut self, net: &QNet, sel: &Selection) {
+        net.value_and_gradient_compact(sel.x, sel.action, &mut self.g_prev);
+        self.supp_prev = net.support(sel.action);
+    }
+
     /// The first state of a trial (t = 0): Fig. 2 steps 1, 2, 5, 6.
     pub(crate) fn begin(&mut self, net: &QNet, sel: &Selection) {
         self.e.fill(0.0); // Fig. 2 step 1: e_0 = 0; step 5 at t = 0 leaves e_0 = 0 (no ∇Q_{−1})
-        net.gradient(sel.x, sel.action, &mut self.g_prev); // Fig. 2 step 6: ∇Q_0
+        self.store_gradient(net, sel); // Fig. 2 step 6: ∇Q_0
         self.q_prev = sel.q[sel.action];
         self.m_prev = max_q(sel.q);
     }
 
-    /// A non-terminal transition `(r_{t−1}, x_t, a_t)`: Fig. 2 steps 4, 5, 6. Returns the number
-    /// of weight updates applied (1).
+    /// A non-terminal transition: Fig. 2 steps 4, 5, 6. Returns the updates applied (1).
     pub(crate) fn step(&mut self, net: &mut QNet, reward: f64, sel: &Selection) -> u64 {
         let m = max_q(sel.q); // max_a Q(x_t, a) with w_{t−1}
-        self.update(net, reward, m); // Fig. 2 step 4
-        traces::decay_sum(&mut self.e, &self.g_prev, self.decay); // Fig. 2 step 5
-        net.gradient(sel.x, sel.action, &mut self.g_prev); // Fig. 2 step 6, with w_t
+        self.update(net, reward, m); // Fig. 2 steps 4 and 5 (one pass)
+        self.store_gradient(net, sel); // Fig. 2 step 6, with w_t
         self.q_prev = sel.q[sel.action];
         self.m_prev = m;
         1
     }
 
     /// The terminal transition: Fig. 2 step 4 with `max_a Q_t` replaced by `m_next` (0 at a
-    /// terminal state, or a bootstrap value). Returns the number of weight updates applied (1).
+    /// terminal state, or a bootstrap value). Returns the updates applied (1).
     pub(crate) fn end(&mut self, net: &mut QNet, reward: f64, m_next: f64) -> u64 {
         self.update(net, reward, m_next);
         1
     }
 
-    /// Fig. 2 step 4 (eq. 12): `w_t = w_{t−1} + η([r + γM_t − Q_{t−1}] ∇Q_{t−1} +
-    /// [r + γM_t − M_{t−1}] e_{t−1})`.
+    /// Fig. 2 step 4, `w_t = w_{t−1} + η([r + γ M_t − Q_{t−1}] ∇Q_{t−1} + [r + γ M_t − M_{t−1}]
+    /// e_{t−1})` (eq. 12), fused with step 5, `e_t = γλ (e_{t−1} + ∇Q_{t−1})`.
     fn update(&mut self, net: &mut QNet, reward: f64, m: f64) {
         let target = reward + self.gamma * m;
         let c_g = self.eta * (target - self.q_prev);
         let c_e = self.eta * (target - self.m_prev);
-        traces::add_scaled2(net.params_mut(), c_g, &self.g_prev, c_e, &self.e);
+        traces::fig2_update(
+            net.params_mut(),
+            &mut self.e,
+            c_g,
+            c_e,
+            self.decay,
+            &self.supp_prev,
+            &self.g_prev,
+        );
     }
 }

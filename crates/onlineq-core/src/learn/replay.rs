@@ -41,7 +41,7 @@ pub(crate) struct Replay {
 
 impl Replay {
     /// A learner for a network of `n_params` weights.
-    pub(crate) fn new(cfg: &AgentConfig, n_params: usize) -> Replay {
+    pub(crate) fn new(cfg: &AgentConfig, net: &QNet) -> Replay {
         Replay {
             rule: cfg.rule,
             eta: cfg.eta,
@@ -52,7 +52,7 @@ impl Replay {
             actions: Vec::with_capacity(INITIAL_STEPS),
             rewards: Vec::with_capacity(INITIAL_STEPS),
             greedy: Vec::with_capacity(INITIAL_STEPS),
-            g: vec![0.0; n_params],
+            g: vec![0.0; net.support_len()],
             q: vec![0.0; cfg.n_actions],
         }
     }
@@ -126,8 +126,11 @@ impl Replay {
                 target = rewards[t] + gamma * ((1.0 - lam_t) * v1 + lam_t * target);
             }
             let x = &xs[t * n_in..(t + 1) * n_in];
-            let q_t = net.value_and_gradient(x, actions[t], g); // Q_t and ∇Q_t, current weights
-            traces::add_scaled(net.params_mut(), eta * (target - q_t), g); // eq. 6
+            // Q_t and ∇Q_t (on its support: the action's network) with the current weights
+            let q_t = net.value_and_gradient_compact(x, actions[t], g);
+            let support = net.support(actions[t]);
+            traces::add_scaled_compact(net.params_mut(), &support, eta * (target - q_t), g);
+            // eq. 6
         }
         n as u64
     }

@@ -1,25 +1,14 @@
 //! Eligibility-trace and weight-update arithmetic on flat parameter vectors.
 //!
-//! Every function works in place on slices of length `n_params` and allocates nothing.
-
-/// `e ← g + decay · e`, the eligibility recursion with `decay = γλ` (use `decay = 0` for the λ cut
-/// of standard Q-learning).
-///
-/// # References
-/// eq. 13, Fig. 1 step 6, eq. 14 (networks of other actions: `g = 0`, so `e ← γλ e`).
-#[inline]
-pub fn accumulate(e: &mut [f64], g: &[f64], decay: f64) {
-    debug_assert_eq!(e.len(), g.len());
-    for (ei, gi) in e.iter_mut().zip(g) {
-        *ei = gi + decay * *ei;
-    }
-}
+//! Every function works in place on slices of length `n_params` and allocates nothing. The
+//! dense passes are compiled for AVX2 too and chosen at run time (`multiversion`); lane-wise
+//! arithmetic without FMA contraction gives the same bits on every path.
 
 /// `w ← w + c · e`, the TD update with `c = η δ`.
 ///
 /// # References
 /// eqs. 5 and 9, Fig. 1 step 4; eq. 6 (with `e = ∇Q_t`).
-#[inline]
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))]
 pub fn add_scaled(w: &mut [f64], c: f64, e: &[f64]) {
     debug_assert_eq!(w.len(), e.len());
     for (wi, ei) in w.iter_mut().zip(e) {
@@ -27,47 +16,147 @@ pub fn add_scaled(w: &mut [f64], c: f64, e: &[f64]) {
     }
 }
 
-/// `w ← w + c_g · g + c_e · e`, the two-error Q(λ) update.
+/// Index ranges of a compact gradient inside the flat parameter vector ([`QNet::support`]).
 ///
-/// # References
-/// eq. 12, Fig. 2 step 4.
-#[inline]
-pub fn add_scaled2(w: &mut [f64], c_g: f64, g: &[f64], c_e: f64, e: &[f64]) {
-    debug_assert_eq!(w.len(), g.len());
+/// [`QNet::support`]: crate::learn::QNet::support
+pub type Support = [std::ops::Range<usize>; 4];
+
+/// Fig. 1 steps 4 and the decay half of step 6 in one pass: `w ← w + c·e`, then `e ← decay·e`.
+/// Adding the new gradient ([`add_compact`]) afterwards gives exactly `e ← ∇Q + decay·e`.
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))]
+pub fn update_then_decay(w: &mut [f64], e: &mut [f64], c: f64, decay: f64) {
     debug_assert_eq!(w.len(), e.len());
-    for ((wi, gi), ei) in w.iter_mut().zip(g).zip(e) {
-        *wi += c_g * gi + c_e * ei;
+    for (wi, ei) in w.iter_mut().zip(e.iter_mut()) {
+        *wi += c * *ei;
+        *ei *= decay;
     }
 }
 
-/// `e ← decay · (e + g)`, the Q(λ) trace that lags one step behind the gradient.
-///
-/// # References
-/// Fig. 2 step 5, eq. 11 (sum only up to t − 1).
+/// `e[support] ← g + e[support]` for a compact gradient `g` (eq. 13's `∇Q_t + γλ e_{t−1}` once
+/// `e` holds `γλ e_{t−1}`).
 #[inline]
-pub fn decay_sum(e: &mut [f64], g: &[f64], decay: f64) {
-    debug_assert_eq!(e.len(), g.len());
-    for (ei, gi) in e.iter_mut().zip(g) {
-        *ei = decay * (*ei + gi);
+pub fn add_compact(e: &mut [f64], support: &Support, g: &[f64]) {
+    let mut k = 0;
+    for r in support {
+        for (ei, gi) in e[r.clone()].iter_mut().zip(&g[k..k + r.len()]) {
+            *ei += gi; // = g + e: IEEE addition commutes exactly
+        }
+        k += r.len();
+    }
+}
+
+/// `w[support] ← w[support] + c·g` for a compact gradient `g` (eq. 6, one replayed pair).
+#[inline]
+pub fn add_scaled_compact(w: &mut [f64], support: &Support, c: f64, g: &[f64]) {
+    let mut k = 0;
+    for r in support {
+        for (wi, gi) in w[r.clone()].iter_mut().zip(&g[k..k + r.len()]) {
+            *wi += c * gi;
+        }
+        k += r.len();
+    }
+}
+
+/// Fig. 2 steps 4 and 5 in one pass, with a compact `∇Q_{t−1}` on `support`:
+/// `w ← w + c_g·∇Q_{t−1} + c_e·e`, then `e ← decay·(e + ∇Q_{t−1})` (eq. 12, eq. 11's trace).
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))]
+pub fn fig2_update(
+    w: &mut [f64],
+    e: &mut [f64],
+    c_g: f64,
+    c_e: f64,
+    decay: f64,
+    support: &Support,
+    g: &[f64],
+) {
+    let mut start = 0;
+    let mut k = 0;
+    for r in support {
+        // outside the support ∇Q_{t−1} = 0
+        for (wi, ei) in w[start..r.start]
+            .iter_mut()
+            .zip(e[start..r.start].iter_mut())
+        {
+            *wi += c_e * *ei;
+            *ei *= decay;
+        }
+        let gr = &g[k..k + r.len()];
+        for ((wi, ei), gi) in w[r.clone()].iter_mut().zip(e[r.clone()].iter_mut()).zip(gr) {
+            *wi += c_g * gi + c_e * *ei;
+            *ei = decay * (*ei + gi);
+        }
+        k += r.len();
+        start = r.end;
+    }
+    let n = w.len();
+    for (wi, ei) in w[start..n].iter_mut().zip(e[start..n].iter_mut()) {
+        *wi += c_e * *ei;
+        *ei *= decay;
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rng::Rng;
 
+    fn random(rng: &mut Rng, n: usize) -> Vec<f64> {
+        (0..n).map(|_| rng.range(-1.0, 1.0)).collect()
+    }
+
+    /// A full-length vector with the compact `g` scattered onto `support`, zeros elsewhere.
+    fn scatter(n: usize, support: &Support, g: &[f64]) -> Vec<f64> {
+        let mut full = vec![0.0; n];
+        let mut k = 0;
+        for r in support {
+            full[r.clone()].copy_from_slice(&g[k..k + r.len()]);
+            k += r.len();
+        }
+        full
+    }
+
+    /// The fused, compact passes give exactly the bits of the dense textbook formulas
+    /// (eq. 13, Fig. 1 steps 4 and 6, Fig. 2 steps 4 and 5, eq. 6).
     #[test]
-    fn arithmetic_is_elementwise() {
-        let mut e = [1.0, 2.0];
-        accumulate(&mut e, &[0.5, -1.0], 0.5);
-        assert_eq!(e, [1.0, 0.0]);
-        let mut w = [0.0, 1.0];
-        add_scaled(&mut w, 2.0, &[1.0, -1.0]);
-        assert_eq!(w, [2.0, -1.0]);
-        add_scaled2(&mut w, 1.0, &[1.0, 1.0], -1.0, &[0.5, 0.5]);
-        assert_eq!(w, [2.5, -0.5]);
-        let mut e = [1.0, 3.0];
-        decay_sum(&mut e, &[1.0, 1.0], 0.25);
-        assert_eq!(e, [0.5, 1.0]);
+    fn fused_compact_passes_equal_the_dense_formulas_bit_for_bit() {
+        let mut rng = Rng::from_seed(3);
+        let n = 40;
+        let support: Support = [3..11, 17..19, 25..27, 33..34];
+        let m: usize = support.iter().map(|r| r.len()).sum();
+        for _ in 0..50 {
+            let (w0, e0, g) = (
+                random(&mut rng, n),
+                random(&mut rng, n),
+                random(&mut rng, m),
+            );
+            let gf = scatter(n, &support, &g);
+            let (c, c_g, c_e, d) = (rng.range(-2.0, 2.0), rng.uniform(), rng.uniform(), 0.6);
+            // Fig. 1: w += c e; e = g + d e
+            let (mut w, mut e) = (w0.clone(), e0.clone());
+            update_then_decay(&mut w, &mut e, c, d);
+            add_compact(&mut e, &support, &g);
+            for i in 0..n {
+                assert_eq!(w[i], w0[i] + c * e0[i]);
+                assert_eq!(e[i], gf[i] + d * e0[i]);
+            }
+            // Fig. 2: w += c_g g + c_e e; e = d (e + g)
+            let (mut w, mut e) = (w0.clone(), e0.clone());
+            fig2_update(&mut w, &mut e, c_g, c_e, d, &support, &g);
+            for i in 0..n {
+                assert_eq!(w[i], w0[i] + (c_g * gf[i] + c_e * e0[i]));
+                assert_eq!(e[i], d * (e0[i] + gf[i]));
+            }
+            // eq. 6: w += c g
+            let mut w = w0.clone();
+            add_scaled_compact(&mut w, &support, c, &g);
+            for i in 0..n {
+                assert_eq!(w[i], w0[i] + c * gf[i]);
+            }
+            let mut w = w0.clone();
+            add_scaled(&mut w, c, &e0);
+            for i in 0..n {
+                assert_eq!(w[i], w0[i] + c * e0[i]);
+            }
+        }
     }
 }

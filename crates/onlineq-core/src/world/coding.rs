@@ -15,11 +15,14 @@ pub fn sigmoid(z: f64) -> f64 {
     1.0 / (1.0 + (-z).exp())
 }
 
+pub(crate) use crate::fastmath::sigmoid_in_place;
+
 /// Codes the raw readings `raw` (`n_rays` ranges, goal distance, goal angle in radians) into
 /// `out` (`c.n_inputs(n_rays)` values in [0, 1]), in this order:
 /// for each ray i, for each range centre c_j: σ((c_j − `raw[i]`) / (c_j · range_scale_ratio));
 /// for each distance centre: σ((c_j − d) / (c_j · distance_scale_ratio));
 /// for each angle centre (radians): σ((θ − c_j) / s), s = angle_scale_deg in radians.
+/// σ is [`crate::fastmath::sigmoid`] (within a few ulp of [`sigmoid`]; see `docs/performance.md`).
 ///
 /// # Panics
 /// If `raw.len() != n_rays + 2` or `out.len() != c.n_inputs(n_rays)`.
@@ -40,21 +43,22 @@ pub fn code(c: &CodingConfig, n_rays: usize, raw: &[f64], out: &mut [f64]) {
     let mut k = 0;
     for &range in &raw[..n_rays] {
         for &cj in &c.range_centres {
-            out[k] = sigmoid((cj - range) / (cj * c.range_scale_ratio));
+            out[k] = (cj - range) / (cj * c.range_scale_ratio);
             k += 1;
         }
     }
     let d = raw[n_rays];
     for &cj in &c.distance_centres {
-        out[k] = sigmoid((cj - d) / (cj * c.distance_scale_ratio));
+        out[k] = (cj - d) / (cj * c.distance_scale_ratio);
         k += 1;
     }
     let theta = raw[n_rays + 1];
     let s = c.angle_scale_deg.to_radians();
     for &cj in &c.angle_centres_deg {
-        out[k] = sigmoid((theta - cj.to_radians()) / s);
+        out[k] = (theta - cj.to_radians()) / s;
         k += 1;
     }
+    sigmoid_in_place(out);
 }
 
 #[cfg(test)]

@@ -13,6 +13,22 @@ use std::f64::consts::{PI, TAU};
 /// Relative slack on bounding-circle rejects so that rounding never skips a tangent hit.
 const BOUND_SLACK: f64 = 1e-9;
 
+/// A bounding radius `r` widened by [`BOUND_SLACK`] for the rejects.
+#[inline]
+pub(crate) fn may_reach_radius(r: f64) -> f64 {
+    r * (1.0 + BOUND_SLACK) + BOUND_SLACK
+}
+
+/// Vertex `i + 1` of a polygon of `n` vertices, wrapping to 0 (a compare, not an integer division).
+#[inline(always)]
+fn next(verts: &[[f64; 2]], i: usize) -> [f64; 2] {
+    if i + 1 == verts.len() {
+        verts[0]
+    } else {
+        verts[i + 1]
+    }
+}
+
 /// `a − b`.
 #[inline]
 pub fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
@@ -44,10 +60,25 @@ pub fn orient(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     cross(sub(a, o), sub(b, o))
 }
 
+/// `x.rem_euclid(2π)`, bit for bit, without the `fmod` call for x ∈ (−2π, 4π): there `fmod` is
+/// x, x − 2π (exact by Sterbenz's lemma) or x followed by + 2π.
+#[inline]
+fn rem_tau(x: f64) -> f64 {
+    if (0.0..TAU).contains(&x) {
+        x
+    } else if (TAU..2.0 * TAU).contains(&x) {
+        x - TAU
+    } else if x < 0.0 && x > -TAU {
+        x + TAU
+    } else {
+        x.rem_euclid(TAU)
+    }
+}
+
 /// Angle wrapped to (−π, π] (exactly −π maps to +π).
 #[inline]
 pub fn wrap_pi(a: f64) -> f64 {
-    let w = (a + PI).rem_euclid(TAU) - PI;
+    let w = rem_tau(a + PI) - PI;
     if w <= -PI {
         PI
     } else {
@@ -58,7 +89,7 @@ pub fn wrap_pi(a: f64) -> f64 {
 /// Angle wrapped to [0, 2π).
 #[inline]
 pub fn wrap_two_pi(a: f64) -> f64 {
-    let w = a.rem_euclid(TAU);
+    let w = rem_tau(a);
     if w >= TAU {
         0.0
     } else {
@@ -97,7 +128,7 @@ pub fn convex_hull(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
 /// Whether `p` is inside or on the boundary of the convex counter-clockwise polygon `verts`.
 pub fn point_in_convex_polygon(p: [f64; 2], verts: &[[f64; 2]]) -> bool {
     let n = verts.len();
-    (0..n).all(|i| orient(verts[i], verts[(i + 1) % n], p) >= 0.0)
+    (0..n).all(|i| orient(verts[i], next(verts, i), p) >= 0.0)
 }
 
 /// Distance from `p` to the segment `a`–`b`.
@@ -122,7 +153,7 @@ pub fn dist_point_obstacle(p: [f64; 2], obs: &Obstacle) -> f64 {
             }
             let n = vertices.len();
             (0..n)
-                .map(|i| dist_point_segment(p, vertices[i], vertices[(i + 1) % n]))
+                .map(|i| dist_point_segment(p, vertices[i], next(vertices, i)))
                 .fold(f64::INFINITY, f64::min)
         }
     }
@@ -167,7 +198,7 @@ pub fn ray_circle(o: [f64; 2], d: [f64; 2], c: [f64; 2], r: f64) -> Option<f64> 
 /// (a cheap, conservative reject).
 #[inline]
 fn may_reach(o: [f64; 2], d: [f64; 2], c: [f64; 2], r: f64, limit: f64) -> bool {
-    let r = r * (1.0 + BOUND_SLACK) + BOUND_SLACK;
+    let r = may_reach_radius(r);
     let w = sub(c, o);
     let tc = dot(w, d);
     let perp2 = dot(w, w) - tc * tc;
@@ -205,7 +236,7 @@ pub fn ray_obstacle(o: [f64; 2], d: [f64; 2], obs: &Obstacle, limit: f64) -> Opt
             }
             let n = vertices.len();
             (0..n)
-                .filter_map(|i| ray_segment(o, d, vertices[i], vertices[(i + 1) % n]))
+                .filter_map(|i| ray_segment(o, d, vertices[i], next(vertices, i)))
                 .reduce(f64::min)
         }
     }
@@ -288,7 +319,7 @@ pub fn first_contact(
                 }
                 let n = vertices.len();
                 (0..n)
-                    .filter_map(|i| ray_capsule(p, dir, vertices[i], vertices[(i + 1) % n], radius))
+                    .filter_map(|i| ray_capsule(p, dir, vertices[i], next(vertices, i), radius))
                     .reduce(f64::min)
             }
         };

@@ -8,7 +8,9 @@
 //! - [`room`]: obstacles, poses, rooms and their seeded generation;
 //! - [`sensors`]: the raw sensor readings (ranges, goal distance, goal angle);
 //! - [`coding`]: the sigmoidal coarse coding of the readings into network inputs;
-//! - [`sim`]: actions, payoffs and the [`World`] state machine of one trial.
+//! - [`sim`]: actions, payoffs and the [`World`] state machine of one trial;
+//! - `scene` (private): the room and coding constants laid out once per room for `World`'s hot
+//!   path, bit-for-bit equal to the plain functions above.
 //!
 //! The full specification is in `docs/world.md`.
 //!
@@ -19,6 +21,7 @@ pub mod coding;
 pub mod config;
 pub mod geometry;
 pub mod room;
+mod scene;
 pub mod sensors;
 pub mod sim;
 

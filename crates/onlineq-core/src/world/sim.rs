@@ -5,11 +5,10 @@
 //! §5.1: the robot acts "until an action results in a collision with an obstacle, arriving at the
 //! goal, or a timeout"; §5.2: the six actions and the final payoffs.
 
-use super::coding::code;
 use super::config::WorldConfig;
-use super::geometry::{dist, first_contact, wrap_two_pi};
+use super::geometry::{first_contact, wrap_two_pi};
 use super::room::{Pose, Room};
-use super::sensors::sense;
+use super::scene::Scene;
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 
@@ -100,7 +99,9 @@ pub fn payoff(cfg: &WorldConfig, outcome: Outcome, d_goal: f64) -> f64 {
 /// The state of one trial: the room, the robot's pose, the steps taken and the outcome so far.
 ///
 /// The raw sensor readings are kept up to date in a buffer allocated once in [`World::new`], so
-/// stepping, sensing and observing never allocate.
+/// stepping, sensing and observing never allocate. The room's geometry is laid out for the hot
+/// path once per room (`scene.rs`, reusing its buffers); results are bit-for-bit those of
+/// [`step_pose`], [`sense`](super::sensors::sense) and [`code`](super::coding::code).
 ///
 /// # References
 /// §5.1 (one room per trial), §5.2 (actions, timeout, payoffs).
@@ -112,6 +113,18 @@ pub struct World {
     steps: u32,
     outcome: Outcome,
     raw: Vec<f64>,
+    /// The pose `raw` was read at.
+    sensed: Pose,
+    scene: Scene,
+}
+
+/// A pose that matches no real pose (NaN), so that the next refresh reads the sensors.
+fn unsensed() -> Pose {
+    Pose {
+        x: f64::NAN,
+        y: f64::NAN,
+        heading: f64::NAN,
+    }
 }
 
 impl World {
@@ -120,6 +133,8 @@ impl World {
         cfg.validate()?;
         room.validate(&cfg)?;
         let raw = vec![0.0; cfg.n_raw()];
+        let mut scene = Scene::new(&cfg);
+        scene.set_room(&room);
         let mut w = World {
             pose: room.start,
             cfg,
@@ -127,6 +142,8 @@ impl World {
             steps: 0,
             outcome: Outcome::Running,
             raw,
+            sensed: unsensed(),
+            scene,
         };
         w.refresh();
         Ok(w)
@@ -135,7 +152,9 @@ impl World {
     /// Starts a new trial in `room`: pose = `room.start`, 0 steps, Running.
     pub fn reset(&mut self, room: Room) {
         self.pose = room.start;
+        self.scene.set_room(&room);
         self.room = room;
+        self.sensed = unsensed();
         self.steps = 0;
         self.outcome = Outcome::Running;
         self.refresh();
@@ -143,7 +162,40 @@ impl World {
 
     /// Re-reads the sensors at the current pose.
     fn refresh(&mut self) {
-        sense(&self.cfg, &self.room, &self.pose, &mut self.raw);
+        let p = self.pose;
+        // A "stay" action without a turn leaves the readings as they are.
+        let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
+        let s = self.sensed;
+        if same(p.x, s.x) && same(p.y, s.y) && same(p.heading, s.heading) {
+            return;
+        }
+        self.scene
+            .sense(&self.room, p.position(), p.heading, &mut self.raw);
+        self.sensed = p;
+    }
+
+    /// [`step_pose`] on the precomputed scene.
+    fn step_pose(&self, action: usize) -> (Pose, bool) {
+        let (cfg, pose) = (&self.cfg, &self.pose);
+        let turn = [cfg.turn_deg, 0.0, -cfg.turn_deg][action % 3].to_radians();
+        let heading = wrap_two_pi(pose.heading + turn);
+        let turned = Pose { heading, ..*pose };
+        if action >= 3 {
+            return (turned, false);
+        }
+        let dir = self.scene.direction(heading);
+        let p = pose.position();
+        let len = cfg.move_distance;
+        let (t, crashed) = match self.scene.first_contact(p, dir, len) {
+            Some(t) => (t, true),
+            None => (len, false),
+        };
+        let moved = Pose {
+            x: p[0] + t * dir[0],
+            y: p[1] + t * dir[1],
+            heading,
+        };
+        (moved, crashed)
     }
 
     /// Takes `action`: moves ([`step_pose`]), counts the step, then ends the trial with Crash (payoff
@@ -166,10 +218,12 @@ impl World {
                 self.outcome, self.steps
             )));
         }
-        let (pose, crashed) = step_pose(&self.cfg, &self.room, &self.pose, action);
+        let (pose, crashed) = self.step_pose(action);
         self.pose = pose;
         self.steps += 1;
-        let d_goal = dist(pose.position(), self.room.goal);
+        self.refresh();
+        // |p − goal|: the same hypot as the goal-distance reading just taken.
+        let d_goal = self.raw[self.cfg.ray_angles_deg.len()];
         self.outcome = if crashed {
             Outcome::Crash
         } else if d_goal <= self.cfg.goal_radius {
@@ -179,7 +233,6 @@ impl World {
         } else {
             Outcome::Running
         };
-        self.refresh();
         Ok(StepResult {
             outcome: self.outcome,
             payoff: payoff(&self.cfg, self.outcome, d_goal),
@@ -199,12 +252,7 @@ impl World {
     /// # Panics
     /// If `out.len() != config().n_inputs()`.
     pub fn observe(&self, out: &mut [f64]) {
-        code(
-            &self.cfg.coding,
-            self.cfg.ray_angles_deg.len(),
-            &self.raw,
-            out,
-        );
+        self.scene.code(&self.raw, out);
     }
 
     /// The robot's pose.
@@ -249,7 +297,10 @@ impl World {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::world::coding::code;
+    use crate::world::geometry::dist;
     use crate::world::room::Obstacle;
+    use crate::world::sensors::sense;
     use std::f64::consts::PI;
 
     fn empty_room(goal: [f64; 2]) -> Room {

@@ -1,0 +1,147 @@
+//! The one fast sigmoid of onlineq, shared by the coarse coding (§5.2) and every network unit
+//! (eq. 16): branch-free, so that loops over it vectorise, and within a few ulp of the libm
+//! formula `1/(1 + exp(−z))`.
+//!
+//! σ(z) for |z| ≤ [`EXP_DOMAIN`]: −z = k·ln 2 + r, |r| ≤ ln 2 / 2 (Cody–Waite split of ln 2),
+//! e^r = (Q(r²) + r·P(r²)) / (Q(r²) − r·P(r²)) with Cephes' `exp` rational approximation
+//! (relative error ≤ 2.2·10⁻¹⁶), 2^k built in the exponent bits, and
+//! σ = (Q − rP) / ((Q − rP) + 2^k·(Q + rP)): one division. Outside the domain, and for NaN,
+//! the libm formula is used. This is the only place where onlineq's arithmetic differs from a
+//! libm-based implementation (by ≤ 2ε absolute, 8ε relative; the NumPy cross-checks use a 1e-9
+//! tolerance). See `docs/performance.md`.
+
+/// Largest |z| for which the fast path is used (2^k stays a normal number).
+pub const EXP_DOMAIN: f64 = 708.0;
+
+/// The logistic sigmoid by the textbook formula with libm's `exp` (the reference).
+///
+/// # References
+/// eq. 16, §5.2 (f(σ) = 1/(1 + e^(−σ))).
+#[inline]
+pub fn sigmoid_libm(z: f64) -> f64 {
+    1.0 / (1.0 + (-z).exp())
+}
+
+/// σ(z) on |z| ≤ [`EXP_DOMAIN`] (see the module docs); no branches.
+#[inline(always)]
+#[allow(clippy::excessive_precision)] // the published digits of the constants
+fn sigmoid_core(z: f64) -> f64 {
+    const LOG2E: f64 = std::f64::consts::LOG2_E;
+    // 1.5·2^52: adding it rounds to an integer, kept in the low mantissa bits.
+    const SHIFT: f64 = 6_755_399_441_055_744.0;
+    // ln 2 = LN2_HI + LN2_LO, LN2_HI with 21 trailing zero bits so that k·LN2_HI is exact.
+    const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1; // 0x3fe62e42fee00000
+    const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10; // 0x3dea39ef35793c76
+    const P: [f64; 3] = [
+        1.261_771_930_748_105_908_78e-4,
+        3.029_944_077_074_419_613_00e-2,
+        9.999_999_999_999_999_999_10e-1,
+    ];
+    const Q: [f64; 4] = [
+        3.001_985_051_386_644_550_42e-6,
+        2.524_483_403_496_841_041_92e-3,
+        2.272_655_482_081_550_287_66e-1,
+        2.000_000_000_000_000_000_09e0,
+    ];
+    let x = -z;
+    let t = x * LOG2E + SHIFT;
+    let kf = t - SHIFT;
+    let r = (x - kf * LN2_HI) - kf * LN2_LO;
+    let rr = r * r;
+    let rp = r * ((P[0] * rr + P[1]) * rr + P[2]);
+    let q = ((Q[0] * rr + Q[1]) * rr + Q[2]) * rr + Q[3];
+    let k = t.to_bits().wrapping_sub(SHIFT.to_bits());
+    let scale = f64::from_bits(k.wrapping_add(1023) << 52);
+    let (num, den) = (q - rp, q + rp);
+    num / (num + scale * den)
+}
+
+/// The logistic sigmoid f(z) = 1/(1 + e^(−z)) of every unit: the fast path on |z| ≤ 708, the
+/// libm formula elsewhere. Gives exactly the values of [`sigmoid_in_place`].
+///
+/// # References
+/// eq. 16, §5.2.
+#[inline(always)]
+pub fn sigmoid(z: f64) -> f64 {
+    if z.abs() <= EXP_DOMAIN {
+        sigmoid_core(z)
+    } else {
+        sigmoid_libm(z)
+    }
+}
+
+/// Replaces every z in `buf` by [`sigmoid`]`(z)`: one vectorised loop when every |z| ≤ 708 (the
+/// usual case), element by element otherwise. Compiled for AVX2 too and chosen at run time;
+/// lane-wise arithmetic without FMA contraction gives the same bits on every path.
+///
+/// # References
+/// eq. 16, §5.2.
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))]
+pub fn sigmoid_in_place(buf: &mut [f64]) {
+    if buf.iter().fold(true, |ok, z| ok & (z.abs() <= EXP_DOMAIN)) {
+        for z in buf.iter_mut() {
+            *z = sigmoid_core(*z);
+        }
+    } else {
+        for z in buf.iter_mut() {
+            *z = sigmoid(*z);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fast_sigmoid_is_within_a_few_ulp_of_libm() {
+        let mut rng = crate::rng::Rng::from_seed(5);
+        let (mut worst_abs, mut worst_rel) = (0.0f64, 0.0f64);
+        for i in 0..300_000 {
+            let z = match i % 3 {
+                0 => rng.range(-EXP_DOMAIN, EXP_DOMAIN),
+                1 => rng.range(-40.0, 40.0),
+                _ => rng.range(-1.0, 1.0),
+            };
+            let (a, b) = (sigmoid(z), sigmoid_libm(z));
+            worst_abs = worst_abs.max((a - b).abs());
+            worst_rel = worst_rel.max(((a - b) / b).abs());
+        }
+        assert!(
+            worst_abs <= 2.0 * f64::EPSILON,
+            "max abs error {worst_abs:e}"
+        );
+        assert!(
+            worst_rel <= 8.0 * f64::EPSILON,
+            "max rel error {worst_rel:e}"
+        );
+    }
+
+    #[test]
+    fn edge_cases_and_the_slice_form_agree_with_the_scalar_form() {
+        assert_eq!(sigmoid(0.0), 0.5);
+        assert_eq!(sigmoid(-0.0), 0.5);
+        assert_eq!(sigmoid(800.0), 1.0);
+        assert_eq!(sigmoid(-800.0), sigmoid_libm(-800.0));
+        assert!(sigmoid(f64::NAN).is_nan());
+        let zs = [
+            0.0,
+            3.0,
+            -800.0,
+            800.0,
+            f64::NAN,
+            -3.0,
+            707.9,
+            -707.9,
+            1e-300,
+        ];
+        let mut buf = zs;
+        sigmoid_in_place(&mut buf);
+        for (z, s) in zs.iter().zip(buf) {
+            assert!(s == sigmoid(*z) || (s.is_nan() && z.is_nan()), "z = {z}");
+        }
+        let mut small = [0.25, -0.5, 2.0];
+        sigmoid_in_place(&mut small);
+        assert_eq!(small, [sigmoid(0.25), sigmoid(-0.5), sigmoid(2.0)]);
+    }
+}
