@@ -19,9 +19,10 @@ fn bench_trace_pass(c: &mut Criterion) {
     let mut e: Vec<f64> = (0..n).map(|_| rng.range(-0.1, 0.1)).collect();
     c.bench_function("trace/update+decay/510", |b| {
         b.iter(|| {
+            let (c, d) = (black_box(1e-3), black_box(0.9999));
             for (wi, ei) in w.iter_mut().zip(e.iter_mut()) {
-                *wi += black_box(1e-3) * *ei;
-                *ei *= black_box(0.9999);
+                *wi += c * *ei;
+                *ei *= d;
             }
             black_box(w[0])
         })

@@ -59,6 +59,12 @@ const FAST_HIDDEN: usize = 64;
 /// [`sigmoid_in_place`].
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))]
 fn pre_activations(w: &[f64], b: &[f64], x: &[f64], o: &mut [f64]) {
+    // The paper's input size gets a copy with the length known at compile time (fully unrolled);
+    // the arithmetic is the same.
+    if let Ok(x26) = <&[f64; 26]>::try_from(x) {
+        rows_fixed::<26>(w, b, x26, o);
+        return;
+    }
     let n = x.len();
     let mut j = 0;
     while j + 4 <= o.len() {
@@ -71,6 +77,24 @@ fn pre_activations(w: &[f64], b: &[f64], x: &[f64], o: &mut [f64]) {
     }
     if j < o.len() {
         row_block::<1>(&w[j * n..(j + 1) * n], &b[j..j + 1], x, &mut o[j..j + 1]);
+    }
+}
+
+/// [`pre_activations`] for inputs of a length `N` known at compile time, one row at a time.
+#[inline(always)]
+fn rows_fixed<const N: usize>(w: &[f64], b: &[f64], x: &[f64; N], o: &mut [f64]) {
+    let m4 = N - N % 4;
+    for (j, (oj, row)) in o.iter_mut().zip(w.chunks_exact(N)).enumerate() {
+        let row: &[f64; N] = row.try_into().expect("rows of N weights");
+        let mut acc = [0.0; 4];
+        let mut k = 0;
+        while k < m4 {
+            for l in 0..4 {
+                acc[l] += row[k + l] * x[k + l];
+            }
+            k += 4;
+        }
+        *oj = b[j] + finish(acc, &row[m4..], &x[m4..]);
     }
 }
 
