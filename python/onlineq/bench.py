@@ -9,6 +9,8 @@ Rows:
 - NumPy reference: the reference world + reference agent doing the same training work.
 - peak RSS: of a training process at two trial counts (flat = O(weights)).
 - sweep throughput: training runs per second with 1 and 2 worker processes.
+- Ray overhead: the same small sweep (`run_sweep`, 2 workers) on Ray vs local processes; the
+  Ray figure includes starting and stopping the local Ray instance, which is reported apart.
 """
 
 from __future__ import annotations
@@ -113,7 +115,36 @@ def _sweep_seconds(workers: int, runs: int, trials: int) -> float:
         return time.perf_counter() - t0
 
 
-def measure(repeat: int = 5, quick: bool = False) -> dict[str, Any]:
+def _sweep_backend_seconds(backend: str, runs: int, trials: int) -> float:
+    import tempfile
+
+    from .experiments.runner import run_sweep
+    from .experiments.sweep import SweepConfig
+
+    base = TrainConfig(trials=trials, t_trials=trials // 2)
+    sweep = SweepConfig(name="bench", base=base, grid={"eta": [0.5 + k for k in range(runs)]})
+    with tempfile.TemporaryDirectory() as d:
+        t0 = time.perf_counter()
+        run_sweep(sweep, d, backend=backend, workers=2, progress=False)
+        return time.perf_counter() - t0
+
+
+def _ray_init_seconds() -> float:
+    import ray
+
+    t0 = time.perf_counter()
+    ray.init(
+        num_cpus=2,
+        include_dashboard=False,
+        _node_ip_address="127.0.0.1",
+        log_to_driver=False,
+        configure_logging=False,
+    )
+    ray.shutdown()
+    return time.perf_counter() - t0
+
+
+def measure(repeat: int = 5, quick: bool = False, ray: bool = True) -> dict[str, Any]:
     """Every figure of the table, as a dict (see the module docstring)."""
     scale = 0.2 if quick else 1.0
     n_world = int(400_000 * scale)
@@ -148,6 +179,26 @@ def measure(repeat: int = 5, quick: bool = False) -> dict[str, Any]:
         "2": runs[0] / statistics.median(s2),
     }
     out["parallel_efficiency"] = statistics.median(s1) / (2 * statistics.median(s2))
+    if ray:
+        try:
+            import ray as _ray  # noqa: F401
+        except ImportError:
+            ray = False
+    if ray:
+        n_runs, n_trials = (6, 2000) if quick else (8, 10_000)
+        local = [_sweep_backend_seconds("local", n_runs, n_trials) for _ in range(2)]
+        on_ray = [_sweep_backend_seconds("ray", n_runs, n_trials) for _ in range(2)]
+        init = statistics.median([_ray_init_seconds() for _ in range(2)])
+        lo, ra = statistics.median(local), statistics.median(on_ray)
+        out["ray"] = {
+            "runs": n_runs,
+            "trials": n_trials,
+            "local_s": lo,
+            "ray_s": ra,
+            "ray_init_s": init,
+            "overhead": ra / lo - 1,
+            "overhead_excluding_init": (ra - init) / lo - 1,
+        }
     out["ru_maxrss_self_kib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return out
 
@@ -186,7 +237,7 @@ def main(args: argparse.Namespace) -> int:
     """`onlineq bench`."""
     if args.repeat < 1:
         raise ValueError(f"--repeat = {args.repeat}: must be >= 1")
-    m = measure(repeat=args.repeat, quick=args.quick)
+    m = measure(repeat=args.repeat, quick=args.quick, ray=not args.no_ray)
     print(format_table(m))
     if args.json_out:
         with open(args.json_out, "w") as f:

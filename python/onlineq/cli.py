@@ -196,6 +196,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--repeat", type=int, default=5, help="measurements per figure")
     p.add_argument("--json", dest="json_out", default=None, help="also write the figures here")
     p.add_argument("--quick", action="store_true", help="smaller workloads")
+    p.add_argument("--no-ray", action="store_true", help="skip the Ray vs local comparison")
     p.set_defaults(func=_bench)
 
     try:

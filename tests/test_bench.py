@@ -1,0 +1,47 @@
+"""Smoke test of `onlineq bench` with tiny workloads: every figure is produced, positive and
+finite, and every row of issue 5's table appears. (No assertion on speed: that is the bench's
+job, not a test's.)"""
+
+from __future__ import annotations
+
+import math
+
+from onlineq import bench
+
+
+def test_bench_pieces_measure_and_the_table_has_every_row():
+    m = {
+        "repeat": 1,
+        "quick": True,
+        "cores": 2,
+        "world_step_ns": bench._stats([bench._world_ns(2000)]),
+        "learner_step_ns": {
+            f"{mode}-{rule}": bench._stats([bench._learner_ns(rule, mode, 2000)])
+            for mode in ("online", "replay")
+            for rule in ("standard", "mcql", "qlambda")
+        },
+        "train_step_ns": bench._stats([bench._train_ns(20)[0]]),
+        "reference_step_ns": bench._stats([bench._reference_ns(50)]),
+        "peak_rss_kib": {"100": bench._peak_rss_kib(100)},
+        "sweep_runs_per_s": {"1": 1.0, "2": 1.9},
+        "parallel_efficiency": 0.95,
+    }
+    m["speedup_vs_reference"] = m["reference_step_ns"]["median"] / m["train_step_ns"]["median"]
+    values = [m["world_step_ns"]["median"], m["train_step_ns"]["median"]]
+    values += [s["median"] for s in m["learner_step_ns"].values()]
+    assert all(math.isfinite(v) and v > 0 for v in values)
+    assert m["speedup_vs_reference"] > 1  # the NumPy oracle is the slow one
+    assert m["peak_rss_kib"]["100"] > 10_000  # a real process: at least the interpreter
+    table = bench.format_table(m)
+    for row in (
+        "world step",
+        "on-line step, mcql",
+        "replayed pair, qlambda",
+        "training step",
+        "NumPy reference",
+        "speed-up",
+        "peak RSS",
+        "sweep throughput",
+        "parallel efficiency",
+    ):
+        assert row in table, row
