@@ -25,7 +25,22 @@ __all__ = [
     "WorldConfig",
 ]
 
-_STRICT = ConfigDict(extra="forbid", frozen=True, validate_default=True, allow_inf_nan=False)
+_STRICT = ConfigDict(
+    extra="forbid", frozen=True, validate_default=True, allow_inf_nan=False, strict=True
+)
+"""Unknown keys, NaN/inf and values of the wrong type (``"2"`` or ``True`` for a number, ``"yes"``
+for a flag) are errors: a config is never silently coerced (ints are accepted for floats)."""
+
+MAX_OBSTACLES = 100_000
+"""Most obstacles per room (as `onlineq_core::world::config::MAX_OBSTACLES`)."""
+MAX_POLYGON_POINTS = 1_000
+"""Most points per polygon obstacle (as `onlineq_core::world::config::MAX_POLYGON_POINTS`)."""
+MAX_ROOM_SIZE = 1e6
+"""Largest room side (as the core's `MAX_ROOM_SIZE`): beyond it the geometry overflows."""
+MIN_POLYGON_RADIUS = 1e-9
+"""Smallest polygon radius relative to the room (as the core's `MIN_POLYGON_RADIUS`)."""
+MAX_PARAMS = 1 << 27
+"""Most network parameters (as `onlineq_core::learn::config::MAX_PARAMS`)."""
 
 PosFloat = Annotated[float, Field(gt=0)]
 
@@ -35,9 +50,11 @@ class PolygonsConfig(BaseModel):
 
     model_config = _STRICT
     kind: Literal["polygons"] = "polygons"
-    count_min: int = Field(3, ge=0, description="fewest obstacles per room")
-    count_max: int = Field(5, ge=0, description="most obstacles per room")
-    points: int = Field(6, ge=3, description="points whose convex hull is one obstacle")
+    count_min: int = Field(3, ge=0, le=MAX_OBSTACLES, description="fewest obstacles per room")
+    count_max: int = Field(5, ge=0, le=MAX_OBSTACLES, description="most obstacles per room")
+    points: int = Field(
+        6, ge=3, le=MAX_POLYGON_POINTS, description="points whose convex hull is one obstacle"
+    )
     radius_min: PosFloat = Field(0.5, description="smallest radius of the disc the points lie in")
     radius_max: PosFloat = Field(1.5, description="largest radius of the disc the points lie in")
 
@@ -53,8 +70,8 @@ class CirclesConfig(BaseModel):
 
     model_config = _STRICT
     kind: Literal["circles"] = "circles"
-    count_min: int = Field(10, ge=0, description="fewest circles per room")
-    count_max: int = Field(20, ge=0, description="most circles per room")
+    count_min: int = Field(10, ge=0, le=MAX_OBSTACLES, description="fewest circles per room")
+    count_max: int = Field(20, ge=0, le=MAX_OBSTACLES, description="most circles per room")
     radius_min: PosFloat = Field(0.5, description="smallest circle radius")
     radius_max: PosFloat = Field(1.5, description="largest circle radius")
 
@@ -89,7 +106,9 @@ class WorldConfig(BaseModel):
     """The robot world of §5.1-5.2. Defaults: the paper's room (see docs/world.md)."""
 
     model_config = _STRICT
-    room_size: PosFloat = Field(10.0, description="side L of the square walled room")
+    room_size: PosFloat = Field(
+        10.0, le=MAX_ROOM_SIZE, description="side L of the square walled room"
+    )
     robot_radius: PosFloat = Field(0.2, description="radius of the robot's disc")
     goal_radius: PosFloat = Field(0.5, description="the goal is reached within this distance")
     min_start_goal: float = Field(2.0, ge=0, description="least distance from start to goal")
@@ -121,6 +140,18 @@ class WorldConfig(BaseModel):
         diag = self.room_size * math.sqrt(2)
         if self.min_start_goal >= diag:
             raise ValueError(f"min_start_goal = {self.min_start_goal} must be < {diag:.3f}")
+        least = MIN_POLYGON_RADIUS * self.room_size
+        if isinstance(self.obstacles, PolygonsConfig) and self.obstacles.radius_min < least:
+            raise ValueError(
+                f"obstacles.radius_min = {self.obstacles.radius_min} must be >= "
+                f"{MIN_POLYGON_RADIUS:g} * room_size = {least:g} (smaller polygons collapse to "
+                "zero area)"
+            )
+        if not math.isfinite(self.crash_scale + abs(self.timeout_bonus)):
+            raise ValueError(
+                f"timeout_bonus = {self.timeout_bonus}: crash_scale + |timeout_bonus| must be "
+                "finite (the timeout payoff would overflow)"
+            )
         return self
 
     @classmethod
@@ -195,6 +226,17 @@ class TrainConfig(BaseModel):
     @classmethod
     def _lower(cls, v: Any) -> Any:
         return v.lower() if isinstance(v, str) else v
+
+    @model_validator(mode="after")
+    def _net_size(self) -> TrainConfig:
+        nets = 6 if self.architecture == "separate" else 1
+        n = nets * self.n_hidden * (self.world.n_inputs + 1) + 6 * (self.n_hidden + 1)
+        if n > MAX_PARAMS:
+            raise ValueError(
+                f"n_hidden = {self.n_hidden}: network too large ({n} parameters with "
+                f"{self.world.n_inputs} inputs); the number of parameters must be <= {MAX_PARAMS}"
+            )
+        return self
 
     def temperature(self, trial: int) -> float:
         """T of the schedule at `trial` (linear from t_start to t_end, then constant)."""

@@ -29,9 +29,9 @@ def weights(path: Path) -> dict[str, np.ndarray]:
     return dict(onlineq.Agent.load(path).weights)
 
 
-VOLATILE = ("wall_time", "attempt", "files")
-"""Summary fields that legitimately differ between two identical runs (timing, attempt id, and
-the agent file's checksum: .npz members carry a timestamp)."""
+VOLATILE = ("wall_time", "attempt", "files", "summary_sha256")
+"""Summary fields that legitimately differ between two identical runs (timing, attempt id, the
+agent file's checksum: .npz members carry a timestamp, and the summary's own checksum)."""
 
 
 def store_contents(path: Path) -> dict[str, Any]:

@@ -4,7 +4,9 @@
   ``spawn`` elsewhere: no state is inherited by fork), one task per run. On Linux its workers die
   with the sweep (``PR_SET_PDEATHSIG``), so a killed sweep leaves no orphan writing a run.
 - `RayBackend`: one ``ray.remote`` task per run. With no `address` it starts a private local Ray
-  instance bound to 127.0.0.1, without the dashboard, with `workers` CPUs, and shuts it down after.
+  instance (``address="local"``: never a cluster named by ``$RAY_ADDRESS`` or a running
+  ``ray start``) bound to 127.0.0.1, without the dashboard, with `workers` CPUs, and shuts it down
+  after. If Ray is already initialised in the process, that instance is used as it is.
   With an `address` it connects to that cluster (and disconnects after); its workers must see the
   store directory at the same path (a shared filesystem), since each task writes its own files.
 
@@ -136,7 +138,10 @@ class RayBackend(Backend):
         if ray.is_initialized():
             return False
         if self.address is None:
+            # address="local": always a new private instance. With address=None Ray would join
+            # the cluster named by $RAY_ADDRESS or the last `ray start` on this machine.
             ray.init(
+                address="local",
                 num_cpus=self.workers,
                 include_dashboard=False,
                 _node_ip_address="127.0.0.1",

@@ -39,8 +39,10 @@ from .store import (
     Store,
     StoreError,
     atomic_write,
+    check_run,
     package_version,
     run_dir,
+    run_lock,
     sha256_file,
     write_log,
     write_summary,
@@ -131,11 +133,22 @@ def run_one(
 ) -> dict[str, Any]:
     """Trains one run and writes its log, agent and (last) summary into the store.
 
-    Whatever an earlier, unfinished attempt left in the run's directory is removed first.
-    Returns the summary. This is the function both backends run.
+    Whatever an earlier, unfinished attempt left in the run's directory is removed first. Holds
+    the run's lock (`store.run_lock`) throughout; a run found complete under the lock (finished by
+    a worker of a killed sweep) is returned as it is, not recomputed. Returns the summary. This
+    is the function both backends run.
     """
     spec = run_spec if isinstance(run_spec, RunSpec) else RunSpec.model_validate(run_spec)
     fn = _train_fn(train_fn)
+    with run_lock(store_dir, spec.run_id):
+        done = check_run(store_dir, spec.run_id)
+        if done.state == "complete" and done.summary is not None:
+            # completed meanwhile by a worker of an earlier, killed sweep: never recomputed
+            return done.summary
+        return _run_one(Path(store_dir), spec, fn)
+
+
+def _run_one(store_dir: Path, spec: RunSpec, fn: TrainFn) -> dict[str, Any]:
     d = run_dir(store_dir, spec.run_id)
     if d.exists():
         shutil.rmtree(d)

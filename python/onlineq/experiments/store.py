@@ -7,15 +7,18 @@ Layout::
     <store>/runs/<run_id>/log.parquet   per-trial log: payoff, outcome, steps, updates, temperature
     <store>/runs/<run_id>/agent.npz     the trained agent (`onlineq.Agent.save`)
     <store>/runs/<run_id>/summary.json  totals + SHA-256 of the two files above; written LAST
+    <store>/locks/<run_id>.lock         held while a run is written (see `run_lock`)
 
 Guarantees:
 
 - Every file is written atomically: a temporary file in the same directory, flushed and fsynced,
   then `os.replace`d onto its name, then the directory fsynced. A file is old or new, never partial.
 - `summary.json` is the commit marker. A run is *complete* iff its summary exists, parses, is of
-  this format, and the SHA-256 of every file it lists matches. Anything else is *partial* (files
-  without a summary), *corrupt* (a summary that does not parse or checksums that do not match) or
-  *missing*; a re-run reports those and redoes them; complete runs are never recomputed.
+  this format, matches its own SHA-256 (``summary_sha256``, over its canonical JSON; the file must
+  be exactly that canonical JSON), and the SHA-256 of every file it lists matches. Anything else
+  is *partial* (files without a summary), *corrupt* (a summary that does not parse or checksums
+  that do not match) or *missing*; a re-run reports those and redoes them; complete runs are
+  never recomputed.
 - A directory holding another sweep's manifest, a manifest of another store format version, or a
   non-empty directory that is not a store is refused before anything is written.
 - Run ids are sanitised and every run path is checked to resolve inside ``<store>/runs``.
@@ -55,6 +58,7 @@ __all__ = [
     "atomic_write",
     "atomic_write_bytes",
     "package_version",
+    "run_lock",
     "sha256_file",
 ]
 
@@ -64,8 +68,11 @@ STORE_VERSION = 1
 """Version of the store layout; a store of another version is refused."""
 MANIFEST = "manifest.json"
 SUMMARY = "summary.json"
+SUMMARY_DIGEST = "summary_sha256"
+"""Field of a summary holding the SHA-256 of the rest of it (canonical JSON)."""
 LOG = "log.parquet"
 AGENT = "agent.npz"
+LOCKS = "locks"
 LOG_COLUMNS: dict[str, Any] = {
     "payoff": np.float64,
     "outcome": np.uint8,
@@ -342,10 +349,15 @@ class Store:
         ]
 
     def clear_run(self, run_id: str) -> None:
-        """Removes whatever a previous, unfinished attempt left in a run's directory."""
+        """Removes whatever a previous, unfinished attempt left in a run's directory.
+
+        Takes the run's lock first (`run_lock`), so a worker of a killed sweep that is still
+        writing the run is waited for; if that worker completed it meanwhile, it is kept.
+        """
         d = self.run_dir(run_id)
-        if d.exists():
-            shutil.rmtree(d)
+        with run_lock(self.path, run_id):
+            if d.exists() and check_run(self.path, run_id).state != "complete":
+                shutil.rmtree(d)
         self._checks.pop(run_id, None)
 
     # -- sessions ------------------------------------------------------------------------------
@@ -388,6 +400,38 @@ class Store:
                 fcntl.flock(f.fileno(), fcntl.LOCK_UN)
 
 
+@contextlib.contextmanager
+def run_lock(store_dir: str | os.PathLike[str], run_id: str) -> Iterator[None]:
+    """An exclusive lock on one run (``<store>/locks/<run_id>.lock``), held while a run is written.
+
+    `runner.run_one` holds it from clearing the run's directory to writing its summary, and
+    `Store.clear_run` takes it too. A worker process of a SIGKILLed sweep can outlive the sweep
+    for a moment (until its death signal arrives) and finish the run it was writing; the lock
+    makes a resumed sweep wait for it instead of writing the same run at the same time. The OS
+    releases it when the holder dies. POSIX only (``fcntl.flock``); elsewhere, or on a filesystem
+    without flock, this is a no-op.
+    """
+    run_dir(store_dir, run_id)  # a safe name
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX
+        yield
+        return
+    d = Path(store_dir) / LOCKS
+    d.mkdir(exist_ok=True)
+    with open(d / f"{run_id}.lock", "a+") as f:
+        try:
+            fcntl.flock(f.fileno(), fcntl.LOCK_EX)
+            locked = True
+        except OSError:  # pragma: no cover - e.g. a network filesystem without flock
+            locked = False
+        try:
+            yield
+        finally:
+            if locked:
+                fcntl.flock(f.fileno(), fcntl.LOCK_UN)
+
+
 def run_dir(store_dir: str | os.PathLike[str], run_id: str) -> Path:
     """``<store>/runs/<run_id>``; a run id that is not a plain, safe name is refused."""
     runs = (Path(store_dir) / "runs").resolve()
@@ -413,12 +457,15 @@ def check_run(store_dir: str | os.PathLike[str], run_id: str) -> RunCheck:
             return RunCheck(run_id, "partial", "files without a summary (interrupted)")
         return RunCheck(run_id, "missing", "not run yet")
     try:
-        summary = json.loads(spath.read_text("utf-8"))
+        raw = spath.read_bytes()
+        summary = json.loads(raw.decode("utf-8"))
         files = summary["files"]
         if summary.get("run_id") != run_id or not isinstance(files, dict) or not files:
             raise ValueError("summary of another run or without checksums")
     except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError) as e:
         return RunCheck(run_id, "corrupt", f"{SUMMARY} unreadable ({type(e).__name__}: {e})")
+    if summary.get(SUMMARY_DIGEST) != _summary_digest(summary) or raw != _json_bytes(summary):
+        return RunCheck(run_id, "corrupt", f"{SUMMARY} does not match its own checksum")
     for name, digest in files.items():
         fpath = d / name
         if Path(name).name != name or not fpath.is_file():
@@ -428,9 +475,19 @@ def check_run(store_dir: str | os.PathLike[str], run_id: str) -> RunCheck:
     return RunCheck(run_id, "complete", "", summary)
 
 
+def _summary_digest(summary: dict[str, Any]) -> str:
+    body = {k: v for k, v in summary.items() if k != SUMMARY_DIGEST}
+    return hashlib.sha256(_json_bytes(body)).hexdigest()
+
+
 def write_summary(d: Path, summary: dict[str, Any]) -> None:
-    """Writes ``summary.json`` (the commit marker) atomically; call after every other file."""
-    atomic_write_bytes(d / SUMMARY, _json_bytes(summary))
+    """Writes ``summary.json`` (the commit marker) atomically; call after every other file.
+
+    The summary carries the SHA-256 of its own canonical JSON (`SUMMARY_DIGEST`), so a changed
+    number in it (a flipped bit in ``final_payoff``) is detected like a damaged log.
+    """
+    body = {k: v for k, v in summary.items() if k != SUMMARY_DIGEST}
+    atomic_write_bytes(d / SUMMARY, _json_bytes({**body, SUMMARY_DIGEST: _summary_digest(body)}))
 
 
 def _diff(old: dict[str, Any], new: dict[str, Any], prefix: str = "") -> str:

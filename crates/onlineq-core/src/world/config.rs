@@ -352,6 +352,7 @@ impl WorldConfig {
     pub fn validate(&self) -> Result<()> {
         let l = self.room_size;
         positive("world.room_size", l)?;
+        check_finite_payoffs_and_geometry(self)?;
         let diag = l * std::f64::consts::SQRT_2;
         for (name, r) in [
             ("world.robot_radius", self.robot_radius),
@@ -427,6 +428,59 @@ impl WorldConfig {
         self.max_range
             .unwrap_or(self.room_size * std::f64::consts::SQRT_2)
     }
+}
+
+/// Largest room side accepted: beyond it the room's diagonal and squared distances
+/// lose all precision or overflow (the same bound as `onlineq.WorldConfig.room_size`).
+pub const MAX_ROOM_SIZE: f64 = 1e6;
+
+/// Smallest polygon disc radius accepted, relative to the room side: below it the
+/// random points of an obstacle coincide in floating point and its hull has zero area.
+pub const MIN_POLYGON_RADIUS: f64 = 1e-9;
+
+/// The checks of [`WorldConfig::validate`] that keep every payoff and reading finite (found by
+/// the fuzz tests), so that a NaN in a learner's weights can only come from the learner.
+///
+/// # References
+/// §5.2 (payoffs: crash `0.5·exp(−2·d/L)` ≤ 0.5, timeout = crash + 0.3).
+fn check_finite_payoffs_and_geometry(w: &WorldConfig) -> Result<()> {
+    if w.room_size > MAX_ROOM_SIZE {
+        return Err(Error::config(
+            "world.room_size",
+            w.room_size,
+            &format!("must be <= {MAX_ROOM_SIZE:e}"),
+        ));
+    }
+    if let ObstacleConfig::Polygons { radius_min, .. } = w.obstacles {
+        let least = MIN_POLYGON_RADIUS * w.room_size;
+        if radius_min < least {
+            return Err(Error::config(
+                "world.obstacles.radius_min",
+                radius_min,
+                &format!("must be >= {MIN_POLYGON_RADIUS:e} * room_size = {least:e} (smaller polygons collapse to zero area)"),
+            ));
+        }
+    }
+    for (name, v) in [
+        ("world.crash_scale", w.crash_scale),
+        ("world.crash_decay", w.crash_decay),
+    ] {
+        if v < 0.0 {
+            return Err(Error::config(
+                name,
+                v,
+                "must be >= 0 (the crash payoff must stay in [0, crash_scale])",
+            ));
+        }
+    }
+    if !(w.crash_scale + w.timeout_bonus.abs()).is_finite() {
+        return Err(Error::config(
+            "world.timeout_bonus",
+            w.timeout_bonus,
+            "crash_scale + |timeout_bonus| must be finite (the timeout payoff overflows)",
+        ));
+    }
+    Ok(())
 }
 
 #[cfg(test)]
