@@ -25,6 +25,15 @@ def test_bench_pieces_measure_and_the_table_has_every_row():
         "peak_rss_kib": {"100": bench._peak_rss_kib(100)},
         "sweep_runs_per_s": {"1": 1.0, "2": 1.9},
         "parallel_efficiency": 0.95,
+        "ray": {
+            "runs": 2,
+            "trials": 10,
+            "local_s": 1.0,
+            "ray_s": 1.5,
+            "ray_init_s": 0.4,
+            "overhead": 0.5,
+            "overhead_excluding_init": 0.1,
+        },
     }
     m["speedup_vs_reference"] = m["reference_step_ns"]["median"] / m["train_step_ns"]["median"]
     values = [m["world_step_ns"]["median"], m["train_step_ns"]["median"]]

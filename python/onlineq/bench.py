@@ -185,7 +185,7 @@ def measure(repeat: int = 5, quick: bool = False, ray: bool = True) -> dict[str,
         except ImportError:
             ray = False
     if ray:
-        n_runs, n_trials = (6, 2000) if quick else (8, 10_000)
+        n_runs, n_trials = (6, 2000) if quick else (8, 50_000)
         local = [_sweep_backend_seconds("local", n_runs, n_trials) for _ in range(2)]
         on_ray = [_sweep_backend_seconds("ray", n_runs, n_trials) for _ in range(2)]
         init = statistics.median([_ray_init_seconds() for _ in range(2)])
@@ -230,6 +230,14 @@ def format_table(m: dict[str, Any]) -> str:
     lines.append(
         f"| parallel efficiency, 2 workers vs 1 | {100 * m['parallel_efficiency']:.0f}% | |"
     )
+    if "ray" in m:
+        r = m["ray"]
+        lines.append(
+            f"| Ray overhead vs local, {r['runs']} runs × {r['trials']:,} trials, 2 workers | "
+            f"{100 * r['overhead']:+.0f}% ({r['ray_s']:.1f} s vs {r['local_s']:.1f} s) | "
+            f"{100 * r['overhead_excluding_init']:+.0f}% without Ray's start-up "
+            f"({r['ray_init_s']:.1f} s) |"
+        )
     return "\n".join(lines)
 
 
