@@ -263,6 +263,26 @@ fn ray_capsule(o: [f64; 2], d: [f64; 2], a: [f64; 2], b: [f64; 2], r: f64) -> Op
     best
 }
 
+/// The walls' part of [`first_contact`]: `None` never; `Some(0)` when the disc's centre is already
+/// outside `[radius, size − radius]²`, else the distance along `dir` (unit) to that box's boundary
+/// (infinite for a zero direction). Shared by the per-room scene.
+#[inline]
+pub fn wall_contact(size: f64, radius: f64, p: [f64; 2], dir: [f64; 2]) -> Option<f64> {
+    let (lo, hi) = (radius, size - radius);
+    if p[0] < lo || p[0] > hi || p[1] < lo || p[1] > hi {
+        return Some(0.0);
+    }
+    let mut best = f64::INFINITY;
+    for k in 0..2 {
+        if dir[k] > 0.0 {
+            best = best.min((hi - p[k]) / dir[k]);
+        } else if dir[k] < 0.0 {
+            best = best.min((p[k] - lo) / -dir[k]);
+        }
+    }
+    Some(best)
+}
+
 /// Smallest t ∈ [0, length] where the disc of `radius` centred at `p + t·dir` (dir a unit vector)
 /// touches an obstacle or a wall (the centre leaves [radius, L − radius]²), or `None`.
 ///
@@ -281,17 +301,9 @@ pub fn first_contact(
     length: f64,
     radius: f64,
 ) -> Option<f64> {
-    let (lo, hi) = (radius, room.size - radius);
-    if p[0] < lo || p[0] > hi || p[1] < lo || p[1] > hi {
+    let mut best = wall_contact(room.size, radius, p, dir)?;
+    if best == 0.0 {
         return Some(0.0);
-    }
-    let mut best = f64::INFINITY;
-    for k in 0..2 {
-        if dir[k] > 0.0 {
-            best = best.min((hi - p[k]) / dir[k]);
-        } else if dir[k] < 0.0 {
-            best = best.min((p[k] - lo) / -dir[k]);
-        }
     }
     for obs in &room.obstacles {
         let limit = best.min(length);

@@ -5,14 +5,14 @@
 //! Everything here computes **bit-for-bit** the same values as the plain functions of
 //! [`geometry`](super::geometry), [`sensors`](super::sensors) and [`coding`](super::coding), which
 //! stay the readable specification; only the data layout and cheap, provably conservative rejects
-//! differ (see `docs/performance-world.md`).
+//! differ (see `docs/performance.md`).
 //!
 //! # References
 //! §5.1 (range finders, collisions), §5.2 (coarse coding).
 
 use super::coding::sigmoid_in_place;
 use super::config::WorldConfig;
-use super::geometry::{may_reach_radius, ray_circle, ray_walls, wrap_pi};
+use super::geometry::{self, may_reach_radius, ray_circle, ray_walls, wrap_pi};
 use super::room::{Obstacle, Room};
 
 /// Relative margin for deciding `hypot(x, y) <= r` from `x² + y²` without the `hypot` call; far
@@ -317,17 +317,9 @@ impl Scene {
     /// `geometry::first_contact(room, p, dir, length, robot_radius)`.
     pub(crate) fn first_contact(&self, p: [f64; 2], dir: [f64; 2], length: f64) -> Option<f64> {
         let radius = self.robot_radius;
-        let (lo, hi) = (radius, self.size - radius);
-        if p[0] < lo || p[0] > hi || p[1] < lo || p[1] > hi {
+        let mut best = geometry::wall_contact(self.size, radius, p, dir)?;
+        if best == 0.0 {
             return Some(0.0);
-        }
-        let mut best = f64::INFINITY;
-        for k in 0..2 {
-            if dir[k] > 0.0 {
-                best = best.min((hi - p[k]) / dir[k]);
-            } else if dir[k] < 0.0 {
-                best = best.min((p[k] - lo) / -dir[k]);
-            }
         }
         for obs in &self.obstacles {
             let limit = best.min(length);

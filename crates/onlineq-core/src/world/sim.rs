@@ -68,7 +68,26 @@ pub fn step_pose(cfg: &WorldConfig, room: &Room, pose: &Pose, action: usize) -> 
     let dir = [heading.cos(), heading.sin()];
     let p = pose.position();
     let len = cfg.move_distance;
-    let (t, crashed) = match first_contact(room, p, dir, len, cfg.robot_radius) {
+    advance(
+        p,
+        dir,
+        heading,
+        len,
+        first_contact(room, p, dir, len, cfg.robot_radius),
+    )
+}
+
+/// The pose after a move of `len` along `dir` from `p` that first touches something at `contact`
+/// (the robot then stops there: a crash), and whether it crashed.
+#[inline]
+fn advance(
+    p: [f64; 2],
+    dir: [f64; 2],
+    heading: f64,
+    len: f64,
+    contact: Option<f64>,
+) -> (Pose, bool) {
+    let (t, crashed) = match contact {
         Some(t) => (t, true),
         None => (len, false),
     };
@@ -186,16 +205,7 @@ impl World {
         let dir = self.scene.direction(heading);
         let p = pose.position();
         let len = cfg.move_distance;
-        let (t, crashed) = match self.scene.first_contact(p, dir, len) {
-            Some(t) => (t, true),
-            None => (len, false),
-        };
-        let moved = Pose {
-            x: p[0] + t * dir[0],
-            y: p[1] + t * dir[1],
-            heading,
-        };
-        (moved, crashed)
+        advance(p, dir, heading, len, self.scene.first_contact(p, dir, len))
     }
 
     /// Takes `action`: moves ([`step_pose`]), counts the step, then ends the trial with Crash (payoff
