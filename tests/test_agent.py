@@ -110,6 +110,7 @@ def test_save_load_round_trip_continues_identically(tmp_path):
     path = ag.save(tmp_path / "a.npz")
     back = onlineq.Agent.load(path)
     assert back.config == ag.config
+    assert back.updates == ag.updates == 1
     for k in ag.weights:
         np.testing.assert_array_equal(back.weights[k], ag.weights[k])
     s1 = [ag.begin(obs(1), temperature=1.0)] + [ag.step(0, obs(k), 1.0) for k in range(8)]

@@ -208,6 +208,7 @@ class Agent:
         core = _core.Agent(json.dumps(meta["config"]), 0)
         core.set_params(params)  # checks the length against the architecture
         core.set_rng_json(json.dumps(meta["rng"]))
+        core.set_updates(int(meta.get("updates", 0)))
         return cls._wrap(core)
 
     def __repr__(self) -> str:

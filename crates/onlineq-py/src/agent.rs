@@ -125,6 +125,11 @@ impl Agent {
         self.inner.updates()
     }
 
+    /// Restores the update counter of a saved agent.
+    fn set_updates(&mut self, updates: u64) {
+        self.inner.set_updates(updates);
+    }
+
     /// Whether a trial is in progress (between begin and end).
     #[getter]
     fn in_trial(&self) -> bool {

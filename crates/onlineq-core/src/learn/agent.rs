@@ -213,6 +213,14 @@ impl Agent {
         self.updates
     }
 
+    /// Sets the update counter (restoring a saved agent; it counts, it does not learn).
+    ///
+    /// # References
+    /// §5.3 ("updates taken").
+    pub fn set_updates(&mut self, updates: u64) {
+        self.updates = updates;
+    }
+
     /// Whether a trial is in progress (`begin` called, `end` not yet).
     ///
     /// # References
