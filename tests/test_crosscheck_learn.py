@@ -189,13 +189,7 @@ def test_training_run_matches_reference_agent_in_reference_world():
     for k in range(3):
         room = json.loads(_core.generate_room(cfg.world.to_core_json(), 8, k))
         world = rw.World(rcfg, room)
-        a = ref.begin(world.observe(), temperature=0.0)
-        while True:
-            out, pay = world.step(a)
-            if out != 0:
-                ref.end(pay)
-                break
-            a = ref.step(0.0, world.observe(), temperature=0.0)
+        _, pay = reference.run_trial(ref, world, temperature=0.0)
         assert world.steps == res.steps[k] and pay == pytest.approx(res.payoff[k], abs=1e-12)
     assert_same_weights(res.agent, ref)
 

@@ -72,14 +72,7 @@ def _reference_ns(updates: int) -> float:
     while done < updates:
         room = json.loads(_core.generate_room(wj, 1, k))
         k += 1
-        world = rw.World(rcfg, room)
-        a = agent.begin(world.observe(), temperature=0.05)
-        while True:
-            out, pay = world.step(a)
-            if out != 0:
-                agent.end(pay)
-                break
-            a = agent.step(0.0, world.observe(), temperature=0.05)
+        reference.run_trial(agent, rw.World(rcfg, room), temperature=0.05)
         done = agent.updates
     return (time.perf_counter() - t0) * 1e9 / done
 

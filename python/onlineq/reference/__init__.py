@@ -11,6 +11,7 @@ interface).
 from .agent import MODES, RULES, Agent
 from .exploration import boltzmann_probabilities, is_greedy, select_action
 from .net import grad, init_weights, q_value, q_values, weight_shapes
+from .trial import run_trial
 from .world import (
     CRASH,
     DEFAULT_CONFIG,
@@ -52,6 +53,7 @@ __all__ = [
     "payoff",
     "q_value",
     "q_values",
+    "run_trial",
     "select_action",
     "sense",
     "step_pose",
