@@ -146,3 +146,18 @@ def test_too_many_obstacles_fail_in_bounded_time():
     }
     with pytest.raises(onlineq.GenerationError, match="obstacle"):
         gym.make("onlineq/RobotNav-v0", world=dense)
+
+
+def test_human_render_draws_room_robot_rays_and_trail_into_a_figure():
+    env = gym.make("onlineq/RobotNav-v0", render_mode="human").unwrapped
+    env.reset(seed=1)
+    for a in (3, 4, 5):
+        env.step(a)
+    ax = env._fig.axes[0]
+    n_rays = len(env.world_config.ray_angles_deg)
+    # walls + obstacles + goal + robot are patches; rays (and their end dots) and the trail lines
+    assert len(ax.patches) >= 3 + len(env.room["obstacles"])
+    assert len(ax.lines) >= 2 * n_rays + 1
+    assert ax.get_title() == "step 3"
+    env.close()
+    assert env._fig is None
