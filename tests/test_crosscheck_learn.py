@@ -43,10 +43,8 @@ def play(agent, trials, actions_rng, greedy_only=False, bootstrap=False):
 
 
 def end_bootstrap(agent, payoff, x):
-    if isinstance(agent, onlineq.Agent):
-        agent.end(payoff, bootstrap_obs=x, temperature=0.0)
-    else:
-        agent.end(payoff, bootstrap=(x, 0.0))
+    """The same call on both: the reference mirrors `onlineq.Agent`'s API."""
+    agent.end(payoff, bootstrap_obs=x, temperature=0.0)
 
 
 def make_pair(rule, mode, lam, architecture="separate", eta=0.7, gamma=0.95, seed=0):

@@ -225,12 +225,24 @@ class Agent:
             return q_value(self._w, x, select_action(q, t, self._uniform))
         return float(np.max(q))
 
-    def end(self, reward: float, bootstrap: tuple[Any, float] | None = None) -> None:
+    def end(
+        self,
+        reward: float,
+        bootstrap_obs: Any | None = None,
+        temperature: float = 0.0,
+        *,
+        bootstrap: tuple[Any, float] | None = None,
+    ) -> None:
         """Receive the last payoff r_{T−1} and finish the trial. Terminal Q = 0; with
-        `bootstrap` = (x, T) the trial is cut off and the target is r + γV(x) instead.
+        `bootstrap_obs` = x (at `temperature`, as `onlineq.Agent.end`), or `bootstrap` = (x, T),
+        the trial is cut off and the target is r + γV(x) instead.
         """
         if not self._active:
             raise RuntimeError("end called before begin (no trial in progress)")
+        if bootstrap_obs is not None:
+            if bootstrap is not None:
+                raise ValueError("bootstrap: give bootstrap_obs or bootstrap, not both")
+            bootstrap = (bootstrap_obs, temperature)
         r = _real("reward", reward)
         boot: tuple[np.ndarray, float] | None = None
         if bootstrap is not None:
