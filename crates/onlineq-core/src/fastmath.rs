@@ -78,6 +78,13 @@ pub fn sigmoid(z: f64) -> f64 {
 /// eq. 16, §5.2.
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))]
 pub fn sigmoid_in_place(buf: &mut [f64]) {
+    sigmoid_slice(buf);
+}
+
+/// The body of [`sigmoid_in_place`], inlined into callers that are themselves dispatched (so a
+/// whole forward pass is one dispatched call).
+#[inline(always)]
+pub fn sigmoid_slice(buf: &mut [f64]) {
     if buf.iter().fold(true, |ok, z| ok & (z.abs() <= EXP_DOMAIN)) {
         for z in buf.iter_mut() {
             *z = sigmoid_core(*z);

@@ -59,6 +59,12 @@ const FAST_HIDDEN: usize = 64;
 /// [`sigmoid_in_place`].
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))]
 fn pre_activations(w: &[f64], b: &[f64], x: &[f64], o: &mut [f64]) {
+    pre_activations_body(w, b, x, o);
+}
+
+/// The body of [`pre_activations`], for callers that are dispatched themselves.
+#[inline(always)]
+fn pre_activations_body(w: &[f64], b: &[f64], x: &[f64], o: &mut [f64]) {
     // The paper's input size gets a copy with the length known at compile time (fully unrolled);
     // the arithmetic is the same.
     if let Ok(x26) = <&[f64; 26]>::try_from(x) {
@@ -96,6 +102,38 @@ fn rows_fixed<const N: usize>(w: &[f64], b: &[f64], x: &[f64; N], o: &mut [f64])
         }
         *oj = b[j] + finish(acc, &row[m4..], &x[m4..]);
     }
+}
+
+/// Where the blocks of the flat parameter vector start, for [`forward_dispatched`].
+#[derive(Clone, Copy)]
+struct Shape {
+    h_n: usize,
+    separate: bool,
+    off_bh: usize,
+    off_wo: usize,
+    off_bo: usize,
+}
+
+/// The whole batched forward pass (eqs. 16–17) as one dispatched call: every hidden
+/// pre-activation, one sigmoid loop, the outputs, their sigmoids. Same numbers as the
+/// unit-by-unit path.
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))]
+fn forward_dispatched(params: &[f64], s: Shape, x: &[f64], q: &mut [f64]) {
+    let m = s.off_wo - s.off_bh; // hidden units in all (nets × H)
+    let mut o = [0.0; FAST_HIDDEN];
+    let o = &mut o[..m];
+    let (w_h, b_h) = (&params[..s.off_bh], &params[s.off_bh..s.off_wo]);
+    pre_activations_body(w_h, b_h, x, o); // eq. 17
+    crate::fastmath::sigmoid_slice(o); // eq. 16
+    for (a, qa) in q.iter_mut().enumerate() {
+        let k = if s.separate { a } else { 0 };
+        let mut sum = params[s.off_bo + a];
+        for h in 0..s.h_n {
+            sum += params[s.off_wo + a * s.h_n + h] * o[k * s.h_n + h];
+        }
+        *qa = sum;
+    }
+    crate::fastmath::sigmoid_slice(q);
 }
 
 /// `R` rows of [`pre_activations`] at once: `R` four-lane accumulators, one pass over `x`.
@@ -338,22 +376,14 @@ impl QNet {
     /// in one loop the compiler vectorises, then the outputs. Same numbers as the unit-by-unit
     /// path.
     fn forward_batched(&self, x: &[f64], q: &mut [f64]) {
-        let (h_n, wo, bo) = (self.n_hidden, self.off_wo, self.off_bo);
-        let m = self.off_wo - self.off_bh; // hidden units in all (nets × H)
-        let mut o = [0.0; FAST_HIDDEN];
-        let o = &mut o[..m];
-        let (w_h, b_h) = (&self.params[..self.off_bh], &self.params[self.off_bh..wo]);
-        pre_activations(w_h, b_h, x, o); // eq. 17
-        sigmoid_in_place(o); // eq. 16
-        for (a, qa) in q.iter_mut().enumerate() {
-            let k = self.hidden_of(a);
-            let mut s = self.params[bo + a];
-            for h in 0..h_n {
-                s += self.params[wo + a * h_n + h] * o[k * h_n + h];
-            }
-            *qa = s;
-        }
-        sigmoid_in_place(q);
+        let shape = Shape {
+            h_n: self.n_hidden,
+            separate: self.arch == Architecture::Separate,
+            off_bh: self.off_bh,
+            off_wo: self.off_wo,
+            off_bo: self.off_bo,
+        };
+        forward_dispatched(&self.params, shape, x, q);
     }
 
     /// `Q(x, action)` alone.
