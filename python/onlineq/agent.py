@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from .atomic import atomic_write
 
 __all__ = ["AGENT_FORMAT", "Agent"]
 
@@ -182,12 +183,13 @@ class Agent:
             "rng": json.loads(self._core.rng_json()),
             "updates": self.updates,
         }
-        tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-        with open(tmp, "wb") as f:
-            np.savez(f, meta=np.array(json.dumps(meta)), params=self._core.params())
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
+        params = self._core.params()
+
+        def write(tmp: Path) -> None:
+            with open(tmp, "wb") as f:  # a handle: np.savez would append ".npz" to a name
+                np.savez(f, meta=np.array(json.dumps(meta)), params=params)
+
+        atomic_write(path, write)
         return path
 
     @classmethod

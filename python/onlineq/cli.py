@@ -30,10 +30,7 @@ def _rooms(args: argparse.Namespace) -> int:
 def _train_config(args: argparse.Namespace) -> Any:
     from .config import TrainConfig, world_from
 
-    world = world_from(args.world)
-    if args.max_steps is not None:
-        world = world.model_copy(update={"max_steps": args.max_steps})
-        world = type(world).model_validate(world.model_dump())
+    world = world_from(args.world, args.max_steps)
     return TrainConfig(
         rule=args.rule,
         mode=args.mode,

@@ -184,8 +184,18 @@ class WorldConfig(BaseModel):
         return json.dumps(self.model_dump(mode="json"))
 
 
-def world_from(world: str | WorldConfig | dict[str, Any] | None) -> WorldConfig:
-    """A WorldConfig from a name (`"paper"`, `"circle"`), a dict, or a config."""
+def world_from(
+    world: str | WorldConfig | dict[str, Any] | None, max_steps: int | None = None
+) -> WorldConfig:
+    """A WorldConfig from a name (`"paper"`, `"circle"`), a dict, or a config; `max_steps`, if
+    given, replaces its timeout (validated like every field)."""
+    w = _world_base(world)
+    if max_steps is None:
+        return w
+    return WorldConfig.model_validate({**w.model_dump(), "max_steps": max_steps})
+
+
+def _world_base(world: str | WorldConfig | dict[str, Any] | None) -> WorldConfig:
     if world is None or world == "paper":
         return WorldConfig()
     if world == "circle":

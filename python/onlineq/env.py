@@ -69,9 +69,7 @@ class RobotNavEnv(gym.Env[np.ndarray, np.int64]):
             raise ValueError(f"observation = {observation!r}: expected 'coded' or 'raw'")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode = {render_mode!r}: expected one of human, rgb_array")
-        cfg = world_from(world)
-        if max_steps is not None:
-            cfg = WorldConfig.model_validate({**cfg.model_dump(), "max_steps": max_steps})
+        cfg = world_from(world, max_steps)
         self.world_config = cfg
         self.observation_kind = observation
         self.render_mode = render_mode

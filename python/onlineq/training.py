@@ -163,13 +163,6 @@ class EvalResult:
         return int(np.sum(self.outcome == 3))
 
 
-def _world(world: str | WorldConfig | dict[str, Any] | None, max_steps: int | None) -> WorldConfig:
-    w = world_from(world)
-    if max_steps is not None:
-        w = WorldConfig.model_validate({**w.model_dump(), "max_steps": max_steps})
-    return w
-
-
 def evaluate(
     agent: Agent,
     rooms: int = 1000,
@@ -186,7 +179,7 @@ def evaluate(
         raise ValueError(f"rooms = {rooms!r}: must be an integer >= 1")
     if not np.isfinite(temperature) or temperature < 0:
         raise ValueError(f"temperature = {temperature}: must be >= 0")
-    w = _world(world, max_steps)
+    w = world_from(world, max_steps)
     out = _core.evaluate(agent._core, w.to_core_json(), rooms, int(seed), float(temperature))
     return EvalResult(
         payoff=out["payoff"],
@@ -209,7 +202,7 @@ def trajectory(
 
     Returns ``dict(room=..., poses=(n, 3) array of x, y, heading, outcome=int, payoff=float)``.
     """
-    w = _world(world, max_steps)
+    w = world_from(world, max_steps)
     room_json, poses, outcome, payoff = _core.trajectory(
         agent._core, w.to_core_json(), int(seed), int(index), float(temperature)
     )

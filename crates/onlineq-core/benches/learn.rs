@@ -24,7 +24,7 @@ fn bench_net(c: &mut Criterion) {
         let mut net = QNet::new(arch, 26, 3, 6);
         net.init_uniform(&mut Rng::from_seed(1), 0.1);
         let mut q = [0.0; 6];
-        let mut g = vec![0.0; net.n_params()];
+        let mut g = vec![0.0; net.support_len()];
         let mut k = 0;
         c.bench_function(&format!("net/forward/{arch}"), |b| {
             b.iter(|| {
@@ -36,7 +36,7 @@ fn bench_net(c: &mut Criterion) {
         c.bench_function(&format!("net/gradient/{arch}"), |b| {
             b.iter(|| {
                 k = (k + 1) % N_OBS;
-                net.gradient(black_box(&obs[k]), k % 6, &mut g);
+                net.value_and_gradient_compact(black_box(&obs[k]), k % 6, &mut g);
                 black_box(g[0])
             })
         });

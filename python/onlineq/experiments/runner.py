@@ -38,7 +38,6 @@ from .store import (
     LOG,
     Store,
     StoreError,
-    atomic_write,
     check_run,
     package_version,
     run_dir,
@@ -165,17 +164,11 @@ def _run_one(store_dir: Path, spec: RunSpec, fn: TrainFn) -> dict[str, Any]:
             "temperature": result.temperature,
         },
     )
-    atomic_write(d / AGENT, lambda p: _save_agent(result.agent, p), suffix=".npz")
+    result.agent.save(d / AGENT)  # atomic itself (`onlineq.atomic`)
     summary["files"] = {LOG: sha256_file(d / LOG), AGENT: sha256_file(d / AGENT)}
     summary["attempt"] = uuid.uuid4().hex
     write_summary(d, summary)
     return summary
-
-
-def _save_agent(agent: Any, path: Path) -> None:
-    written = agent.save(path)
-    if written is not None and Path(written) != path:
-        os.replace(written, path)
 
 
 @dataclass

@@ -32,9 +32,8 @@ import json
 import os
 import shutil
 import sys
-import tempfile
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -43,6 +42,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from ..atomic import atomic_write, atomic_write_bytes
 from .sweep import RunSpec, SweepConfig
 
 __all__ = [
@@ -114,50 +114,6 @@ def package_version() -> str:
             return version("onlineq")
         except PackageNotFoundError:
             return "unknown"
-
-
-def _umask() -> int:
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
-
-
-_FILE_MODE = 0o666 & ~_umask()
-
-
-def _fsync_dir(path: Path) -> None:
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
-def atomic_write(path: Path, writer: Callable[[Path], None], suffix: str = ".tmp") -> None:
-    """Writes `path` atomically: `writer(tmp)` in the same dir, fsync, `os.replace`, fsync dir.
-
-    `suffix` ends the temporary name (some writers insist on an extension, e.g. ``.npz``).
-    """
-    path = Path(path)
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
-    os.close(fd)
-    tmp = Path(tmp_name)
-    try:
-        writer(tmp)
-        with open(tmp, "rb+") as f:
-            os.fsync(f.fileno())
-        os.chmod(tmp, _FILE_MODE)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            tmp.unlink()
-        raise
-    _fsync_dir(path.parent)
-
-
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Writes `data` to `path` atomically (see `atomic_write`)."""
-    atomic_write(Path(path), lambda p: p.write_bytes(data))
 
 
 def _json_bytes(obj: Any) -> bytes:

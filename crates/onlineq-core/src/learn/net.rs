@@ -491,7 +491,9 @@ impl QNet {
         self.value_and_gradient(x, action, grad);
     }
 
-    /// Like [`QNet::gradient`], and returns `Q(x, action)` computed in the same pass.
+    /// Like [`QNet::gradient`], and returns `Q(x, action)` computed in the same pass. A
+    /// convenience (it allocates a scratch): the learners use
+    /// [`QNet::value_and_gradient_compact`], of which this is the scattered form.
     ///
     /// # Panics
     /// As [`QNet::gradient`].
@@ -506,29 +508,14 @@ impl QNet {
             self.params.len(),
             "gradient: grad has the wrong length"
         );
+        // The compact gradient (eqs. 18–19) scattered onto its support; zero elsewhere (eq. 14).
+        let mut compact = vec![0.0; self.support_len()];
+        let q = self.value_and_gradient_compact(x, action, &mut compact);
         grad.fill(0.0);
-        let (i_n, h_n) = (self.n_inputs, self.n_hidden);
-        let k = self.hidden_of(action);
-        let wo_row = self.off_wo + action * h_n;
-        // Forward pass for Q_action; o_h is parked in its dQ/dw_out slot (eqs. 16–17).
-        let mut s_o = self.params[self.off_bo + action];
-        for h in 0..h_n {
-            let o = self.hidden_unit(k, h, x);
-            grad[wo_row + h] = o;
-            s_o += self.params[wo_row + h] * o;
-        }
-        let q = sigmoid(s_o);
-        let d_o = q * (1.0 - q); // f'(σ_o) = f(σ_o)(1 − f(σ_o))
-        grad[self.off_bo + action] = d_o; // eq. 18 with o_j = 1 (bias)
-        for h in 0..h_n {
-            let o = grad[wo_row + h];
-            grad[wo_row + h] = d_o * o; // eq. 18: f'(σ_i) o_j
-            let d_h = d_o * self.params[wo_row + h] * o * (1.0 - o); // eq. 19: f'(σ_i) w_ij f'(σ_j)
-            grad[self.off_bh + k * h_n + h] = d_h; // eq. 19 with o_k = 1 (bias)
-            let row = (k * h_n + h) * i_n;
-            for (g, xi) in grad[row..row + i_n].iter_mut().zip(x) {
-                *g = d_h * xi; // eq. 19: · o_k
-            }
+        let mut k = 0;
+        for r in self.support(action) {
+            grad[r.clone()].copy_from_slice(&compact[k..k + r.len()]);
+            k += r.len();
         }
         q
     }

@@ -9,11 +9,9 @@
 
 use super::config::CodingConfig;
 
-/// The logistic sigmoid 1/(1 + e^(−z)) (§5.2).
-#[inline]
-pub fn sigmoid(z: f64) -> f64 {
-    1.0 / (1.0 + (-z).exp())
-}
+/// The logistic sigmoid 1/(1 + e^(−z)) by the libm formula (§5.2), the reference the fast
+/// coding sigmoid is checked against.
+pub use crate::fastmath::sigmoid_libm as sigmoid;
 
 pub(crate) use crate::fastmath::sigmoid_in_place;
 
