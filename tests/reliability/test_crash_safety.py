@@ -63,6 +63,18 @@ def _complete(path: Path) -> dict[str, tuple[str, int]]:
     return out
 
 
+def _wait_group_gone(pgid: int, timeout: float = 30.0) -> None:
+    """Waits until no process of the process group `pgid` is left (bounded)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            os.killpg(pgid, 0)
+        except ProcessLookupError:
+            return
+        time.sleep(0.01)
+    raise AssertionError(f"processes of the killed sweep (group {pgid}) alive after {timeout} s")
+
+
 def _assert_whole(store: Path) -> None:
     """After a kill: no run is corrupt, and every file under its final name is whole."""
     if not (store / "manifest.json").exists():
@@ -110,6 +122,7 @@ def test_sigkill_at_random_moments_then_resume_equals_an_uninterrupted_sweep(
             ],
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
+            start_new_session=True,  # its workers share its process group (see below)
         )
         try:
             # a random moment, relative to progress (robust to a loaded machine): the first
@@ -131,7 +144,10 @@ def test_sigkill_at_random_moments_then_resume_equals_an_uninterrupted_sweep(
                 os.kill(proc.pid, signal.SIGKILL)
         finally:
             proc.wait()
-        time.sleep(0.05)  # let the workers' death signal land
+        # Only the sweep process was killed; its workers die on their own (their parent's
+        # death). A worker may still finish the run it holds the lock for, so the snapshot below
+        # waits until the whole process group is gone.
+        _wait_group_gone(proc.pid)
         _assert_whole(store)
         if (store / "manifest.json").exists():
             partial += sum(c.state == "partial" for c in Store.open(store).scan().values())

@@ -19,6 +19,7 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import sys
+import time
 import traceback
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -38,13 +39,28 @@ def _error(e: BaseException) -> str:
     return last
 
 
-def _die_with_parent() -> None:
-    """Pool initializer: on Linux, the worker gets SIGKILL when its parent dies.
+def _die_with_parent(sweep_pid: int) -> None:
+    """Pool initializer: the worker dies as soon as the sweep's process does.
 
-    So a sweep killed at any moment leaves no orphan worker finishing (and writing) a run while
-    the resumed sweep redoes it. (With ``forkserver`` the parent is the fork server, which exits
-    when the sweep's process dies.)
+    So a sweep killed at any moment leaves no orphan worker behind (idle, or finishing a run
+    while a resumed sweep redoes it; the per-run lock keeps the latter safe, but the orphan would
+    still linger). With ``forkserver`` the worker's parent is the fork server, which outlives a
+    SIGKILLed sweep, so a parent-death signal alone is not enough: a daemon thread watches the
+    sweep's pid. On Linux, ``PR_SET_PDEATHSIG`` also covers the fork server's death.
     """
+    import threading
+
+    def watch() -> None:
+        while True:
+            try:
+                os.kill(sweep_pid, 0)
+            except ProcessLookupError:
+                os._exit(1)
+            except PermissionError:  # pragma: no cover - pid reused by another user
+                os._exit(1)
+            time.sleep(0.1)
+
+    threading.Thread(target=watch, name="onlineq-sweep-watch", daemon=True).start()
     if not sys.platform.startswith("linux"):
         return
     import ctypes
@@ -93,7 +109,10 @@ class LocalBackend(Backend):
         ctx = mp.get_context(method)
         n = min(self.workers or 1, len(specs))
         with ProcessPoolExecutor(
-            max_workers=n, mp_context=ctx, initializer=_die_with_parent
+            max_workers=n,
+            mp_context=ctx,
+            initializer=_die_with_parent,
+            initargs=(os.getpid(),),
         ) as pool:
             futures: dict[Future[dict[str, Any]], RunSpec] = {
                 pool.submit(run_one, str(store_dir), spec.model_dump(mode="json"), train_fn): spec
