@@ -31,13 +31,6 @@ from onlineq.experiments.sweep import (
 )
 
 
-@pytest.fixture(scope="module")
-def quick(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("quick")
-    reproduce(out, quick=True, workers=2, progress=False)
-    return out
-
-
 def test_reproduce_quick_writes_every_experiment(quick: Path) -> None:
     for name in EXPERIMENTS:
         assert (quick / f"{name}.json").is_file() and (quick / f"{name}.md").is_file(), name
