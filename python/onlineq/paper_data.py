@@ -101,6 +101,11 @@ CLAIMS: dict[str, list[str]] = {
         "The undiscounted robot (γ = 1) does considerably worse, especially in the number of "
         "steps per trial, than with γ = 0.99.",
     ],
+    "statistics": [
+        "On-line is more robust than replay (§6.2).",
+        "MCQ-L and Q(λ) beat standard Q-learning (§6.3). The paper states these from one robot "
+        "per cell, without intervals.",
+    ],
 }
 """The findings the paper's text states, per experiment."""
 

@@ -1,13 +1,17 @@
-"""The reproduction report: ours beside the paper's, per figure and table.
+"""The reproduction report: ours beside the paper's, per figure and table; and `reproduce`.
 
-`write_report(store_dir, out_dir)` runs every experiment function the store has runs for
-(`onlineq.experiments.paper`), which write their PNG / JSON / markdown files into `out_dir`, and
-assembles ``report.md`` and a self-contained ``report.html`` (images inlined as base64). Each
-section gives the setting, our result, the paper's, and one sentence computed from the data
-saying whether the paper's finding holds here. The header gives the package version, the sweep
-config, the machine's cores and the wall time.
+`write_report(store_dir, out_dir)` runs the analysis of every registered experiment the store has
+runs for (`onlineq.experiments.run_experiments`), which write their PNG / JSON / markdown files
+into `out_dir`, and assembles ``report.md`` and a self-contained ``report.html`` (Markdown to HTML
+by markdown-it-py, images inlined as base64). Each section gives the setting, our result, the
+paper's, and one sentence computed from the data saying whether the paper's finding holds here.
+The header gives the package version, the sweep config, the machine's cores and the wall time.
 
-A store of a plain grid sweep (not the paper's experiments) gets a table of its runs instead.
+A store of a plain grid sweep (not experiments) gets a table of its runs instead.
+
+`reproduce(out, ...)` selects experiments from the registry (group ``"paper"`` by default), runs
+them as one sweep into ``out/store`` and writes the report: one section per selected experiment,
+in registry order.
 """
 
 from __future__ import annotations
@@ -16,15 +20,19 @@ import base64
 import html
 import json
 import os
-import re
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from onlineq.experiments.paper import ExperimentResult, run_experiments
-from onlineq.experiments.store import Store, atomic_write_bytes, package_version
+from onlineq.atomic import atomic_write_bytes
+from onlineq.experiments import ExperimentResult, run_experiments, select
+from onlineq.experiments.result import section
+from onlineq.experiments.runner import run_sweep
+from onlineq.experiments.selection import experiment_sweep
+from onlineq.experiments.store import Store, package_version
 
-__all__ = ["markdown_to_html", "write_report"]
+__all__ = ["default_out", "markdown_to_html", "reproduce", "write_report"]
 
 
 def _changed(d: dict[str, Any], default: dict[str, Any], prefix: str = "") -> list[str]:
@@ -100,13 +108,6 @@ def _summary_table(results: list[ExperimentResult]) -> str:
     return "\n".join(rows)
 
 
-def _section(r: ExperimentResult) -> str:
-    return (
-        f"## {r.title}\n\n**Setting.** {r.setting}\n\n**Ours.**\n\n{r.ours}\n\n"
-        f"**Paper.**\n\n{r.paper}\n\n**Verdict.** {r.verdict}\n"
-    )
-
-
 def _grid_runs(st: Store) -> str:
     rows = [
         "| run | status | final payoff | successful | updates (M) | wall (s) |",
@@ -130,7 +131,7 @@ def write_report(
     store_dir: str | os.PathLike[str],
     out_dir: str | os.PathLike[str],
     wall_time: float | None = None,
-    names: list[str] | None = None,
+    names: Sequence[str] | None = None,
 ) -> Path:
     """Writes ``report.md``, ``report.html`` and every experiment's files into `out_dir`.
 
@@ -147,7 +148,7 @@ def write_report(
     parts = [_header(st, total)]
     if results:
         parts += ["## Summary", "", _summary_table(results), ""]
-        parts += [_section(r) for r in results]
+        parts += [section(r) for r in results]
     else:
         parts.append(_grid_runs(st))
     md = "\n".join(parts)
@@ -157,89 +158,87 @@ def write_report(
     return out / "report.md"
 
 
-# -- a small markdown renderer for the subset the report uses --------------------------------
+# -- Markdown to one self-contained HTML page (markdown-it-py) ----------------------------------
 
-_IMG = re.compile(r"!\[([^\]]*)\]\(([^)]+)\)")
-_BOLD = re.compile(r"\*\*(.+?)\*\*")
-_CODE = re.compile(r"`([^`]+)`")
-
-
-def _inline(text: str, base: Path) -> str:
-    out = html.escape(text, quote=False)
-
-    def img(m: re.Match[str]) -> str:
-        path = base / html.unescape(m.group(2))
-        if path.is_file():
-            data = base64.b64encode(path.read_bytes()).decode("ascii")
-            src = f"data:image/png;base64,{data}"
-        else:
-            src = html.escape(m.group(2))
-        return f'<img alt="{m.group(1)}" src="{src}" style="max-width:100%">'
-
-    out = _IMG.sub(img, out)
-    out = _BOLD.sub(r"<strong>\1</strong>", out)
-    return _CODE.sub(r"<code>\1</code>", out)
+_STYLE = (
+    "body{font-family:sans-serif;max-width:60em;margin:2em auto;padding:0 1em;line-height:1.4}"
+    "table{border-collapse:collapse;margin:0.5em 0}td,th{border:1px solid #bbb;"
+    "padding:0.2em 0.5em;font-size:0.9em}pre{background:#f4f4f4;padding:0.5em;"
+    "overflow-x:auto;font-size:0.8em}img{max-width:100%}"
+)
 
 
-def _cells(line: str) -> list[str]:
-    return [c.strip() for c in line.strip().strip("|").split("|")]
+def _data_uri(base: Path, src: str) -> str:
+    path = base / src
+    if src.endswith(".png") and path.is_file():
+        return "data:image/png;base64," + base64.b64encode(path.read_bytes()).decode("ascii")
+    return src
 
 
 def markdown_to_html(md: str, base: Path, title: str = "report") -> str:
-    """HTML for the markdown subset of the report: headings, paragraphs, lists, tables, code,
-    bold, inline code and images (PNG files under `base` inlined as base64 data URIs)."""
-    body: list[str] = []
-    lines = md.splitlines()
-    i = 0
-    while i < len(lines):
-        line = lines[i]
-        if line.startswith("```"):
-            j = i + 1
-            while j < len(lines) and not lines[j].startswith("```"):
-                j += 1
-            body.append("<pre>" + html.escape("\n".join(lines[i + 1 : j])) + "</pre>")
-            i = j + 1
-        elif line.startswith("#"):
-            level = len(line) - len(line.lstrip("#"))
-            body.append(f"<h{level}>{_inline(line[level:].strip(), base)}</h{level}>")
-            i += 1
-        elif line.startswith("|"):
-            rows = []
-            while i < len(lines) and lines[i].startswith("|"):
-                rows.append(lines[i])
-                i += 1
-            head, rest = _cells(rows[0]), [r for r in rows[1:] if not re.match(r"^\|[-|: ]+$", r)]
-            t = ["<table><thead><tr>"] + [f"<th>{_inline(c, base)}</th>" for c in head]
-            t.append("</tr></thead><tbody>")
-            for r in rest:
-                t.append("<tr>" + "".join(f"<td>{_inline(c, base)}</td>" for c in _cells(r)))
-                t.append("</tr>")
-            body.append("".join(t) + "</tbody></table>")
-        elif line.startswith("- "):
-            items = []
-            while i < len(lines) and lines[i].startswith("- "):
-                items.append(f"<li>{_inline(lines[i][2:], base)}</li>")
-                i += 1
-            body.append("<ul>" + "".join(items) + "</ul>")
-        elif not line.strip():
-            i += 1
-        else:
-            para = []
-            while (
-                i < len(lines)
-                and lines[i].strip()
-                and not lines[i].startswith(("#", "|", "- ", "```"))
-            ):
-                para.append(lines[i])
-                i += 1
-            body.append(f"<p>{_inline(' '.join(para), base)}</p>")
-    style = (
-        "body{font-family:sans-serif;max-width:60em;margin:2em auto;padding:0 1em;line-height:1.4}"
-        "table{border-collapse:collapse;margin:0.5em 0}td,th{border:1px solid #bbb;"
-        "padding:0.2em 0.5em;font-size:0.9em}pre{background:#f4f4f4;padding:0.5em;"
-        "overflow-x:auto;font-size:0.8em}"
-    )
+    """One self-contained HTML page of `md` (CommonMark + tables, via markdown-it-py); PNG
+    images under `base` are inlined as base64 data URIs. Raw HTML in `md` is escaped."""
+    from markdown_it import MarkdownIt
+
+    parser = MarkdownIt("commonmark", {"html": False}).enable("table")
+    tokens = parser.parse(md)
+    for token in tokens:
+        for child in token.children or ():
+            if child.type == "image":
+                child.attrSet("src", _data_uri(Path(base), str(child.attrGet("src"))))
+    body = parser.renderer.render(tokens, parser.options, {})
     return (
         f'<!DOCTYPE html>\n<html><head><meta charset="utf-8"><title>{html.escape(title)}'
-        f"</title><style>{style}</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n"
+        f"</title><style>{_STYLE}</style></head><body>\n" + body + "</body></html>\n"
     )
+
+
+# -- reproduce: a selection of the registry as one sweep, then the report ------------------------
+
+
+def default_out(quick: bool = False, world: str | None = None, extra: Sequence[str] = ()) -> Path:
+    """``out/reproduce`` (``-quick``), then ``-<world>`` when a world preset is named, then
+    ``-<name>`` per group or experiment added to the default selection."""
+    name = "reproduce" + ("-quick" if quick else "")
+    name += f"-{world}" if world is not None else ""
+    name += "".join(f"-{x}" for x in extra)
+    return Path("out") / name
+
+
+def reproduce(
+    out: str | os.PathLike[str] | None = None,
+    quick: bool = False,
+    seeds: int = 1,
+    backend: str = "local",
+    workers: int | None = None,
+    address: str | None = None,
+    progress: bool = True,
+    world: str | None = None,
+    groups: Sequence[str] = ("paper",),
+    experiments: Sequence[str] = (),
+) -> Path | None:
+    """Runs the selected experiments as one sweep into ``out/store``, then writes the report.
+
+    The selection is every registered experiment of `groups` plus those named in `experiments`
+    (`onlineq.experiments.select`); a group with nothing registered selects nothing, and says so.
+    `world` names a world preset (`onlineq.config.world_from`) every run uses. `out` defaults to
+    `default_out`. Returns the path of ``report.md``, or None if nothing was selected. Re-running
+    resumes: complete runs are kept.
+    """
+    t0 = time.perf_counter()
+    chosen = select(groups, experiments)
+    for group in groups:
+        if not any(e.group == group for e in chosen):
+            print(f"no experiment registered in group {group!r}; it selects nothing", flush=True)
+    if not chosen:
+        print("nothing selected; nothing to do", flush=True)
+        return None
+    cfg = experiment_sweep(chosen, quick=quick, seeds=seeds, world=world)
+    out = Path(out) if out is not None else default_out(quick, world)
+    report = run_sweep(
+        cfg, out / "store", backend=backend, workers=workers, address=address, progress=progress
+    )
+    for line in report.lines():
+        print(line, flush=True)
+    names = [e.name for e in chosen]
+    return write_report(out / "store", out, wall_time=time.perf_counter() - t0, names=names)

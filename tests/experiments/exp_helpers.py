@@ -12,7 +12,7 @@ import numpy as np
 from onlineq.config import TrainConfig, WorldConfig
 from onlineq.experiments.store import Store, read_log
 
-SUBPROCESS_PRELUDE = "import sys\nfrom onlineq.experiments.cli import main\n"
+SUBPROCESS_PRELUDE = "import sys\nfrom onlineq.cli import main\n"
 
 
 def tiny(trials: int = 40, max_steps: int = 30, **kw: Any) -> TrainConfig:

@@ -10,17 +10,16 @@ from pathlib import Path
 import pytest
 from exp_helpers import tiny
 
-from onlineq.experiments.cli import build_parser, main, register
+from onlineq.cli import build_parser, main
 from onlineq.experiments.sweep import SweepConfig
 
 COMMANDS = ("sweep", "plot", "report", "reproduce")
 
 
 def _subparsers() -> dict[str, argparse.ArgumentParser]:
-    parser = argparse.ArgumentParser(formatter_class=argparse.ArgumentDefaultsHelpFormatter)
-    sub = parser.add_subparsers(dest="command")
-    register(sub)
-    return dict(sub.choices)
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return {k: v for k, v in sub.choices.items() if k in COMMANDS}
 
 
 def test_every_option_states_its_default() -> None:

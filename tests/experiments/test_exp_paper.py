@@ -11,24 +11,19 @@ import pytest
 from exp_helpers import tiny
 
 from onlineq import paper_data
-from onlineq.experiments.paper import (
+from onlineq.experiments import (
+    EXPERIMENTS,
     MissingRunsError,
     figure_4,
-    payoff_at_updates,
+    figure_8,
     reproduce,
     table_1,
 )
+from onlineq.experiments.figure_6 import payoff_at_updates
+from onlineq.experiments.grids import PAPER_ETAS, PAPER_LAMS, QUICK_ETAS, QUICK_LAMS, RULES
 from onlineq.experiments.runner import final_window, run_sweep
 from onlineq.experiments.store import Store, read_log
-from onlineq.experiments.sweep import (
-    EXPERIMENTS,
-    PAPER_ETAS,
-    PAPER_LAMS,
-    QUICK_ETAS,
-    QUICK_LAMS,
-    RULES,
-    SweepConfig,
-)
+from onlineq.experiments.sweep import SweepConfig
 
 
 def test_reproduce_quick_writes_every_experiment(quick: Path) -> None:
@@ -157,8 +152,6 @@ def test_full_grid_contours_have_36_cells(tmp_path: Path) -> None:
     assert [r["successful"] for r in t1.data["rows"]] == [recount[r][0] for r in RULES]
     # experiments whose runs this store lacks say so
     with pytest.raises(MissingRunsError, match="no run for cell"):
-        from onlineq.experiments.paper import figure_8
-
         figure_8(tmp_path / "store", tmp_path)
 
 

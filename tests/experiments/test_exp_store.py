@@ -11,7 +11,7 @@ import pytest
 from exp_helpers import assert_same_store, tiny
 
 import onlineq.results
-from onlineq.experiments import runner
+from onlineq.experiments import run
 from onlineq.experiments.runner import final_window, run_sweep
 from onlineq.experiments.store import (
     NotAStoreError,
@@ -57,7 +57,7 @@ def test_a_sweep_writes_verified_runs_that_match_train(reference: Path) -> None:
     assert manifest["format_version"] == 1 and len(manifest["runs"]) == 4
     assert [r["seed"] for r in manifest["runs"]] == [r.seed for r in _cfg().expand()]
     spec = st.runs[1]
-    train = runner._train_fn(None)
+    train = run._train_fn(None)
     res = train(spec.config)
     log = st.log(spec.run_id)
     for col in ("payoff", "outcome", "steps", "updates", "temperature"):

@@ -11,15 +11,9 @@ from hypothesis import strategies as hs
 from pydantic import ValidationError
 
 from onlineq.config import TrainConfig
-from onlineq.experiments.sweep import (
-    EXPERIMENTS,
-    PAPER_ETAS,
-    PAPER_LAMS,
-    RULES,
-    SweepConfig,
-    derive_seed,
-    make_run_id,
-)
+from onlineq.experiments import EXPERIMENTS
+from onlineq.experiments.grids import PAPER_ETAS, PAPER_LAMS, RULES
+from onlineq.experiments.sweep import SweepConfig, derive_seed, make_run_id
 
 
 def _grid(**grid: list) -> SweepConfig:

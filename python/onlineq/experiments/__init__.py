@@ -1,10 +1,16 @@
-"""Reproducing the paper: sweeps, a crash-safe results store, backends, figures and tables.
+"""Reproducing the paper: sweeps, a crash-safe results store, backends, and the experiments.
 
-- `SweepConfig` (`sweep`): a grid or the paper's experiments by name, validated up front;
+- `SweepConfig` (`sweep`): a grid, explicit cells, or experiments by name, validated up front;
   `expand()` gives the runs, each with a stable id and a derived seed.
-- `run_sweep` / `run_one` (`runner`): run a sweep on a backend (`LocalBackend`, `RayBackend`)
-  into a `Store` (`store`), resuming where it stopped.
-- `figure_4` ... `figure_8`, `table_1` ... `table_3`, `reproduce` (`paper`): the experiments.
+- `run_sweep` (`runner`): run a sweep on a backend (`LocalBackend`, `RayBackend`) into a `Store`
+  (`store`), resuming where it stopped; each run is `run.run_one`.
+- The experiments, one module each (`figure_4` ... `figure_8`, `table_1` ... `table_3`,
+  `statistics`), registered in `registry.REGISTRY` by the imports below: the one list of
+  experiments. `run_experiments` analyses a store; `reproduce` (in `onlineq.report`, the layer
+  above) sweeps a selection and writes the report.
+
+Adding an experiment: one new module with an ``@experiment(...)``-decorated ``analyse(store,
+out)``, plus one import line below (see docs/experiments.md, "Adding an experiment").
 
 # References
 Rummery & Niranjan (1994), §5.3-§6, Figs. 4-8, Tables 1-3.
@@ -12,33 +18,68 @@ Rummery & Niranjan (1994), §5.3-§6, Figs. 4-8, Tables 1-3.
 
 from __future__ import annotations
 
+from typing import Any
+
 from .backends import LocalBackend, RayBackend
-from .paper import (
-    ExperimentResult,
-    figure_4,
-    figure_5,
-    figure_6,
-    figure_7,
-    figure_8,
-    paper_sweep,
-    reproduce,
-    run_experiments,
-    statistics,
-    table_1,
-    table_2,
-    table_3,
-)
+
+# The registry: one line per experiment, in report order (importing a module registers it).
+# isort: off
+from .figure_4 import figure_4 as figure_4
+from .figure_5 import figure_5 as figure_5
+from .table_1 import table_1 as table_1
+from .table_2 import table_2 as table_2
+from .figure_6 import figure_6 as figure_6
+from .table_3 import table_3 as table_3
+from .figure_7 import figure_7 as figure_7
+from .figure_8 import figure_8 as figure_8
+from .statistics import statistics as statistics
+# isort: on
+
+from .registry import REGISTRY, Experiment, Runs, experiment, select
+from .result import ExperimentResult, MissingRunsError
 from .runner import SweepReport, run_one, run_sweep
-from .store import NotAStoreError, Store, StoreError, StoreMismatchError, StoreVersionError
-from .sweep import EXPERIMENTS, RunSpec, SweepConfig, derive_seed
+from .selection import experiment_sweep, paper_sweep, run_experiments
+from .store import (
+    NotAStoreError,
+    Store,
+    StoreError,
+    StoreMismatchError,
+    StoreVersionError,
+)
+from .sweep import RunSpec, SweepConfig, derive_seed
+
+EXPERIMENTS: tuple[str, ...] = tuple(
+    e.name for e in REGISTRY.values() if e.group == "paper" and not e.derived
+)
+"""The paper's experiments with runs of their own, in the paper's order (``"all"``)."""
+
+
+def __getattr__(name: str) -> Any:
+    """`reproduce`, forwarded from `onlineq.report` on first use.
+
+    `reproduce` sweeps and then writes the report, so it lives in the report layer, above this
+    package; this lazy forward keeps its historical name ``onlineq.experiments.reproduce``
+    without an import of the report here (the one allowed upward edge of the import graph, see
+    tests/test_import_graph.py).
+    """
+    if name == "reproduce":
+        from onlineq.report import reproduce
+
+        return reproduce
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "EXPERIMENTS",
+    "REGISTRY",
+    "Experiment",
     "ExperimentResult",
     "LocalBackend",
+    "MissingRunsError",
     "NotAStoreError",
     "RayBackend",
     "RunSpec",
+    "Runs",
     "Store",
     "StoreError",
     "StoreMismatchError",
@@ -46,6 +87,8 @@ __all__ = [
     "SweepConfig",
     "SweepReport",
     "derive_seed",
+    "experiment",
+    "experiment_sweep",
     "figure_4",
     "figure_5",
     "figure_6",
@@ -56,6 +99,7 @@ __all__ = [
     "run_experiments",
     "run_one",
     "run_sweep",
+    "select",
     "statistics",
     "table_1",
     "table_2",

@@ -1,5 +1,7 @@
 """Backends: where the runs of a sweep execute. Both call the same `runner.run_one`.
 
+Both import only `run` (one run), never `runner` (the sweep), which imports them.
+
 - `LocalBackend`: a `concurrent.futures.ProcessPoolExecutor` (``forkserver`` context on Linux,
   ``spawn`` elsewhere: no state is inherited by fork), one task per run. On Linux its workers die
   with the sweep (``PR_SET_PDEATHSIG``), so a killed sweep leaves no orphan writing a run.
@@ -26,7 +28,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from pathlib import Path
 from typing import Any
 
-from .runner import TrainFn, run_one
+from .run import TrainFn, run_one
 from .sweep import RunSpec
 
 __all__ = ["Backend", "LocalBackend", "RayBackend", "make_backend"]

@@ -1,8 +1,9 @@
 """A sweep: a typed, validated set of training runs, expanded into a deterministic run list.
 
-A `SweepConfig` is either a **grid** (a `base` `TrainConfig` and, per field, the values to try) or
-the paper's **experiments by name** (`figure_4` ... `figure_8`, `table_1` ... `table_3`, §5.3-§6).
-It is validated once, when it is built, before anything runs or is written.
+A `SweepConfig` is a **grid** (a `base` `TrainConfig` and, per field, the values to try), an
+explicit list of **cells**, or **experiments by name** from the registry (the paper's `figure_4`
+... `figure_8`, `table_1` ... `table_3`, §5.3-§6, and any registered later), which declare their
+own cells. It is validated once, when it is built, before anything runs or is written.
 
 `SweepConfig.expand()` gives the ordered list of `RunSpec`s. Each run has
 
@@ -12,6 +13,9 @@ It is validated once, when it is built, before anything runs or is written.
 - its own seed, `derive_seed(base.seed, cell, replicate)`: the first 63 bits of the BLAKE2b
   digest of the canonical JSON of ``{"base_seed", "cell", "replicate"}``. A run's seed depends on
   nothing but its own cell, so adding cells (or replicates) never changes an existing run.
+
+This module imports no experiment and never matplotlib: the registry it reads is filled by the
+experiment modules (``onlineq.experiments`` imports them all).
 
 # References
 Rummery & Niranjan (1994), §5.2-§5.3 (the η × λ grids of Figs. 4-5), §5.4 (Table 3), §6.1 (Fig. 8).
@@ -27,60 +31,37 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from onlineq.config import TrainConfig
+from onlineq.config import TrainConfig, WorldConfig, world_from
+
+from .registry import REGISTRY
 
 __all__ = [
-    "EXPERIMENTS",
-    "FIG8_CELL",
     "FULL_TRIALS",
-    "PAPER_ETAS",
-    "PAPER_LAMS",
-    "QUICK_ETAS",
-    "QUICK_LAMS",
     "QUICK_TRIALS",
-    "RULES",
-    "TABLE3_CELL",
     "RunSpec",
     "SweepConfig",
     "SweepConfigError",
     "derive_seed",
     "make_run_id",
-    "paper_cells",
 ]
 
-EXPERIMENTS: tuple[str, ...] = (
-    "figure_4",
-    "figure_5",
-    "table_1",
-    "table_2",
-    "figure_6",
-    "table_3",
-    "figure_7",
-    "figure_8",
-)
-"""The paper's experiments, in the order of the paper."""
-
-RULES: tuple[str, ...] = ("standard", "qlambda", "mcql")
-"""The three update rules, in the order of Tables 1 and 2."""
-
-PAPER_ETAS: tuple[float, ...] = (0.1, 0.5, 1.0, 2.0, 3.0, 4.0)
-"""η values of the contour plots of Figs. 4-6 (§5.3)."""
-PAPER_LAMS: tuple[float, ...] = (0.0, 0.25, 0.5, 0.75, 0.85, 1.0)
-"""λ values of the contour plots of Figs. 4-6 (§5.3)."""
-QUICK_ETAS: tuple[float, ...] = (0.5, 2.0, 4.0)
-"""η values of the `quick` 3 × 3 sub-grid."""
-QUICK_LAMS: tuple[float, ...] = (0.0, 0.5, 1.0)
-"""λ values of the `quick` 3 × 3 sub-grid."""
 FULL_TRIALS = 50_000
 """Trials per robot in the paper (§5.3)."""
 QUICK_TRIALS = 300
 """Trials per robot in `quick` mode (the T schedule is scaled down in proportion)."""
 
-TABLE3_CELL: dict[str, Any] = {"mode": "online", "rule": "mcql", "eta": 2.0, "lam": 0.25}
-"""The robot of Table 3 and Fig. 7 (§5.4): on-line MCQ-L, η = 2.0, λ = 0.25."""
-FIG8_CELL: dict[str, Any] = {"mode": "online", "rule": "mcql", "eta": 1.0, "lam": 0.5}
-"""The robots of Fig. 8 (§6.1): MCQ-L, η = 1.0, λ = 0.5 (on-line: the paper's preferred mode),
-with the base γ = 0.99 and with γ = 1.0 (the latter's cell adds ``"gamma": 1.0``)."""
+
+def __getattr__(name: str) -> Any:
+    """`EXPERIMENTS`, read from the registry when asked (it fills as experiments register)."""
+    if name == "EXPERIMENTS":
+        return tuple(_paper_names())
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def _paper_names() -> list[str]:
+    """The paper's experiments with runs of their own, in registry order (``"all"``)."""
+    return [e.name for e in REGISTRY.values() if e.group == "paper" and not e.derived]
+
 
 _LEAD = ("mode", "rule", "architecture")
 """Fields whose values lead a run id, bare (``online-mcql-...``)."""
@@ -154,23 +135,19 @@ def _apply(base: dict[str, Any], cell: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _check_axis(key: str) -> None:
+def _check_axis(key: str, where: str = "grid") -> None:
     if key in _FORBIDDEN_AXES:
-        raise SweepConfigError(f"grid.{key}: not a grid axis ({_FORBIDDEN_AXES[key]})")
+        raise SweepConfigError(f"{where}.{key}: not a grid axis ({_FORBIDDEN_AXES[key]})")
     head, _, rest = key.partition(".")
     fields = TrainConfig.model_fields
     if head not in fields or (head == "world") != bool(rest):
         allowed = sorted(f for f in fields if f not in _FORBIDDEN_AXES and f != "world")
         raise SweepConfigError(
-            f"grid.{key}: unknown field; allowed: {', '.join(allowed)}, or world.<field>"
+            f"{where}.{key}: unknown field; allowed: {', '.join(allowed)}, or world.<field>"
         )
-    if rest:
-        from onlineq.config import WorldConfig
-
-        if "." in rest or rest not in WorldConfig.model_fields:
-            raise SweepConfigError(
-                f"grid.{key}: unknown field; world fields: {', '.join(WorldConfig.model_fields)}"
-            )
+    if rest and ("." in rest or rest not in WorldConfig.model_fields):
+        fields_text = ", ".join(WorldConfig.model_fields)
+        raise SweepConfigError(f"{where}.{key}: unknown field; world fields: {fields_text}")
 
 
 def _cell_config(base: TrainConfig, cell: dict[str, Any], where: str) -> TrainConfig:
@@ -194,133 +171,135 @@ def _canonical_cell(cfg: TrainConfig, keys: Iterable[str]) -> dict[str, Any]:
     return cell
 
 
-def paper_cells(experiment: str, quick: bool = False) -> list[dict[str, Any]]:
-    """The cells an experiment needs (before replicates), in a fixed order.
-
-    Figures 4 and 5 (and Tables 1, 2, Fig. 6 which are read from them) are the η × λ grid for
-    each rule, replay and on-line; Table 3 / Fig. 7 need `TABLE3_CELL`; Fig. 8 `FIG8_CELL` with
-    γ = 0.99 (the base) and γ = 1.0.
-    """
-    etas, lams = (QUICK_ETAS, QUICK_LAMS) if quick else (PAPER_ETAS, PAPER_LAMS)
-
-    def grid(mode: str) -> list[dict[str, Any]]:
-        return [
-            {"mode": mode, "rule": rule, "eta": eta, "lam": lam}
-            for rule in RULES
-            for lam in lams
-            for eta in etas
-        ]
-
-    if experiment in ("figure_4", "table_1"):
-        return grid("replay")
-    if experiment in ("figure_5", "table_2", "figure_6"):
-        return grid("online")
-    if experiment in ("table_3", "figure_7"):
-        return [dict(TABLE3_CELL)]
-    if experiment == "figure_8":
-        return [dict(FIG8_CELL), {**FIG8_CELL, "gamma": 1.0}]
-    raise SweepConfigError(
-        f"experiments: unknown experiment {experiment!r}; known: {', '.join(EXPERIMENTS)}"
-    )
-
-
 class SweepConfig(BaseModel):
-    """A sweep: a grid over `TrainConfig` fields, or the paper's experiments by name.
+    """A sweep: a grid or a list of cells over `TrainConfig` fields, or experiments by name.
 
-    Exactly one of `grid` and `experiments` is given.
+    Exactly one of `grid`, `cells` and `experiments` is given.
 
     - `grid`: ``{field: [values, ...]}``; the runs are the Cartesian product in the given order
       (the first key varies slowest). Fields are `TrainConfig` fields, or ``world.<field>``;
       ``seed`` is not an axis (use `seeds`).
-    - `experiments`: names from `EXPERIMENTS` (or ``["all"]``); the union of the runs they need,
-      without duplicates (Table 1 reuses Fig. 4's runs, Table 3 one of Fig. 5's, ...).
-    - `quick`: the reduced paper experiments: the 3 × 3 sub-grid, `QUICK_TRIALS` trials, the T
-      schedule scaled by the same factor. Only with `experiments`.
+    - `cells`: an explicit list of cells, each a dict of such fields and values.
+    - `experiments`: names from the registry (`onlineq.experiments.registry`), or ``["all"]``
+      (the paper's); the union of the cells they declare, without duplicates (Table 1 reuses
+      Fig. 4's runs, Table 3 one of Fig. 5's, ...), each with at least the replicates its
+      experiment asks for.
+    - `quick`: the reduced experiments: their quick cells, `QUICK_TRIALS` trials, the T schedule
+      scaled by the same factor. Only with `experiments`.
     - `seeds`: independent robots per cell (replicates), each with its own derived seed.
+    - `world`: a named world preset (`onlineq.config.world_from`, e.g. ``"circle"``) used as
+      every run's world; then `base` keeps the default world.
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     name: str = Field("sweep", min_length=1, max_length=200, description="a label")
     base: TrainConfig = Field(default_factory=TrainConfig, description="settings of every run")
     grid: dict[str, list[Any]] | None = Field(None, description="field -> values to sweep")
-    experiments: list[str] | None = Field(None, description="the paper's experiments by name")
-    quick: bool = Field(False, description="reduced paper experiments (smoke tests)")
+    cells: list[dict[str, Any]] | None = Field(None, description="explicit cells to run")
+    experiments: list[str] | None = Field(None, description="experiments by name")
+    quick: bool = Field(False, description="reduced experiments (smoke tests)")
     seeds: int = Field(1, ge=1, le=10_000, description="independent robots per cell")
+    world: str | None = Field(None, min_length=1, description="named world preset of every run")
 
     @model_validator(mode="after")
     def _check(self) -> SweepConfig:
-        if (self.grid is None) == (self.experiments is None):
-            raise SweepConfigError("grid / experiments: give exactly one of them")
+        given = [k for k in ("grid", "cells", "experiments") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise SweepConfigError("grid / cells / experiments: give exactly one of them")
+        if self.quick and self.experiments is None:
+            raise SweepConfigError("quick: only for experiments, not a grid or cells")
+        if self.world is not None:
+            if self.base.world != WorldConfig():
+                raise SweepConfigError("world: give a world preset or base.world, not both")
+            try:
+                world_from(self.world)
+            except ValueError as e:
+                raise SweepConfigError(f"world: {e}") from None
         if self.grid is not None:
-            if self.quick:
-                raise SweepConfigError("quick: only for the paper's experiments, not a grid")
             if not self.grid:
                 raise SweepConfigError("grid: empty; give at least one field with values")
             for key, values in self.grid.items():
                 _check_axis(key)
                 if not values:
                     raise SweepConfigError(f"grid.{key}: empty list of values")
+        elif self.cells is not None:
+            if not self.cells:
+                raise SweepConfigError("cells: empty; give at least one cell")
+            for cell in self.cells:
+                for key in cell:
+                    _check_axis(key, where="cells")
         else:
             assert self.experiments is not None
             if not self.experiments:
                 raise SweepConfigError("experiments: empty; name at least one (or 'all')")
             for name in self.experiments:
-                if name != "all" and name not in EXPERIMENTS:
+                if name != "all" and name not in REGISTRY:
                     raise SweepConfigError(
                         f"experiments: unknown experiment {name!r}; "
-                        f"known: {', '.join(EXPERIMENTS)} (or 'all')"
+                        f"known: {', '.join(REGISTRY)} (or 'all')"
                     )
         self.expand()  # every cell validates now, before anything runs
         return self
 
     @property
     def experiment_names(self) -> list[str]:
-        """The named experiments, with ``all`` expanded, in the paper's order."""
+        """The named experiments, with ``all`` expanded, in registry order."""
         if self.experiments is None:
             return []
-        if "all" in self.experiments:
-            return list(EXPERIMENTS)
-        return [e for e in EXPERIMENTS if e in self.experiments]
+        wanted = set(self.experiments)
+        if "all" in wanted:
+            wanted |= set(_paper_names())
+        return [n for n in REGISTRY if n in wanted]
 
     def run_base(self) -> TrainConfig:
-        """`base`, with the quick reductions applied when `quick`."""
+        """`base`, with the world preset and the quick reductions applied."""
+        base = self.base
+        if self.world is not None:
+            base = base.model_copy(update={"world": world_from(self.world)})
         if not self.quick:
-            return self.base
-        scale = QUICK_TRIALS / self.base.trials
-        return self.base.model_copy(
-            update={"trials": QUICK_TRIALS, "t_trials": round(self.base.t_trials * scale)}
+            return base
+        scale = QUICK_TRIALS / base.trials
+        return base.model_copy(
+            update={"trials": QUICK_TRIALS, "t_trials": round(base.t_trials * scale)}
         )
 
-    def cells(self) -> list[dict[str, Any]]:
-        """The cells (dicts of varying values, as given), in run order, without duplicates."""
+    def _cells_seeds(self) -> list[tuple[dict[str, Any], int]]:
+        """(cell, replicates) in run order, without duplicate cells."""
         if self.grid is not None:
-            keys = list(self.grid)
             cells: list[dict[str, Any]] = [{}]
-            for key in keys:
+            for key in self.grid:
                 cells = [{**c, key: v} for c in cells for v in self.grid[key]]
-            return cells
-        out: list[dict[str, Any]] = []
+            return [(c, self.seeds) for c in cells]
+        if self.cells is not None:
+            return [(dict(c), self.seeds) for c in self.cells]
+        out: dict[str, tuple[dict[str, Any], int]] = {}
         for name in self.experiment_names:
-            for cell in paper_cells(name, self.quick):
-                if cell not in out:
-                    out.append(cell)
-        return out
+            exp = REGISTRY[name]
+            for cell in exp.cells(self.quick):
+                key = json.dumps(cell, sort_keys=True)
+                seeds = max(self.seeds, exp.seeds(), out.get(key, (cell, 0))[1])
+                out[key] = (out.get(key, (cell, 0))[0], seeds)
+        return list(out.values())
+
+    def cells_to_run(self) -> list[dict[str, Any]]:
+        """The cells (dicts of varying values, as given), in run order, without duplicates."""
+        return [c for c, _ in self._cells_seeds()]
 
     def expand(self) -> list[RunSpec]:
         """The ordered run list: cells in order, replicates innermost."""
         base = self.run_base()
+        where = "grid" if self.grid is not None else "cells" if self.cells else "experiments cell"
         runs: list[RunSpec] = []
         seen: dict[str, dict[str, Any]] = {}
-        for raw in self.cells():
-            where = "grid" if self.grid is not None else "experiments cell"
+        for raw, seeds in self._cells_seeds():
             cfg = _cell_config(base, raw, where)
             cell = _canonical_cell(cfg, raw)
-            for rep in range(self.seeds):
+            for rep in range(seeds):
                 seed = derive_seed(base.seed, cell, rep)
                 run_id = make_run_id(cell, rep)
                 if run_id in seen:
                     if seen[run_id] == cell:
-                        raise SweepConfigError(f"grid: duplicate cell {cell}")
+                        raise SweepConfigError(f"{where}: duplicate cell {cell}")
                     digest = hashlib.blake2b(
                         json.dumps(cell, sort_keys=True).encode(), digest_size=4
                     ).hexdigest()

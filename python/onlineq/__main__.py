@@ -1,4 +1,4 @@
-"""``python -m onlineq.experiments``: the experiments' subcommands on their own."""
+"""``python -m onlineq``: the `onlineq` command."""
 
 from __future__ import annotations
 

@@ -1,0 +1,224 @@
+"""`onlineq sweep`, `plot`, `report` and `reproduce`: sweeps into a results store, and the
+registered experiments (`onlineq.experiments.registry`) on it.
+
+Every list of experiments here (help texts, ``--experiment``, ``--only``, the groups of
+`reproduce`) is read from the registry, never written out.
+
+# References
+Rummery & Niranjan (1994), §5.3-§6, Figs. 4-8, Tables 1-3.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+
+from onlineq.experiments import REGISTRY
+from onlineq.experiments.registry import GROUPS
+
+from .options import load_config_file, validation_message
+from .parser import CliError, add_backend_options, add_world_option, positive_int
+
+__all__ = ["register"]
+
+_ADDED_GROUPS = {"beyond": "beyond", "baselines": "baselines"}
+"""`reproduce` flags that add a whole group: flag -> group."""
+
+
+def _names() -> str:
+    return ", ".join(REGISTRY)
+
+
+def _sweep_config(args: argparse.Namespace) -> Any:
+    from onlineq.experiments import SweepConfig
+
+    if args.config is not None:
+        if args.experiment or args.quick or args.seeds != 1 or args.world is not None:
+            raise CliError(
+                "config: give a config file or --experiment/--quick/--seeds/--world, not both"
+            )
+        data = load_config_file(args.config)
+        try:
+            return SweepConfig.model_validate(data)
+        except ValidationError as e:
+            raise CliError(validation_message(e)) from None
+    if not args.experiment:
+        raise CliError(
+            "config: give a SweepConfig file (TOML or JSON) or at least one --experiment"
+        )
+    try:
+        return SweepConfig(
+            experiments=args.experiment, quick=args.quick, seeds=args.seeds, world=args.world
+        )
+    except ValidationError as e:
+        raise CliError(validation_message(e)) from None
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from onlineq.experiments import run_sweep
+
+    report = run_sweep(
+        _sweep_config(args),
+        args.out,
+        backend=args.backend,
+        workers=args.workers,
+        address=args.address,
+        progress=not args.no_progress,
+    )
+    print("\n".join(report.lines()))
+    return 0
+
+
+def _out(args: argparse.Namespace) -> Path:
+    return Path(args.out) if args.out is not None else Path(args.store).resolve().parent
+
+
+def _plot(args: argparse.Namespace) -> int:
+    from onlineq.experiments import run_experiments
+
+    for r in run_experiments(args.store, _out(args), args.only):
+        print(f"{r.name}: {', '.join(r.files)}\n  {r.verdict}")
+    return 0
+
+
+def _report(args: argparse.Namespace) -> int:
+    from onlineq.report import write_report
+
+    path = write_report(args.store, _out(args))
+    print(f"wrote {path} and {path.with_suffix('.html')}")
+    return 0
+
+
+def _selection(args: argparse.Namespace) -> tuple[list[str], list[str], list[str]]:
+    """(groups, experiments, what was added to the default) of a `reproduce` command line."""
+    groups = [] if args.experiment else ["paper"]
+    added = [g for flag, g in _ADDED_GROUPS.items() if getattr(args, flag)]
+    added += [g for g in args.group or () if g not in added]
+    groups += [g for g in added if g not in groups]
+    named = list(args.experiment or ())
+    return groups, named, [*added, *named]
+
+
+def _reproduce(args: argparse.Namespace) -> int:
+    from onlineq.report import default_out, reproduce
+
+    groups, named, extra = _selection(args)
+    out = args.out if args.out is not None else default_out(args.quick, args.world, extra)
+    path = reproduce(
+        out,
+        quick=args.quick,
+        seeds=args.seeds,
+        backend=args.backend,
+        workers=args.workers,
+        address=args.address,
+        progress=not args.no_progress,
+        world=args.world,
+        groups=groups,
+        experiments=named,
+    )
+    if path is not None:
+        print(f"wrote {path} and {path.with_suffix('.html')}")
+    return 0
+
+
+def register(sub: Any) -> None:
+    """Adds `sweep`, `plot`, `report` and `reproduce` to the subcommands."""
+    names = _names()
+    p = sub.add_parser(
+        "sweep",
+        help="run a sweep (a grid, cells, or registered experiments) into a results store",
+        description="Runs every run of a sweep not yet complete in the store at --out. A "
+        "re-run resumes: complete runs are kept, partial or corrupt ones redone.",
+    )
+    p.add_argument(
+        "config",
+        nargs="?",
+        default=None,
+        help="TOML (.toml) or JSON file of a SweepConfig ({'base': {...}, 'grid': {...}, "
+        "'seeds': N}, {'cells': [...]} or {'experiments': [...]}); omit to use --experiment",
+    )
+    p.add_argument(
+        "--experiment",
+        action="append",
+        default=None,
+        metavar="NAME",
+        help=f"a registered experiment (repeatable): {names}, or all (the paper's)",
+    )
+    p.add_argument("--quick", action="store_true", help="the experiments' reduced runs")
+    p.add_argument("--seeds", type=positive_int, default=1, help="robots per cell")
+    add_world_option(p, default=None)
+    p.add_argument("--out", required=True, help="store directory (required)")
+    add_backend_options(p)
+    p.set_defaults(func=_sweep)
+
+    p = sub.add_parser("plot", help="write the figures and tables of a store (PNG, JSON, markdown)")
+    p.add_argument("store", help="results store directory")
+    p.add_argument("--out", default=None, help="output directory (if omitted: <store>/..)")
+    p.add_argument(
+        "--only",
+        action="append",
+        default=None,
+        metavar="NAME",
+        help=f"only this experiment (repeatable): {names} "
+        "(if omitted: every one the store has runs for)",
+    )
+    p.set_defaults(func=_plot)
+
+    p = sub.add_parser(
+        "report", help="write report.md and a self-contained report.html from a store"
+    )
+    p.add_argument("store", help="results store directory")
+    p.add_argument("--out", default=None, help="output directory (if omitted: <store>/..)")
+    p.set_defaults(func=_report)
+
+    paper = ", ".join(n for n, e in REGISTRY.items() if e.group == "paper")
+    p = sub.add_parser(
+        "reproduce",
+        help="run the paper's experiments (and any others selected) and write the report",
+        description="Runs the selected experiments of the registry as one sweep (store in "
+        "<out>/store), then the report (<out>/report.md, report.html), one section per "
+        f"experiment. By default the paper's: {paper}. Re-running resumes.",
+    )
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="reduced: each experiment's quick runs (the paper's: 3x3 (eta, lambda) sub-grid), "
+        "300 trials, 100 test rooms",
+    )
+    p.add_argument(
+        "--seeds",
+        type=positive_int,
+        default=1,
+        help="robots per cell (1 like the paper; more gives intervals)",
+    )
+    add_world_option(p, default=None)
+    p.add_argument("--beyond", action="store_true", help="also the experiments of group 'beyond'")
+    p.add_argument(
+        "--baselines", action="store_true", help="also the experiments of group 'baselines'"
+    )
+    p.add_argument(
+        "--group",
+        action="append",
+        default=None,
+        metavar="GROUP",
+        help=f"also every experiment of this group (repeatable), e.g. {', '.join(GROUPS)}",
+    )
+    p.add_argument(
+        "--experiment",
+        action="append",
+        default=None,
+        metavar="NAME",
+        help=f"this experiment (repeatable): {names}; with --experiment the paper's are run "
+        "only if named (or --group paper)",
+    )
+    p.add_argument(
+        "--out",
+        default=None,
+        help="output directory (if omitted: out/reproduce, -quick with --quick, -<world> with "
+        "--world, -<group or name> per addition to the paper's experiments)",
+    )
+    add_backend_options(p)
+    p.set_defaults(func=_reproduce)

@@ -1,0 +1,128 @@
+"""The argument parser every `onlineq` command uses: argparse without prefix matching, errors on
+one line in CLI terms, "did you mean" for an unknown option, exit code 2.
+
+Why argparse and a small generator rather than typer, tyro, cyclopts or pydantic-settings' CLI:
+see docs/experiments.md, "The command line".
+"""
+
+from __future__ import annotations
+
+import argparse
+import difflib
+import sys
+from collections.abc import Sequence
+from typing import Any, NoReturn
+
+__all__ = [
+    "CliError",
+    "Formatter",
+    "Parser",
+    "add_backend_options",
+    "add_world_option",
+    "parse",
+    "positive_int",
+    "suggest",
+]
+
+
+class CliError(ValueError):
+    """Bad input found after parsing (a value out of range, an unreadable file): one line."""
+
+
+class Formatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Help that gives every option's default (``(default: X)``)."""
+
+
+class Parser(argparse.ArgumentParser):
+    """An `argparse.ArgumentParser` that never accepts an option by prefix (``--tri`` is not
+    ``--trials``) and reports a usage error as one line (``onlineq train: error: ...``)."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("allow_abbrev", False)
+        kwargs.setdefault("formatter_class", Formatter)
+        super().__init__(*args, **kwargs)
+
+    def error(self, message: str) -> NoReturn:
+        """Prints ``<prog>: error: <message>`` (argparse's "argument " prefix dropped), exits 2."""
+        if message.startswith("argument "):
+            message = message[len("argument ") :]
+        print(f"{self.prog}: error: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def positive_int(text: str) -> int:
+    """An integer >= 1 (an argparse ``type``)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1 (got {text!r})") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1 (got {value})")
+    return value
+
+
+def add_backend_options(p: argparse.ArgumentParser) -> None:
+    """``--backend``, ``--workers``, ``--address``, ``--no-progress`` (`sweep`, `reproduce`)."""
+    p.add_argument(
+        "--backend",
+        choices=["local", "ray"],
+        default="local",
+        help="where runs execute: local processes or Ray tasks",
+    )
+    p.add_argument(
+        "--workers",
+        type=positive_int,
+        default=None,
+        help="worker processes / Ray CPUs (if omitted: all cores, os.cpu_count())",
+    )
+    p.add_argument(
+        "--address",
+        default=None,
+        help="Ray cluster address (if omitted: start a private local Ray on "
+        "127.0.0.1 without dashboard); the store must be on a shared filesystem",
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def add_world_option(p: argparse.ArgumentParser, default: str | None = "paper") -> None:
+    """``--world NAME``: a named world preset (`onlineq.config.world_from`)."""
+    extra = "" if default is not None else " (if omitted: the config file's, else the default)"
+    p.add_argument(
+        "--world",
+        default=default,
+        metavar="NAME",
+        help=f"a named world preset of onlineq.config.world_from (e.g. paper, circle){extra}",
+    )
+
+
+def _options(parser: argparse.ArgumentParser) -> list[str]:
+    return [s for a in parser._actions for s in a.option_strings if s.startswith("--")]
+
+
+def suggest(unknown: str, parser: argparse.ArgumentParser) -> str:
+    """``unknown option --tri (did you mean --trials?)``, or without the suggestion."""
+    name = unknown.split("=", 1)[0]
+    close = difflib.get_close_matches(name, _options(parser), n=1, cutoff=0.6)
+    if not close:  # a prefix is not accepted, but it is a good hint
+        close = [o for o in _options(parser) if o.startswith(name)][:1]
+    hint = f" (did you mean {close[0]}?)" if close else ""
+    return f"unknown option {name}{hint}"
+
+
+def _subparser(parser: argparse.ArgumentParser, command: str | None) -> argparse.ArgumentParser:
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction) and command in action.choices:
+            return action.choices[command]  # type: ignore[no-any-return]
+    return parser
+
+
+def parse(parser: argparse.ArgumentParser, argv: Sequence[str] | None) -> argparse.Namespace:
+    """Parses `argv`; an unknown option or argument is a one-line error with a suggestion."""
+    args, extra = parser.parse_known_args(argv)
+    if extra:
+        sub = _subparser(parser, getattr(args, "command", None))
+        options = [e for e in extra if e.startswith("-")]
+        if options:
+            sub.error(suggest(options[0], sub))
+        sub.error(f"unexpected argument {extra[0]!r}")
+    return args
