@@ -79,3 +79,161 @@ def test_version_flag():
     )
     assert r.returncode == 0 and "onlineq" in r.stdout
     assert np.__name__  # numpy importable alongside
+
+
+def _run(*args, cwd=None):
+    return subprocess.run(
+        [sys.executable, "-m", "onlineq", *args], capture_output=True, text=True, cwd=cwd
+    )
+
+
+def test_options_are_never_taken_by_prefix_and_a_typo_gets_a_suggestion(tmp_path):
+    out = tmp_path / "x"
+    r = _run("train", "--tri", "20", "--out", str(out), "--quiet")
+    assert r.returncode == 2 and not out.exists()
+    assert r.stderr == "onlineq train: error: unknown option --tri (did you mean --trials?)\n"
+    r = _run("train", "--lamda", "0.3", "--out", str(out))
+    assert "did you mean --lambda?" in r.stderr and r.returncode == 2
+    r = _run("reproduce", "--quik")
+    assert (
+        r.stderr.strip()
+        == "onlineq reproduce: error: unknown option --quik (did you mean --quick?)"
+    )
+
+
+@pytest.mark.parametrize(
+    ("args", "line"),
+    [
+        (["--lambda", "1.5"], "--lambda: must be <= 1 (got 1.5)"),
+        (["--hidden", "0"], "--hidden: must be >= 1 (got 0)"),
+        (["--eta", "x"], "--eta: expected a number (got 'x')"),
+        (["--max-steps", "0"], "--max-steps: must be >= 1 (got 0)"),
+        (["--world", "nowhere"], "--world: unknown world preset 'nowhere'; known: 'paper'"),
+        (["--robot-radius", "6"], "--robot-radius = 6.0 must be < --room-size/2"),
+    ],
+)
+def test_a_bad_value_is_one_line_in_cli_terms_and_nothing_is_written(tmp_path, args, line):
+    out = tmp_path / "x"
+    r = _run("train", *args, "--trials", "2", "--out", str(out), "--quiet")
+    assert r.returncode == 2 and not out.exists()
+    assert r.stderr.startswith(f"onlineq train: error: {line}"), r.stderr
+    assert r.stderr.count("\n") == 1
+    for internal in ("lam ", "n_hidden", "WorldConfig", "TrainConfig", "pydantic", "http"):
+        assert internal not in r.stderr
+
+
+def test_every_config_field_is_an_option_and_a_new_field_becomes_one():
+    from pydantic import Field
+
+    from onlineq.cli.options import RENAMES, field_options
+    from onlineq.config import TrainConfig, WorldConfig
+
+    train = next(
+        a for a in build_parser()._actions if a.__class__.__name__ == "_SubParsersAction"
+    ).choices["train"]
+    flags = {s for a in train._actions for s in a.option_strings}
+    nested = {"world", "obstacles", "coding"}
+    for model in (TrainConfig, WorldConfig):
+        for name in model.model_fields:
+            if name not in nested:
+                assert f"--{RENAMES.get(name, name).replace('_', '-')}" in flags, name
+
+    class Extended(TrainConfig):
+        kappa: float = Field(0.5, ge=0, le=1, description="a new weight")
+        exploration: str = Field("boltzmann", description="a new choice")
+
+    made = {o.flags[0]: o for o, _, _ in field_options(Extended)}
+    assert "--kappa" in made and "--exploration" in made
+    assert made["--kappa"].path == ("kappa",)
+
+
+def test_train_help_lists_every_option_with_its_default():
+    train = next(
+        a for a in build_parser()._actions if a.__class__.__name__ == "_SubParsersAction"
+    ).choices["train"]
+    text = " ".join(train.format_help().split())
+    for opt, default in [
+        ("--lambda NUMBER, --lam NUMBER TD parameter lambda (>= 0, <= 1)", "0.5"),
+        ("--hidden INT, --n-hidden INT hidden units per network (>= 1, <= 4,096)", "3"),
+        ("--trials INT number of trials (rooms) (>= 1, <= 100,000,000)", "50000"),
+        ("--max-steps INT timeout: steps per trial (>= 1, <= 1,000,000)", "200"),
+        ("--bootstrap-timeout, --no-bootstrap-timeout", "false"),
+    ]:
+        assert f"{opt}" in text and text.split(opt, 1)[1].split(")")[0].strip() in (
+            f"(default: {default}",
+            f"bootstrap from the last state on timeout (default: {default}",
+        ), opt
+
+
+def test_a_config_file_toml_or_json_with_options_on_top(tmp_path):
+    from onlineq.cli import train as train_cli
+
+    (tmp_path / "run.toml").write_text(
+        'trials = 20\nlam = 0.25\nrule = "qlambda"\n[world]\nmax_steps = 30\nrobot_radius = 0.3\n'
+    )
+    (tmp_path / "run.json").write_text(
+        json.dumps(
+            {
+                "trials": 20,
+                "lam": 0.25,
+                "rule": "qlambda",
+                "world": {"max_steps": 30, "robot_radius": 0.3},
+            }
+        )
+    )
+    parser = build_parser()
+    configs = []
+    for name in ("run.toml", "run.json"):
+        args = parser.parse_args(["train", "--config", str(tmp_path / name), "--eta", "2"])
+        configs.append(train_cli.train_config(args, args.options))
+    assert configs[0] == configs[1]
+    cfg = configs[0]
+    assert (cfg.trials, cfg.lam, cfg.rule, cfg.eta) == (20, 0.25, "qlambda", 2.0)
+    assert (cfg.world.max_steps, cfg.world.robot_radius) == (30, 0.3)
+    # an option overrides the file; a world preset replaces the file's world, options on top
+    args = parser.parse_args(
+        ["train", "--config", str(tmp_path / "run.toml"), "--world", "circle", "--max-steps", "50"]
+    )
+    cfg = train_cli.train_config(args, args.options)
+    assert (cfg.world.room_size, cfg.world.max_steps, cfg.world.robot_radius) == (25.0, 50, 0.2)
+    # errors in the file name the file and its key
+    (tmp_path / "bad.toml").write_text("lam = 5\netaa = 1\n")
+    r = _run("train", "--config", str(tmp_path / "bad.toml"), "--out", str(tmp_path / "o"))
+    assert r.returncode == 2 and not (tmp_path / "o").exists()
+    assert f"{tmp_path / 'bad.toml'}: lam: must be <= 1 (got 5)" in r.stderr
+    assert "etaa: unknown setting" in r.stderr
+    (tmp_path / "broken.toml").write_text("lam = \n")
+    r = _run("train", "--config", str(tmp_path / "broken.toml"))
+    assert r.returncode == 2 and "not valid TOML" in r.stderr
+
+
+def test_a_sweep_config_may_be_toml(tmp_path, capsys):
+    from onlineq.experiments import Store
+
+    (tmp_path / "s.toml").write_text(
+        'name = "t"\nseeds = 2\n[base]\ntrials = 10\nt_trials = 5\n'
+        "[base.world]\nmax_steps = 20\n[grid]\nlam = [0.0, 1.0]\n"
+    )
+    out = tmp_path / "store"
+    assert main(["sweep", str(tmp_path / "s.toml"), "--out", str(out), "--workers", "1"]) == 0
+    st = Store.open(out)
+    assert [r.run_id for r in st.runs] == ["lam0-s0", "lam0-s1", "lam1-s0", "lam1-s1"]
+    assert st.config.base.world.max_steps == 20 and st.config.name == "t"
+
+
+def test_the_registry_and_the_sweep_load_without_matplotlib():
+    code = (
+        "import sys\nimport onlineq.experiments as e\nfrom onlineq.cli import build_parser\n"
+        "e.SweepConfig(experiments=['all'], quick=True).expand()\nbuild_parser()\n"
+        "print('matplotlib' in sys.modules, len(e.REGISTRY))"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.stdout.split() == ["False", "9"], r.stderr
+
+
+def test_python_dash_m_onlineq_runs_the_cli():
+    r = _run("--version")
+    assert r.returncode == 0 and r.stdout.startswith("onlineq ")
+    r = _run("reproduce", "--help")
+    for name in ("figure_4", "table_3", "statistics", "--beyond", "--baselines", "--world"):
+        assert name in r.stdout

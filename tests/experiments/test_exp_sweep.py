@@ -154,3 +154,63 @@ def test_expansion_properties(etas: list, lams: list, seeds: int, base_seed: int
         fewer = SweepConfig(base=base, grid={"eta": etas[:-1], "lam": lams}, seeds=seeds)
         by_id = {r.run_id: r.seed for r in runs}
         assert all(by_id[r.run_id] == r.seed for r in fewer.expand())
+
+
+def test_explicit_cells_run_in_order_with_the_grid_ids_and_seeds() -> None:
+    cells = [{"eta": 2.0, "lam": 0.25}, {"eta": 1.0, "world.robot_radius": 0.05}]
+    runs = SweepConfig(base=tiny(), cells=cells, seeds=2).expand()
+    assert [r.run_id for r in runs] == [
+        "eta2-lam0.25-s0",
+        "eta2-lam0.25-s1",
+        "eta1-robot_radius0.05-s0",
+        "eta1-robot_radius0.05-s1",
+    ]
+    assert runs[2].config.world.robot_radius == 0.05 and runs[0].config.lam == 0.25
+    grid = SweepConfig(base=tiny(), grid={"eta": [2.0], "lam": [0.25]}, seeds=2).expand()
+    assert [(r.run_id, r.seed) for r in grid] == [(r.run_id, r.seed) for r in runs[:2]]
+    with pytest.raises(ValidationError, match=r"cells\.etaa: unknown field"):
+        SweepConfig(base=tiny(), cells=[{"etaa": 1.0}])
+    with pytest.raises(ValidationError, match="cells: empty"):
+        SweepConfig(base=tiny(), cells=[])
+    with pytest.raises(ValidationError, match="exactly one of them"):
+        SweepConfig(base=tiny(), cells=cells, grid={"eta": [1.0]})
+
+
+def test_a_world_preset_changes_every_run_world_but_no_id_or_seed() -> None:
+    paper = SweepConfig(experiments=["table_3", "figure_8"]).expand()
+    circle = SweepConfig(experiments=["table_3", "figure_8"], world="circle").expand()
+    assert [(r.run_id, r.seed) for r in circle] == [(r.run_id, r.seed) for r in paper]
+    assert {r.config.world.room_size for r in circle} == {25.0}
+    assert {r.config.world.room_size for r in paper} == {10.0}
+    with pytest.raises(ValidationError, match="world: world = 'nowhere'"):
+        SweepConfig(experiments=["table_3"], world="nowhere")
+    with pytest.raises(ValidationError, match="not both"):
+        SweepConfig(base=tiny(), experiments=["table_3"], world="circle")
+
+
+def test_an_experiment_minimum_of_seeds_applies_to_its_cells_only() -> None:
+    from onlineq.experiments import REGISTRY
+    from onlineq.experiments.registry import Runs, experiment
+
+    cell = {"mode": "online", "rule": "mcql", "eta": 2.0, "lam": 0.25}  # Table 3's robot
+    extra = {"rule": "standard", "eta": 0.5}
+    runs = Runs(full=(cell, extra), quick=(cell, extra), seeds=3)
+    try:
+        experiment("five_seeds", "T", group="calibration", runs=runs)(lambda store, out: None)
+        cfg = SweepConfig(experiments=["figure_8", "five_seeds"])
+        ids = [r.run_id for r in cfg.expand()]
+        assert ids.count("online-mcql-eta1-lam0.5-s0") == 1 and not any(
+            i.startswith("online-mcql-eta1-lam0.5-s1") for i in ids
+        )
+        assert [i for i in ids if i.startswith("online-mcql-eta2-lam0.25")] == [
+            f"online-mcql-eta2-lam0.25-s{k}" for k in range(3)
+        ]
+        assert [i for i in ids if i.startswith("standard")] == [
+            f"standard-eta0.5-s{k}" for k in range(3)
+        ]
+        # replicate 0 keeps the seed it has in the paper's sweep
+        t3 = SweepConfig(experiments=["table_3"]).expand()[0]
+        assert next(r for r in cfg.expand() if r.run_id == t3.run_id).seed == t3.seed
+        assert len(SweepConfig(experiments=["five_seeds"], seeds=4).expand()) == 8
+    finally:
+        REGISTRY.pop("five_seeds", None)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from pathlib import Path
 from typing import Any
@@ -44,7 +45,11 @@ def _world(name: str | None) -> WorldConfig:
     try:
         return world_from(name)
     except ValueError as e:
-        raise CliError(f"--world: {e}") from None
+        # world_from's message also offers a dict or a WorldConfig: not on a command line
+        known = re.search(r"expected (.+?), a dict", str(e))
+        if known is None:
+            raise CliError(f"--world: {e}") from None
+        raise CliError(f"--world: unknown world preset {name!r}; known: {known[1]}") from None
 
 
 def _rooms(args: argparse.Namespace) -> int:

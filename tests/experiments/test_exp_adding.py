@@ -1,0 +1,117 @@
+"""Adding an experiment: the example of docs/experiments.md, registered as it is written there,
+runs through `onlineq reproduce --quick` and gets its section; groups select from the registry."""
+
+from __future__ import annotations
+
+import json
+import re
+import sys
+import types
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from onlineq.cli import main
+from onlineq.experiments import REGISTRY, SweepConfig
+
+DOC = Path(__file__).parents[2] / "docs" / "experiments.md"
+
+
+def _example() -> str:
+    text = DOC.read_text("utf-8")
+    section = text.split("## Adding an experiment", 1)[1]
+    return re.search(r"```python\n(.*?)```", section, re.S).group(1)  # type: ignore[union-attr]
+
+
+@pytest.fixture
+def toy() -> Iterator[types.ModuleType]:
+    """The documented example, registered for the test (and unregistered after)."""
+    module = types.ModuleType("onlineq_doc_robot_size")
+    sys.modules[module.__name__] = module
+    try:
+        exec(compile(_example(), str(DOC), "exec"), module.__dict__)
+        yield module
+    finally:
+        REGISTRY.pop("robot_size", None)
+        sys.modules.pop(module.__name__, None)
+
+
+def test_the_documented_experiment_runs_through_reproduce_quick(
+    toy: types.ModuleType, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    exp = REGISTRY["robot_size"]
+    assert exp.group == "beyond" and list(REGISTRY)[-1] == "robot_size"
+    out = tmp_path / "rep"
+    args = ["reproduce", "--quick", "--experiment", "robot_size", "--out", str(out)]
+    assert main([*args, "--workers", "2", "--no-progress"]) == 0
+    assert "4 runs, 0 already complete, 4 run now" in capsys.readouterr().out
+    md = (out / "report.md").read_text()
+    assert md.count("**Verdict.**") == 1 and "## Beyond the paper: robot size and crashes" in md
+    assert "Figure 4" not in md  # with --experiment, only the named ones
+    assert json.loads((out / "robot_size.json").read_text()) == {}  # no data, its table only
+    # its runs: the declared cells, 2 seeds each (its minimum), with the base override in the id
+    manifest = json.loads((out / "store" / "manifest.json").read_text())
+    ids = [r["run_id"] for r in manifest["runs"]]
+    assert ids == [
+        "trials20-max_steps30-robot_radius0.1-s0",
+        "trials20-max_steps30-robot_radius0.1-s1",
+        "trials20-max_steps30-robot_radius0.4-s0",
+        "trials20-max_steps30-robot_radius0.4-s1",
+    ]
+    assert {r["config"]["world"]["robot_radius"] for r in manifest["runs"]} == {0.1, 0.4}
+    assert all(r["config"]["trials"] == 20 for r in manifest["runs"])
+    # the table counts the crashes of the store's runs
+    crashes = {}
+    for r in manifest["runs"]:
+        summary = json.loads((out / "store" / "runs" / r["run_id"] / "summary.json").read_text())
+        key = r["config"]["world"]["robot_radius"]
+        crashes[key] = crashes.get(key, 0) + summary["crashes"]
+    for radius, n in crashes.items():
+        assert f"| {radius:g} | {n} |" in md
+
+
+def test_groups_select_from_the_registry(
+    toy: types.ModuleType, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # --beyond adds the toy to the paper's experiments: one sweep with both their runs
+    cfg = SweepConfig(experiments=["all", "robot_size"], quick=True)
+    assert "robot_size" in cfg.experiment_names and len(cfg.expand()) == 57 + 4
+    # --baselines selects nothing (nothing is registered there), says so, exits 0
+    out = tmp_path / "none"
+    args = ["reproduce", "--quick", "--baselines", "--experiment", "robot_size", "--out", str(out)]
+    assert main([*args, "--workers", "1", "--no-progress"]) == 0
+    printed = capsys.readouterr().out
+    assert "no experiment registered in group 'baselines'" in printed
+    assert "Beyond the paper: robot size" in (out / "report.md").read_text()
+
+
+def test_a_group_with_nothing_registered_selects_nothing(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "none"
+    assert main(["reproduce", "--quick", "--group", "calibration", "--experiment", "x"]) == 2
+    assert "unknown experiment(s) x" in capsys.readouterr().err
+    from onlineq.report import reproduce
+
+    assert reproduce(out, quick=True, groups=["calibration"], progress=False) is None
+    printed = capsys.readouterr().out
+    assert "no experiment registered in group 'calibration'" in printed
+    assert "nothing selected" in printed and not out.exists()
+
+
+def test_registering_checks_the_declaration() -> None:
+    from onlineq.experiments.registry import Runs, experiment
+
+    runs = Runs(full=({"eta": 1.0},), quick=({"eta": 1.0},))
+    with pytest.raises(ValueError, match="exactly one of runs and uses"):
+        experiment("x_study", "X", runs=runs, uses=["figure_4"])
+    with pytest.raises(ValueError, match="lowercase"):
+        experiment("X-Study", "X", runs=runs)
+    with pytest.raises(ValueError, match="not registered"):
+        experiment("x_study", "X", uses=["figure_99"])
+    with pytest.raises(ValueError, match="registered twice"):
+        experiment("figure_4", "again", runs=runs)(lambda store, out: None)
+    with pytest.raises(ValueError, match="seeds"):
+        Runs(full=(), quick=(), seeds=0)
+    assert "x_study" not in REGISTRY
