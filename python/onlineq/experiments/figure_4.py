@@ -16,16 +16,15 @@ from onlineq import paper_data
 
 from .grids import (
     RULES,
-    contour_md,
     counts_text,
     grid_figure,
+    grid_result,
     grid_results,
     grid_runs,
-    setting,
     successes,
 )
 from .registry import experiment
-from .result import ExperimentResult, StoreLike, claims, open_store, write_result
+from .result import ExperimentResult, StoreLike, open_store
 
 TITLE = "Figure 4: backward replay over η × λ"
 PAPER = paper_data.CLAIMS["figure_4"]
@@ -45,18 +44,4 @@ def figure_4(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
         f"{'both beat' if holds else 'do not both beat'} standard Q-learning "
         f"(paper: 1, 12, 14 of 36)."
     )
-    return write_result(
-        out,
-        "figure_4",
-        ExperimentResult(
-            "figure_4",
-            TITLE,
-            setting(st, "replay"),
-            contour_md(data, png),
-            claims(PAPER),
-            verdict,
-            holds,
-            [png],
-            data,
-        ),
-    )
+    return grid_result(st, out, "figure_4", TITLE, "replay", PAPER, verdict, holds, (data, png))

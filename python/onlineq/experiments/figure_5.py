@@ -18,16 +18,15 @@ from onlineq import paper_data
 from .grids import (
     RULE_NAMES,
     RULES,
-    contour_md,
     counts_text,
     grid_figure,
+    grid_result,
     grid_results,
     grid_runs,
-    setting,
     successes,
 )
 from .registry import experiment
-from .result import ExperimentResult, MissingRunsError, StoreLike, claims, open_store, write_result
+from .result import ExperimentResult, MissingRunsError, StoreLike, open_store
 
 TITLE = "Figure 5: on-line updates over η × λ"
 PAPER = paper_data.CLAIMS["figure_5"]
@@ -69,18 +68,4 @@ def figure_5(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
             f"{spread_on:.3f} vs {spread_re:.3f}), and the most successful on-line rule is "
             f"{RULE_NAMES[best_rule]} (paper: 64 vs 27 of 108, MCQ-L best)."
         )
-    return write_result(
-        out,
-        "figure_5",
-        ExperimentResult(
-            "figure_5",
-            TITLE,
-            setting(st, "online"),
-            contour_md(data, png),
-            claims(PAPER),
-            verdict,
-            holds,
-            [png],
-            data,
-        ),
-    )
+    return grid_result(st, out, "figure_5", TITLE, "online", PAPER, verdict, holds, (data, png))

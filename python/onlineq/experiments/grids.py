@@ -29,6 +29,7 @@ from onlineq.plots import contour, curves, new_figure, save, smoothing_window
 from .registry import Runs
 from .result import (
     ExperimentResult,
+    claims,
     final_value,
     fmt,
     md_table,
@@ -52,6 +53,7 @@ __all__ = [
     "counts_text",
     "grid_cell",
     "grid_figure",
+    "grid_result",
     "grid_results",
     "grid_runs",
     "rule_table",
@@ -213,6 +215,24 @@ def grid_figure(
         },
     }
     return data, png
+
+
+def grid_result(
+    st: Store,
+    out: Path,
+    name: str,
+    title: str,
+    mode: str,
+    paper: list[str],
+    verdict: str,
+    holds: bool | None,
+    figure: tuple[dict[str, Any], str],
+) -> ExperimentResult:
+    """Writes and returns the result of Fig. 4 or 5 from its `grid_figure` (data, png)."""
+    data, png = figure
+    ours, where = contour_md(data, png), setting(st, mode)
+    result = ExperimentResult(name, title, where, ours, claims(paper), verdict, holds, [png], data)
+    return write_result(out, name, result)
 
 
 def counts_text(grid: dict[str, Any]) -> str:

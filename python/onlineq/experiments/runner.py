@@ -4,18 +4,7 @@ Every backend calls `run.run_one(store_dir, run_spec) -> summary` (a local proce
 tasks), so a sweep gives the same bits whichever backend runs it: a run's result depends on
 nothing but its `RunSpec` (its config, seed included).
 
-The summary of a run (``summary.json``):
-
-- ``final_window``: the trials the final measures are taken over: the last 10,000, or the last
-  20 % of the trials when a run has fewer than 50,000 (``min(10000, max(1, trials // 5))``);
-- ``final_payoff``: mean payoff over that window (§5.3); ``successful``: final_payoff > 0.95;
-- ``final_trial_length``: mean steps of the *goal* trials within that window (the paper's
-  "average number of steps required to find the goal by the end", Tables 1-2); null if none;
-- ``goals`` / ``crashes`` / ``timeouts``: counts over all trials, and ``*_final`` over the window;
-- ``total_updates``, ``wall_time`` (seconds in `train`), ``diverged_at`` (trial or null),
-  ``status`` (``"ok"`` or ``"diverged"``: a diverged run is complete, kept, never successful);
-- ``files``: SHA-256 of ``log.parquet`` and ``agent.npz``; ``attempt``: a random id of the
-  attempt that wrote it (lets a test prove that a resumed sweep recomputed nothing complete).
+The summary each run writes is described in `run`.
 """
 
 from __future__ import annotations
