@@ -115,3 +115,23 @@ def test_registering_checks_the_declaration() -> None:
     with pytest.raises(ValueError, match="seeds"):
         Runs(full=(), quick=(), seeds=0)
     assert "x_study" not in REGISTRY
+
+
+def test_reproduce_flags_and_the_default_output_directory() -> None:
+    from onlineq.cli import build_parser
+    from onlineq.cli.experiments import _selection
+    from onlineq.report import default_out
+
+    def selection(*argv: str) -> tuple[list[str], list[str], list[str]]:
+        return _selection(build_parser().parse_args(["reproduce", *argv]))
+
+    assert selection() == (["paper"], [], [])
+    assert selection("--beyond", "--baselines") == (
+        ["paper", "beyond", "baselines"],
+        [],
+        ["beyond", "baselines"],
+    )
+    assert selection("--experiment", "table_3") == ([], ["table_3"], ["table_3"])
+    assert selection("--group", "calibration") == (["paper", "calibration"], [], ["calibration"])
+    assert default_out() == Path("out/reproduce")
+    assert default_out(True, "circle", ["beyond"]) == Path("out/reproduce-quick-circle-beyond")
