@@ -214,3 +214,35 @@ def test_an_experiment_minimum_of_seeds_applies_to_its_cells_only() -> None:
         assert len(SweepConfig(experiments=["five_seeds"], seeds=4).expand()) == 8
     finally:
         REGISTRY.pop("five_seeds", None)
+
+
+def test_a_cell_world_preset_pins_its_runs_and_leads_their_ids() -> None:
+    # A study pinned to a named world keeps its world whatever the sweep's world is; its
+    # world.<field> keys change that preset, and the preset leads the run id and enters the seed.
+    from onlineq.config import world_from
+
+    cell = {"world": "circle", "world.robot_radius": 0.05, "mode": "online", "rule": "mcql"}
+    plain = {"mode": "online", "rule": "mcql"}
+    runs = SweepConfig(base=tiny(), cells=[cell, plain]).expand()
+    pinned, default = runs
+    want = world_from("circle").model_copy(update={"robot_radius": 0.05})
+    assert pinned.config.world == want
+    assert default.config.world == tiny().world
+    assert pinned.run_id == "circle-online-mcql-robot_radius0.05-s0"
+    assert pinned.cell == cell
+    assert pinned.seed == derive_seed(tiny().seed, cell, 0) != default.seed
+    # the sweep-level preset does not override the cell's own
+    again = SweepConfig(base=TrainConfig(trials=40), cells=[cell], world="paper").expand()[0]
+    assert again.config.world == want
+    assert again.cell == cell and again.run_id == pinned.run_id
+
+
+@pytest.mark.parametrize(
+    ("world", "needle"),
+    [("nope", "world = 'nope'"), ({"room_size": 5.0}, "a world preset name")],
+)
+def test_a_bad_cell_world_preset_is_refused_with_the_field_named(
+    world: object, needle: str
+) -> None:
+    with pytest.raises(ValidationError, match=needle):
+        SweepConfig(base=tiny(), cells=[{"world": world, "mode": "online"}])

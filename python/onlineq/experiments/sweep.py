@@ -26,7 +26,6 @@ from __future__ import annotations
 import hashlib
 import json
 import re
-from collections.abc import Iterable
 from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
@@ -38,6 +37,7 @@ from .registry import REGISTRY
 __all__ = [
     "FULL_TRIALS",
     "QUICK_TRIALS",
+    "WORLD_KEY",
     "RunSpec",
     "SweepConfig",
     "SweepConfigError",
@@ -63,8 +63,12 @@ def _paper_names() -> list[str]:
     return [e.name for e in REGISTRY.values() if e.group == "paper" and not e.derived]
 
 
-_LEAD = ("mode", "rule", "architecture")
-"""Fields whose values lead a run id, bare (``online-mcql-...``)."""
+_LEAD = ("world", "mode", "rule", "architecture")
+"""Fields whose values lead a run id, bare (``online-mcql-...``; a cell's world preset first)."""
+WORLD_KEY = "world"
+"""A cell key whose value is a world preset name (`onlineq.config.world_from`): the run's world
+starts from that preset, and the cell's ``world.<field>`` keys change it from there. This pins a
+study to a named world (e.g. ``"v0.1"``) whatever the sweep's or the package's default world is."""
 _FORBIDDEN_AXES = {"seed": "use `seeds` (replicates); run seeds are derived from the base seed"}
 _ID_RE = re.compile(r"[^A-Za-z0-9._+-]")
 
@@ -136,6 +140,8 @@ def _apply(base: dict[str, Any], cell: dict[str, Any]) -> dict[str, Any]:
 
 
 def _check_axis(key: str, where: str = "grid") -> None:
+    if key == WORLD_KEY:
+        return  # a preset name, checked when the cell is applied
     if key in _FORBIDDEN_AXES:
         raise SweepConfigError(f"{where}.{key}: not a grid axis ({_FORBIDDEN_AXES[key]})")
     head, _, rest = key.partition(".")
@@ -151,8 +157,21 @@ def _check_axis(key: str, where: str = "grid") -> None:
 
 
 def _cell_config(base: TrainConfig, cell: dict[str, Any], where: str) -> TrainConfig:
+    dumped = base.model_dump(mode="json")
+    if WORLD_KEY in cell:
+        preset = cell[WORLD_KEY]
+        if not isinstance(preset, str):
+            raise SweepConfigError(
+                f"{where} = {cell}: world: a world preset name (e.g. 'v0.1'), got {preset!r}; "
+                "set single world fields with world.<field> keys"
+            )
+        try:
+            dumped["world"] = world_from(preset).model_dump(mode="json")
+        except ValueError as e:
+            raise SweepConfigError(f"{where} = {cell}: world: {e}") from None
+        cell = {k: v for k, v in cell.items() if k != WORLD_KEY}
     try:
-        return TrainConfig.model_validate(_apply(base.model_dump(mode="json"), cell))
+        return TrainConfig.model_validate(_apply(dumped, cell))
     except ValidationError as e:
         msgs = "; ".join(
             f"{'.'.join(str(p) for p in err['loc'])}: {err['msg']}" for err in e.errors()
@@ -160,10 +179,13 @@ def _cell_config(base: TrainConfig, cell: dict[str, Any], where: str) -> TrainCo
         raise SweepConfigError(f"{where} = {cell}: {msgs}") from None
 
 
-def _canonical_cell(cfg: TrainConfig, keys: Iterable[str]) -> dict[str, Any]:
+def _canonical_cell(cfg: TrainConfig, raw: dict[str, Any]) -> dict[str, Any]:
     dumped = cfg.model_dump(mode="json")
     cell = {}
-    for key in keys:
+    for key in raw:
+        if key == WORLD_KEY:
+            cell[key] = raw[key]  # the preset's name, as given
+            continue
         value: Any = dumped
         for p in key.split("."):
             value = value[p]
