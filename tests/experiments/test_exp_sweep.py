@@ -246,3 +246,18 @@ def test_a_bad_cell_world_preset_is_refused_with_the_field_named(
 ) -> None:
     with pytest.raises(ValidationError, match=needle):
         SweepConfig(base=tiny(), cells=[{"world": world, "mode": "online"}])
+
+
+def test_nested_world_keys_reach_sub_configs_and_unknown_ones_are_named() -> None:
+    cell = {"world.obstacles.count_max": 9, "world.coding.angle_scale_deg": 5.0}
+    run = SweepConfig(base=tiny(), cells=[cell]).expand()[0]
+    assert run.config.world.obstacles.count_max == 9
+    assert run.config.world.coding.angle_scale_deg == 5.0
+    assert run.cell == cell
+    for bad, needle in [
+        ({"world.obstacles.nope": 1}, "unknown field 'nope' of world.obstacles"),
+        ({"world.room_size.x": 1}, "'room_size' has no sub-fields"),
+        ({"world.nope": 1}, "unknown field 'nope' of world;"),
+    ]:
+        with pytest.raises(ValidationError, match=needle):
+            SweepConfig(base=tiny(), cells=[bad])

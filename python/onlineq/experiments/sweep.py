@@ -26,7 +26,7 @@ from __future__ import annotations
 import hashlib
 import json
 import re
-from typing import Any
+from typing import Any, get_args
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
@@ -151,9 +151,30 @@ def _check_axis(key: str, where: str = "grid") -> None:
         raise SweepConfigError(
             f"{where}.{key}: unknown field; allowed: {', '.join(allowed)}, or world.<field>"
         )
-    if rest and ("." in rest or rest not in WorldConfig.model_fields):
-        fields_text = ", ".join(WorldConfig.model_fields)
-        raise SweepConfigError(f"{where}.{key}: unknown field; world fields: {fields_text}")
+    if rest:
+        _check_world_path(key, rest.split("."), where)
+
+
+def _models(annotation: Any) -> list[type[BaseModel]]:
+    """The pydantic models a field's annotation allows (one, or the members of a union)."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return [annotation]
+    return [a for a in get_args(annotation) if isinstance(a, type) and issubclass(a, BaseModel)]
+
+
+def _check_world_path(key: str, path: list[str], where: str) -> None:
+    """``world.<field>[.<sub-field>...]``: each step a field of the model (or union) before it."""
+    models: list[type[BaseModel]] = [WorldConfig]
+    for depth, name in enumerate(path):
+        fields = {f: m.model_fields[f] for m in models for f in m.model_fields}
+        if name not in fields:
+            prefix = ".".join(["world", *path[:depth]])
+            raise SweepConfigError(
+                f"{where}.{key}: unknown field {name!r} of {prefix}; fields: {', '.join(fields)}"
+            )
+        models = _models(fields[name].annotation)
+        if depth + 1 < len(path) and not models:
+            raise SweepConfigError(f"{where}.{key}: {name!r} has no sub-fields")
 
 
 def _cell_config(base: TrainConfig, cell: dict[str, Any], where: str) -> TrainConfig:
