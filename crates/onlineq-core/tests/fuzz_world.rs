@@ -256,6 +256,12 @@ fn arbitrary_world() -> impl Strategy<Value = WorldConfig> {
         prop_oneof![30 => 3u32..12, 1 => 0u32..3, 1 => Just(1_001u32)],
         mostly(0.005..2.0f64),
         prop_oneof![20 => mostly(0.0..1.5f64), 1 => Just(-0.1)],
+        prop_oneof![3 => Just(true), 1 => Just(false)],
+        prop_oneof![3 => Just(true), 1 => Just(false)],
+    );
+    let clearances = (
+        prop_oneof![2 => Just(0.0f64), 1 => mostly(0.0..1.0f64)],
+        prop_oneof![2 => Just(None), 1 => mostly(0.0..1.5f64).prop_map(Some)],
     );
     // crash_scale and crash_decay are drawn >= 0 here: `WorldConfig::validate` refuses negative
     // ones (a negative decay's exp() overflows to an inf/NaN crash payoff).
@@ -267,39 +273,32 @@ fn arbitrary_world() -> impl Strategy<Value = WorldConfig> {
         prop_oneof![30 => 1u32..60, 1 => Just(0u32)],
         prop_oneof![30 => 1u32..8, 1 => Just(0u32)],
     );
-    (size, sensors, obstacles, payoffs).prop_map(
+    (size, sensors, obstacles, payoffs, clearances).prop_map(
         |(
             (l, r, g, msg, turn, mv, max_steps),
             (rays, max_range, rc, rr, ac, asd),
-            (circles, c0, c1, points, r0, dr),
+            (circles, c0, c1, points, r0, dr, overlap, overlap_walls),
             (gp, cs, cd, tb, ptries, rtries),
+            (start_clearance, goal_clearance),
         )| {
             let (count_min, count_max) = (c0.min(c1), c0.max(c1));
             let r1 = r0 + dr; // NaN, inf or below r0 when r0 or dr is wild
                               // Polygons below MIN_POLYGON_RADIUS · L collapse to zero area; `WorldConfig::validate`
                               // refuses them, and the wild draws of r0 still reach that refusal.
             let obstacles = if circles {
-                ObstacleConfig::Circles {
-                    count_min,
-                    count_max,
-                    radius_min: r0,
-                    radius_max: r1,
-                }
+                ObstacleConfig::circles(count_min, count_max, r0, r1)
             } else {
-                ObstacleConfig::Polygons {
-                    count_min,
-                    count_max,
-                    points,
-                    radius_min: r0,
-                    radius_max: r1,
-                }
-            };
+                ObstacleConfig::polygons(count_min, count_max, points, r0, r1)
+            }
+            .with_overlap(overlap, overlap_walls);
             let base = CodingConfig::default();
             WorldConfig {
                 room_size: l,
                 robot_radius: r,
                 goal_radius: g,
                 min_start_goal: msg,
+                start_clearance,
+                goal_clearance,
                 turn_deg: turn,
                 move_distance: mv,
                 max_steps,
@@ -350,20 +349,9 @@ fn tunnelling_world() -> impl Strategy<Value = WorldConfig> {
             move_distance: mv,
             max_steps: 100,
             obstacles: if circles {
-                ObstacleConfig::Circles {
-                    count_min: n,
-                    count_max: n,
-                    radius_min: rho,
-                    radius_max: rho,
-                }
+                ObstacleConfig::circles(n, n, rho, rho)
             } else {
-                ObstacleConfig::Polygons {
-                    count_min: n,
-                    count_max: n,
-                    points,
-                    radius_min: rho,
-                    radius_max: rho,
-                }
+                ObstacleConfig::polygons(n, n, points, rho, rho)
             },
             room_tries: 20,
             placement_tries: 200,
@@ -461,12 +449,7 @@ fn corpus() -> Vec<WorldConfig> {
             robot_radius: 4.9,
             goal_radius: 0.1,
             min_start_goal: 0.0,
-            obstacles: ObstacleConfig::Circles {
-                count_min: 0,
-                count_max: 0,
-                radius_min: 0.5,
-                radius_max: 0.5,
-            },
+            obstacles: ObstacleConfig::circles(0, 0, 0.5, 0.5),
             ..p.clone()
         },
         // moves longer than the room
@@ -496,12 +479,7 @@ fn corpus() -> Vec<WorldConfig> {
             goal_radius: 0.01,
             min_start_goal: 0.1,
             move_distance: 0.01,
-            obstacles: ObstacleConfig::Circles {
-                count_min: 0,
-                count_max: 3,
-                radius_min: 0.01,
-                radius_max: 0.05,
-            },
+            obstacles: ObstacleConfig::circles(0, 3, 0.01, 0.05),
             ..p.clone()
         },
         WorldConfig {
@@ -513,13 +491,7 @@ fn corpus() -> Vec<WorldConfig> {
         // needle-thin obstacles (tiny discs for the points) and long moves
         WorldConfig {
             move_distance: 3.0,
-            obstacles: ObstacleConfig::Polygons {
-                count_min: 40,
-                count_max: 40,
-                points: 3,
-                radius_min: 0.01,
-                radius_max: 0.02,
-            },
+            obstacles: ObstacleConfig::polygons(40, 40, 3, 0.01, 0.02),
             ..p
         },
     ]

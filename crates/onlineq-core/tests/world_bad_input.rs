@@ -32,7 +32,7 @@ fn validate_rejects_negative_nan_and_oversized_values() {
     let e = c.validate().unwrap_err();
     let text = e.to_string();
     assert_eq!(config_field(e), "world.robot_radius");
-    assert!(text.contains("5") && text.contains("(0, 5)"), "{text}");
+    assert!(text.contains("5") && text.contains("[0, 5)"), "{text}");
     let mut c = WorldConfig::paper();
     c.room_tries = 0;
     assert_eq!(config_field(c.validate().unwrap_err()), "world.room_tries");
@@ -41,12 +41,7 @@ fn validate_rejects_negative_nan_and_oversized_values() {
 #[test]
 fn validate_rejects_count_min_above_count_max() {
     let mut c = WorldConfig::circle_world();
-    c.obstacles = ObstacleConfig::Circles {
-        count_min: 21,
-        count_max: 20,
-        radius_min: 0.5,
-        radius_max: 1.5,
-    };
+    c.obstacles = ObstacleConfig::circles(21, 20, 0.5, 1.5);
     let e = c.validate().unwrap_err();
     assert!(e.to_string().contains("count_max = 20"), "{e}");
     assert_eq!(config_field(e), "world.obstacles.count_min");
@@ -55,13 +50,7 @@ fn validate_rejects_count_min_above_count_max() {
 #[test]
 fn too_dense_obstacles_give_a_generation_error() {
     let mut c = WorldConfig::paper();
-    c.obstacles = ObstacleConfig::Polygons {
-        count_min: 200,
-        count_max: 200,
-        points: 6,
-        radius_min: 1.5,
-        radius_max: 2.5,
-    };
+    c.obstacles = ObstacleConfig::polygons(200, 200, 6, 1.5, 2.5);
     c.validate().unwrap();
     for seed in 0..3 {
         let e = generate_room(&c, &mut Rng::from_seed(seed)).unwrap_err();

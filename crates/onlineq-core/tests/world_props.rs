@@ -138,20 +138,11 @@ fn config_strategy() -> impl Strategy<Value = WorldConfig> {
                     ray_angles_deg: rays,
                     max_range,
                     obstacles: if circles {
-                        ObstacleConfig::Circles {
-                            count_min,
-                            count_max,
-                            radius_min,
-                            radius_max,
-                        }
+                        ObstacleConfig::circles(count_min, count_max, radius_min, radius_max)
                     } else {
-                        ObstacleConfig::Polygons {
-                            count_min,
-                            count_max,
-                            points,
-                            radius_min,
-                            radius_max,
-                        }
+                        ObstacleConfig::polygons(
+                            count_min, count_max, points, radius_min, radius_max,
+                        )
                     },
                     ..WorldConfig::paper()
                 }

@@ -13,6 +13,9 @@ use serde::{Deserialize, Serialize};
 pub const MAX_OBSTACLES: u32 = 100_000;
 /// Largest number of random points per polygon accepted by [`WorldConfig::validate`].
 pub const MAX_POLYGON_POINTS: u32 = 1_000;
+/// Largest obstacle count accepted when obstacles may not overlap (each draw is tested against
+/// every obstacle placed before it, so a layout costs O(count²) tests).
+pub const MAX_SEPARATE_OBSTACLES: u32 = 1_000;
 
 /// Every parameter of the robot world.
 ///
@@ -24,12 +27,20 @@ pub const MAX_POLYGON_POINTS: u32 = 1_000;
 pub struct WorldConfig {
     /// Side L of the square walled room [0, L]².
     pub room_size: f64,
-    /// Radius of the robot's disc.
+    /// Radius of the robot's disc; 0 is a point robot (the paper gives the robot no size).
     pub robot_radius: f64,
     /// The trial ends at the goal when the robot's centre is within this distance of the goal.
     pub goal_radius: f64,
     /// Minimum distance between the start and goal centres of a generated room.
     pub min_start_goal: f64,
+    /// Free distance required around a generated start beyond the robot's radius: the disc of
+    /// radius `robot_radius + start_clearance` around the start lies in the room and touches no
+    /// obstacle (0: the robot's disc may start arbitrarily close to an obstacle or a wall).
+    pub start_clearance: f64,
+    /// Free radius around a generated goal: the goal centre is at least this far from the walls
+    /// and farther than this from every obstacle; `None` means `goal_radius` (the goal disc is
+    /// clear). The goal centre is never inside an obstacle.
+    pub goal_clearance: Option<f64>,
     /// Turn of the left/right actions, in degrees (§5.2: 15°).
     pub turn_deg: f64,
     /// Forward move d of the moving actions (§5.2 "a fixed distance d").
@@ -82,6 +93,12 @@ pub enum ObstacleConfig {
         /// Largest radius of the disc the points are drawn in.
         #[serde(default = "default_radius_max")]
         radius_max: f64,
+        /// Whether obstacles may overlap each other (else an overlapping draw is redrawn).
+        #[serde(default = "default_true")]
+        overlap: bool,
+        /// Whether obstacles may extend past the walls (else such a draw is redrawn).
+        #[serde(default = "default_true")]
+        overlap_walls: bool,
     },
     /// Discs of random radius (a simpler, non-paper world).
     Circles {
@@ -97,6 +114,12 @@ pub enum ObstacleConfig {
         /// Largest disc radius.
         #[serde(default = "default_radius_max")]
         radius_max: f64,
+        /// Whether obstacles may overlap each other (else an overlapping draw is redrawn).
+        #[serde(default = "default_true")]
+        overlap: bool,
+        /// Whether obstacles may extend past the walls (else such a draw is redrawn).
+        #[serde(default = "default_true")]
+        overlap_walls: bool,
     },
 }
 
@@ -115,16 +138,73 @@ fn default_radius_min() -> f64 {
 fn default_radius_max() -> f64 {
     1.5
 }
+fn default_true() -> bool {
+    true
+}
+
+impl ObstacleConfig {
+    /// Polygon obstacles that may overlap each other and the walls (version 0.1's rule).
+    pub fn polygons(
+        count_min: u32,
+        count_max: u32,
+        points: u32,
+        radius_min: f64,
+        radius_max: f64,
+    ) -> Self {
+        ObstacleConfig::Polygons {
+            count_min,
+            count_max,
+            points,
+            radius_min,
+            radius_max,
+            overlap: true,
+            overlap_walls: true,
+        }
+    }
+
+    /// Circle obstacles that may overlap each other and the walls (version 0.1's rule).
+    pub fn circles(count_min: u32, count_max: u32, radius_min: f64, radius_max: f64) -> Self {
+        ObstacleConfig::Circles {
+            count_min,
+            count_max,
+            radius_min,
+            radius_max,
+            overlap: true,
+            overlap_walls: true,
+        }
+    }
+
+    /// The same shapes with the overlap rules `overlap` (each other) and `overlap_walls`.
+    pub fn with_overlap(mut self, may_overlap: bool, may_overlap_walls: bool) -> Self {
+        match &mut self {
+            ObstacleConfig::Polygons {
+                overlap,
+                overlap_walls,
+                ..
+            }
+            | ObstacleConfig::Circles {
+                overlap,
+                overlap_walls,
+                ..
+            } => {
+                *overlap = may_overlap;
+                *overlap_walls = may_overlap_walls;
+            }
+        }
+        self
+    }
+}
 
 impl Default for ObstacleConfig {
+    /// Version 0.1's polygons: 3–5 hulls of 6 points in discs of radius 0.5–1.5, overlapping.
     fn default() -> Self {
-        ObstacleConfig::Polygons {
-            count_min: default_count_min(),
-            count_max: default_count_max(),
-            points: default_points(),
-            radius_min: default_radius_min(),
-            radius_max: default_radius_max(),
-        }
+        ObstacleConfig::polygons(
+            default_count_min(),
+            default_count_max(),
+            default_points(),
+            default_radius_min(),
+            default_radius_max(),
+        )
     }
 }
 
@@ -159,30 +239,6 @@ impl Default for CodingConfig {
             distance_scale_ratio: 0.25,
             angle_centres_deg: vec![-120.0, -60.0, -20.0, 20.0, 60.0, 120.0],
             angle_scale_deg: 10.0,
-        }
-    }
-}
-
-impl Default for WorldConfig {
-    fn default() -> Self {
-        WorldConfig {
-            room_size: 10.0,
-            robot_radius: 0.2,
-            goal_radius: 0.5,
-            min_start_goal: 2.0,
-            turn_deg: 15.0,
-            move_distance: 0.25,
-            max_steps: 200,
-            ray_angles_deg: vec![-30.0, -15.0, 0.0, 15.0, 30.0],
-            max_range: None,
-            obstacles: ObstacleConfig::default(),
-            coding: CodingConfig::default(),
-            goal_payoff: 1.0,
-            crash_scale: 0.5,
-            crash_decay: 2.0,
-            timeout_bonus: 0.3,
-            placement_tries: 1000,
-            room_tries: 100,
         }
     }
 }
@@ -224,35 +280,32 @@ fn centres(field: &str, v: &[f64], pos: bool) -> Result<()> {
 impl ObstacleConfig {
     /// Checks counts and radii; `prefix` is the dotted path of this config (`world.obstacles`).
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        let (count_min, count_max, radius_min, radius_max) = match *self {
-            ObstacleConfig::Polygons {
-                count_min,
-                count_max,
-                points,
-                radius_min,
-                radius_max,
-            } => {
-                if !(3..=MAX_POLYGON_POINTS).contains(&points) {
-                    return Err(Error::config(
-                        &format!("{prefix}.points"),
-                        points,
-                        &format!("must be in 3..={MAX_POLYGON_POINTS}"),
-                    ));
-                }
-                (count_min, count_max, radius_min, radius_max)
+        if let ObstacleConfig::Polygons { points, .. } = *self {
+            if !(3..=MAX_POLYGON_POINTS).contains(&points) {
+                return Err(Error::config(
+                    &format!("{prefix}.points"),
+                    points,
+                    &format!("must be in 3..={MAX_POLYGON_POINTS}"),
+                ));
             }
-            ObstacleConfig::Circles {
-                count_min,
-                count_max,
-                radius_min,
-                radius_max,
-            } => (count_min, count_max, radius_min, radius_max),
-        };
+        }
+        let (count_min, count_max) = self.count_range();
+        let (radius_min, radius_max) = self.radius_range();
         if count_max > MAX_OBSTACLES {
             return Err(Error::config(
                 &format!("{prefix}.count_max"),
                 count_max,
                 &format!("must be <= {MAX_OBSTACLES}"),
+            ));
+        }
+        if !self.overlap() && count_max > MAX_SEPARATE_OBSTACLES {
+            return Err(Error::config(
+                &format!("{prefix}.count_max"),
+                count_max,
+                &format!(
+                    "must be <= {MAX_SEPARATE_OBSTACLES} when {prefix}.overlap is false \
+                     (each draw is tested against every obstacle placed before it)"
+                ),
             ));
         }
         if count_min > count_max {
@@ -286,6 +339,39 @@ impl ObstacleConfig {
                 count_max,
                 ..
             } => (count_min, count_max),
+        }
+    }
+
+    /// Smallest and largest radius (of the points' disc for polygons, of the disc for circles).
+    pub fn radius_range(&self) -> (f64, f64) {
+        match *self {
+            ObstacleConfig::Polygons {
+                radius_min,
+                radius_max,
+                ..
+            }
+            | ObstacleConfig::Circles {
+                radius_min,
+                radius_max,
+                ..
+            } => (radius_min, radius_max),
+        }
+    }
+
+    /// Whether obstacles may overlap each other.
+    pub fn overlap(&self) -> bool {
+        match *self {
+            ObstacleConfig::Polygons { overlap, .. } | ObstacleConfig::Circles { overlap, .. } => {
+                overlap
+            }
+        }
+    }
+
+    /// Whether obstacles may extend past the walls.
+    pub fn overlap_walls(&self) -> bool {
+        match *self {
+            ObstacleConfig::Polygons { overlap_walls, .. }
+            | ObstacleConfig::Circles { overlap_walls, .. } => overlap_walls,
         }
     }
 }
@@ -328,52 +414,13 @@ impl CodingConfig {
 }
 
 impl WorldConfig {
-    /// The paper's world (§5.1–5.2); the same as [`WorldConfig::default`].
-    pub fn paper() -> Self {
-        Self::default()
-    }
-
-    /// A larger room (L = 25) with 10–20 circular obstacles of radius 0.5–1.5; everything else default.
-    pub fn circle_world() -> Self {
-        WorldConfig {
-            room_size: 25.0,
-            obstacles: ObstacleConfig::Circles {
-                count_min: 10,
-                count_max: 20,
-                radius_min: 0.5,
-                radius_max: 1.5,
-            },
-            ..Self::default()
-        }
-    }
-
     /// Checks every field; the error names the field (`world.robot_radius`), the value and the
     /// allowed range.
     pub fn validate(&self) -> Result<()> {
         let l = self.room_size;
         positive("world.room_size", l)?;
         check_finite_payoffs_and_geometry(self)?;
-        let diag = l * std::f64::consts::SQRT_2;
-        for (name, r) in [
-            ("world.robot_radius", self.robot_radius),
-            ("world.goal_radius", self.goal_radius),
-        ] {
-            if !(r.is_finite() && r > 0.0 && 2.0 * r < l) {
-                return Err(Error::config(
-                    name,
-                    r,
-                    &format!("must be in (0, room_size/2) = (0, {})", l / 2.0),
-                ));
-            }
-        }
-        let msg = self.min_start_goal;
-        if !(msg.is_finite() && msg >= 0.0 && msg < diag) {
-            return Err(Error::config(
-                "world.min_start_goal",
-                msg,
-                &format!("must be in [0, room diagonal) = [0, {diag})"),
-            ));
-        }
+        self.check_fits()?;
         let t = self.turn_deg;
         if !(t.is_finite() && (0.0..=180.0).contains(&t)) {
             return Err(Error::config("world.turn_deg", t, "must be in [0, 180]"));
@@ -421,6 +468,91 @@ impl WorldConfig {
     /// Number of coded network inputs (26 by default, §5.2).
     pub fn n_inputs(&self) -> usize {
         self.coding.n_inputs(self.ray_angles_deg.len())
+    }
+
+    /// The free radius around a generated goal: `goal_clearance`, or `goal_radius` if unset.
+    pub fn effective_goal_clearance(&self) -> f64 {
+        self.goal_clearance.unwrap_or(self.goal_radius)
+    }
+
+    /// The free radius around a generated start: `robot_radius + start_clearance`.
+    pub fn start_free_radius(&self) -> f64 {
+        self.robot_radius + self.start_clearance
+    }
+
+    /// The checks that the robot, the goal and their clearances fit the room, and that a start
+    /// can be `min_start_goal` from a goal (otherwise generation could never succeed).
+    fn check_fits(&self) -> Result<()> {
+        let l = self.room_size;
+        let half = l / 2.0;
+        let r = self.robot_radius;
+        if !(r.is_finite() && r >= 0.0 && 2.0 * r < l) {
+            return Err(Error::config(
+                "world.robot_radius",
+                r,
+                &format!("must be in [0, room_size/2) = [0, {half}) (0 is a point robot)"),
+            ));
+        }
+        let g = self.goal_radius;
+        if !(g.is_finite() && g > 0.0 && 2.0 * g < l) {
+            return Err(Error::config(
+                "world.goal_radius",
+                g,
+                &format!("must be in (0, room_size/2) = (0, {half})"),
+            ));
+        }
+        let c = self.start_clearance;
+        if !(c.is_finite() && c >= 0.0 && 2.0 * (r + c) < l) {
+            return Err(Error::config(
+                "world.start_clearance",
+                c,
+                &format!(
+                    "must be >= 0 with robot_radius + start_clearance < room_size/2, i.e. in \
+                     [0, {}) (the start disc and its clearance must fit in the room)",
+                    half - r
+                ),
+            ));
+        }
+        if let Some(gc) = self.goal_clearance {
+            if !(gc.is_finite() && gc >= 0.0 && 2.0 * gc < l) {
+                return Err(Error::config(
+                    "world.goal_clearance",
+                    gc,
+                    &format!("must be null (= goal_radius) or in [0, room_size/2) = [0, {half})"),
+                ));
+            }
+        }
+        // The start lies in [s, L − s]², the goal in [q, L − q]²: they are at most
+        // √2·(L − s − q) apart.
+        let reach = std::f64::consts::SQRT_2
+            * (l - self.start_free_radius() - self.effective_goal_clearance());
+        let msg = self.min_start_goal;
+        if !(msg.is_finite() && msg >= 0.0 && msg < reach) {
+            return Err(Error::config(
+                "world.min_start_goal",
+                msg,
+                &format!(
+                    "must be in [0, {reach}): a start at least robot_radius + start_clearance \
+                     from the walls and a goal at least the goal clearance from them are at most \
+                     sqrt(2)·(room_size − both) apart"
+                ),
+            ));
+        }
+        if !self.obstacles.overlap_walls() {
+            if let ObstacleConfig::Circles { radius_min, .. } = self.obstacles {
+                if 2.0 * radius_min >= l {
+                    return Err(Error::config(
+                        "world.obstacles.radius_min",
+                        radius_min,
+                        &format!(
+                            "must be < room_size/2 = {half} when world.obstacles.overlap_walls is \
+                             false (the circle must fit in the room)"
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The range finders' maximum range: `max_range`, or the room diagonal L·√2 if unset.
@@ -514,6 +646,8 @@ mod tests {
         c.robot_radius = 5.0;
         let e = c.validate().unwrap_err();
         assert!(e.to_string().contains("room_size/2"), "{e}");
+        c.robot_radius = 0.0;
+        c.validate().unwrap();
         let mut c = WorldConfig::paper();
         c.move_distance = f64::INFINITY;
         assert_eq!(field_of(c.validate().unwrap_err()), "world.move_distance");
@@ -538,36 +672,63 @@ mod tests {
     }
 
     #[test]
+    fn clearances_and_reach_are_checked_against_the_room() {
+        let mut c = WorldConfig::paper();
+        c.start_clearance = -0.1;
+        assert_eq!(field_of(c.validate().unwrap_err()), "world.start_clearance");
+        c.start_clearance = 4.8; // 0.2 + 4.8 = L/2: the start's free disc does not fit.
+        let e = c.validate().unwrap_err();
+        assert!(e.to_string().contains("[0, 4.8)"), "{e}");
+        c.start_clearance = 4.7;
+        c.min_start_goal = 0.0;
+        c.validate().unwrap();
+        let mut c = WorldConfig::paper();
+        c.goal_clearance = Some(f64::NAN);
+        assert_eq!(field_of(c.validate().unwrap_err()), "world.goal_clearance");
+        c.goal_clearance = Some(0.0);
+        c.validate().unwrap();
+        assert_eq!(c.effective_goal_clearance(), 0.0);
+        assert_eq!(WorldConfig::paper().effective_goal_clearance(), 0.5);
+        // Start in [0.2, 9.8]², goal in [0.5, 9.5]²: at most sqrt(2)·9.3 apart.
+        let mut c = WorldConfig::paper();
+        c.min_start_goal = 2f64.sqrt() * 9.3;
+        assert_eq!(field_of(c.validate().unwrap_err()), "world.min_start_goal");
+        c.min_start_goal = 2f64.sqrt() * 9.3 - 1e-9;
+        c.validate().unwrap();
+    }
+
+    #[test]
+    fn separate_obstacles_are_bounded_and_must_fit() {
+        let mut c = WorldConfig::paper();
+        c.obstacles = ObstacleConfig::polygons(3, MAX_SEPARATE_OBSTACLES + 1, 6, 0.5, 1.5);
+        c.validate().unwrap();
+        c.obstacles = c.obstacles.with_overlap(false, true);
+        let e = c.validate().unwrap_err();
+        assert!(e.to_string().contains("overlap is false"), "{e}");
+        assert_eq!(field_of(e), "world.obstacles.count_max");
+        c.obstacles = ObstacleConfig::circles(1, 2, 5.0, 6.0).with_overlap(true, false);
+        assert_eq!(
+            field_of(c.validate().unwrap_err()),
+            "world.obstacles.radius_min"
+        );
+        c.obstacles = ObstacleConfig::circles(1, 2, 5.0, 6.0);
+        c.validate().unwrap();
+    }
+
+    #[test]
     fn rejects_bad_obstacle_config() {
         let mut c = WorldConfig::paper();
-        c.obstacles = ObstacleConfig::Polygons {
-            count_min: 6,
-            count_max: 5,
-            points: 6,
-            radius_min: 0.5,
-            radius_max: 1.5,
-        };
+        c.obstacles = ObstacleConfig::polygons(6, 5, 6, 0.5, 1.5);
         assert_eq!(
             field_of(c.validate().unwrap_err()),
             "world.obstacles.count_min"
         );
-        c.obstacles = ObstacleConfig::Polygons {
-            count_min: 3,
-            count_max: 5,
-            points: 2,
-            radius_min: 0.5,
-            radius_max: 1.5,
-        };
+        c.obstacles = ObstacleConfig::polygons(3, 5, 2, 0.5, 1.5);
         assert_eq!(
             field_of(c.validate().unwrap_err()),
             "world.obstacles.points"
         );
-        c.obstacles = ObstacleConfig::Circles {
-            count_min: 3,
-            count_max: 5,
-            radius_min: 1.0,
-            radius_max: 0.5,
-        };
+        c.obstacles = ObstacleConfig::circles(3, 5, 1.0, 0.5);
         assert_eq!(
             field_of(c.validate().unwrap_err()),
             "world.obstacles.radius_max"
@@ -589,6 +750,16 @@ mod tests {
             partial.obstacles,
             ObstacleConfig::Circles { count_min: 3, .. }
         ));
+        assert!(partial.obstacles.overlap() && partial.obstacles.overlap_walls());
+        assert_eq!(
+            (partial.start_clearance, partial.goal_clearance),
+            (0.0, None)
+        );
+        let flags: WorldConfig = serde_json::from_str(
+            r#"{"obstacles": {"kind": "polygons", "overlap": false, "overlap_walls": false}}"#,
+        )
+        .unwrap();
+        assert!(!flags.obstacles.overlap() && !flags.obstacles.overlap_walls());
         assert!(serde_json::from_str::<WorldConfig>(r#"{"room_sise": 12.0}"#).is_err());
         assert!(serde_json::from_str::<WorldConfig>(
             r#"{"obstacles": {"kind": "polygons", "pointz": 4}}"#

@@ -159,6 +159,104 @@ pub fn dist_point_obstacle(p: [f64; 2], obs: &Obstacle) -> f64 {
     }
 }
 
+/// The point of the segment `a`–`b` closest to `p`.
+pub fn closest_point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    let e = sub(b, a);
+    let len2 = dot(e, e);
+    let s = if len2 > 0.0 {
+        (dot(sub(p, a), e) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    [a[0] + s * e[0], a[1] + s * e[1]]
+}
+
+/// The point of an obstacle's region closest to `p` (`p` itself when `p` is inside or on it).
+pub fn closest_point_obstacle(p: [f64; 2], obs: &Obstacle) -> [f64; 2] {
+    match obs {
+        Obstacle::Circle { centre, radius } => {
+            let w = sub(p, *centre);
+            let d = w[0].hypot(w[1]);
+            if d <= *radius {
+                p
+            } else {
+                [centre[0] + w[0] / d * radius, centre[1] + w[1] / d * radius]
+            }
+        }
+        Obstacle::Polygon { vertices, .. } => {
+            if point_in_convex_polygon(p, vertices) {
+                return p;
+            }
+            let n = vertices.len();
+            let mut best = (f64::INFINITY, p);
+            for i in 0..n {
+                let q = closest_point_segment(p, vertices[i], next(vertices, i));
+                let d = dist(p, q);
+                if d < best.0 {
+                    best = (d, q);
+                }
+            }
+            best.1
+        }
+    }
+}
+
+/// Whether two obstacles' closed regions share a point (touching counts as overlapping).
+/// Polygons are convex and counter-clockwise: they are apart iff one's edge has all of the
+/// other's vertices strictly outside it (the separating axis theorem for convex polygons).
+pub fn obstacles_overlap(a: &Obstacle, b: &Obstacle) -> bool {
+    match (a, b) {
+        (
+            Obstacle::Circle {
+                centre: c1,
+                radius: r1,
+            },
+            Obstacle::Circle {
+                centre: c2,
+                radius: r2,
+            },
+        ) => dist(*c1, *c2) <= r1 + r2,
+        (Obstacle::Circle { centre, radius }, poly @ Obstacle::Polygon { .. })
+        | (poly @ Obstacle::Polygon { .. }, Obstacle::Circle { centre, radius }) => {
+            dist_point_obstacle(*centre, poly) <= *radius
+        }
+        (
+            Obstacle::Polygon {
+                vertices: va,
+                centre: ca,
+                bound_radius: ra,
+            },
+            Obstacle::Polygon {
+                vertices: vb,
+                centre: cb,
+                bound_radius: rb,
+            },
+        ) => {
+            if dist(*ca, *cb) > may_reach_radius(ra + rb) {
+                return false;
+            }
+            let apart = |p: &[[f64; 2]], q: &[[f64; 2]]| {
+                (0..p.len()).any(|i| {
+                    let (s, e) = (p[i], next(p, i));
+                    q.iter().all(|&v| orient(s, e, v) < 0.0)
+                })
+            };
+            !(apart(va, vb) || apart(vb, va))
+        }
+    }
+}
+
+/// Whether an obstacle lies inside the room [0, size]² (touching a wall is inside).
+pub fn obstacle_inside_room(obs: &Obstacle, size: f64) -> bool {
+    let within = |v: f64| (0.0..=size).contains(&v);
+    match obs {
+        Obstacle::Circle { centre, radius } => centre
+            .iter()
+            .all(|&c| within(c - radius) && within(c + radius)),
+        Obstacle::Polygon { vertices, .. } => vertices.iter().all(|v| within(v[0]) && within(v[1])),
+    }
+}
+
 /// Parameter t ≥ 0 where the ray `o + t·d` crosses the segment `a`–`b` (endpoints included), or
 /// `None` (also when parallel; a collinear overlap is found through the adjacent edges).
 #[inline]
@@ -467,10 +565,77 @@ mod tests {
     }
 
     #[test]
+    fn overlap_of_polygons_and_circles_and_the_walls() {
+        let a = square(1.0, 1.0, 2.0, 2.0);
+        let touching = square(2.0, 1.5, 3.0, 2.5);
+        let apart = square(2.01, 1.0, 3.0, 2.0);
+        let diagonal_gap = square(2.1, 2.1, 3.0, 3.0);
+        assert!(obstacles_overlap(&a, &touching));
+        assert!(!obstacles_overlap(&a, &apart));
+        assert!(!obstacles_overlap(&a, &diagonal_gap));
+        assert!(
+            obstacles_overlap(&a, &square(1.5, 1.5, 1.6, 1.6)),
+            "contained"
+        );
+        let c = Obstacle::Circle {
+            centre: [2.5, 1.5],
+            radius: 0.5,
+        };
+        assert!(obstacles_overlap(&a, &c) && obstacles_overlap(&c, &a));
+        let far = Obstacle::Circle {
+            centre: [2.6, 1.5],
+            radius: 0.5,
+        };
+        assert!(!obstacles_overlap(&a, &far));
+        assert!(obstacles_overlap(&c, &far));
+        assert!(obstacle_inside_room(&a, 10.0));
+        assert!(obstacle_inside_room(&square(0.0, 0.0, 1.0, 1.0), 10.0));
+        assert!(!obstacle_inside_room(&square(-0.1, 0.0, 1.0, 1.0), 10.0));
+        assert!(!obstacle_inside_room(&far, 3.0));
+        assert!(obstacle_inside_room(&c, 3.0));
+    }
+
+    #[test]
+    fn closest_points() {
+        let a = square(1.0, 1.0, 2.0, 2.0);
+        assert_eq!(closest_point_obstacle([0.0, 1.5], &a), [1.0, 1.5]);
+        assert_eq!(closest_point_obstacle([3.0, 3.0], &a), [2.0, 2.0]);
+        assert_eq!(closest_point_obstacle([1.5, 1.5], &a), [1.5, 1.5]);
+        let c = Obstacle::Circle {
+            centre: [5.0, 5.0],
+            radius: 1.0,
+        };
+        let q = closest_point_obstacle([8.0, 5.0], &c);
+        assert!((q[0] - 6.0).abs() < 1e-15 && q[1] == 5.0);
+    }
+
+    #[test]
+    fn point_robot_contact_is_the_segment_crossing() {
+        let r = room(vec![square(4.0, 4.0, 6.0, 6.0)]);
+        let t = first_contact(&r, [3.0, 5.0], [1.0, 0.0], 2.0, 0.0).unwrap();
+        assert!((t - 1.0).abs() < 1e-12, "{t}");
+        assert!(first_contact(&r, [3.0, 5.0], [1.0, 0.0], 0.99, 0.0).is_none());
+        // Passing below the square misses it; the wall is reached by the centre itself.
+        assert!(first_contact(&r, [3.0, 3.99], [1.0, 0.0], 5.0, 0.0).is_none());
+        let t = first_contact(&r, [3.0, 3.99], [1.0, 0.0], 8.0, 0.0).unwrap();
+        assert!((t - 7.0).abs() < 1e-12, "{t}");
+        // Crossing the left edge at y = 4 + 1/3.
+        let t = first_contact(&r, [3.0, 3.0], [0.6, 0.8], 5.0, 0.0).unwrap();
+        assert!((t - 1.0 / 0.6).abs() < 1e-12, "{t}");
+        let t = first_contact(&r, [9.5, 5.0], [1.0, 0.0], 1.0, 0.0).unwrap();
+        assert!((t - 0.5).abs() < 1e-12, "wall at x = 10: {t}");
+    }
+
+    #[test]
     fn thin_obstacle_is_not_tunnelled_through() {
         // A 0.01-thick wall between the start and end points of a 0.25 move of a tiny robot.
         let r = room(vec![square(5.1, 2.0, 5.11, 8.0)]);
         let t = first_contact(&r, [5.0, 5.0], [1.0, 0.0], 0.25, 0.01).unwrap();
         assert!((t - 0.09).abs() < 1e-12);
+        let t = first_contact(&r, [5.0, 5.0], [1.0, 0.0], 0.25, 0.0).unwrap();
+        assert!(
+            (t - 0.1).abs() < 1e-12,
+            "a point robot stops on the sliver: {t}"
+        );
     }
 }

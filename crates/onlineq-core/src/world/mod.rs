@@ -3,12 +3,14 @@
 //! actions (turn left / straight / right × move / stay) with goal, crash and timeout payoffs.
 //!
 //! The modules, one per concept:
-//! - [`config`]: every world parameter with the paper's defaults, and validation;
+//! - [`config`]: every world parameter, and validation;
+//! - [`presets`]: the named worlds (`"paper"`, the default; `"v0.1"`, frozen; `"circle"`);
 //! - [`geometry`]: pure 2-D functions (hull, distances, ray casts, swept-disc contact);
 //! - [`room`]: obstacles, poses, rooms and their seeded generation;
 //! - [`sensors`]: the raw sensor readings (ranges, goal distance, goal angle);
 //! - [`coding`]: the sigmoidal coarse coding of the readings into network inputs;
 //! - [`sim`]: actions, payoffs and the [`World`] state machine of one trial;
+//! - [`continuing`]: the continuing world of §7 (no trial end: new goals, relocation);
 //! - `scene` (private): the room and coding constants laid out once per room for `World`'s hot
 //!   path, bit-for-bit equal to the plain functions above.
 //!
@@ -19,7 +21,9 @@
 
 pub mod coding;
 pub mod config;
+pub mod continuing;
 pub mod geometry;
+pub mod presets;
 pub mod room;
 mod scene;
 pub mod sensors;
@@ -27,6 +31,8 @@ pub mod sim;
 
 pub use coding::code;
 pub use config::{CodingConfig, ObstacleConfig, WorldConfig};
+pub use continuing::{ContinuingConfig, ContinuingStep, ContinuingWorld, Relocation};
+pub use presets::PRESET_NAMES;
 pub use room::{generate_room, Obstacle, Pose, Room, RoomSequence};
 pub use sensors::{cast_ray, sense};
 pub use sim::{payoff, step_pose, Outcome, StepResult, World, N_ACTIONS};

@@ -7,7 +7,9 @@
 //! §5: "each used for only a single trial".
 
 use super::config::{ObstacleConfig, WorldConfig};
-use super::geometry::{convex_hull, dist, dist_point_obstacle, orient};
+use super::geometry::{
+    convex_hull, dist, dist_point_obstacle, obstacle_inside_room, obstacles_overlap, orient,
+};
 use crate::error::{Error, Result};
 use crate::rng::{derive_index, derive_seed, Rng};
 use serde::{Deserialize, Serialize};
@@ -15,6 +17,9 @@ use std::f64::consts::TAU;
 
 /// Redraws of a polygon's points allowed when their hull is degenerate (< 3 vertices).
 const MAX_HULL_REDRAWS: u32 = 100;
+/// Draws of one obstacle allowed when it breaks the overlap rules (`obstacles.overlap = false`
+/// or `obstacles.overlap_walls = false`); then the whole layout is abandoned.
+pub const MAX_OBSTACLE_REDRAWS: u32 = 100;
 
 /// Position and heading of the robot; heading in radians, counter-clockwise from +x.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -61,7 +66,7 @@ pub enum Obstacle {
 pub struct Room {
     /// Side L of the square room.
     pub size: f64,
-    /// The obstacles (they may overlap each other and the walls).
+    /// The obstacles (they may overlap each other and the walls unless the config forbids it).
     pub obstacles: Vec<Obstacle>,
     /// The robot's start pose.
     pub start: Pose,
@@ -214,35 +219,57 @@ fn draw_polygon(rng: &mut Rng, c: [f64; 2], rho: f64, points: u32) -> Result<Obs
     )))
 }
 
-/// Draws one obstacle layout: the count, then each obstacle's centre, radius and shape.
-fn draw_obstacles(cfg: &WorldConfig, rng: &mut Rng) -> Result<Vec<Obstacle>> {
+/// Draws one obstacle: its centre, radius and shape.
+fn draw_obstacle(cfg: &WorldConfig, rng: &mut Rng) -> Result<Obstacle> {
     let l = cfg.room_size;
+    let c = [rng.range(0.0, l), rng.range(0.0, l)];
+    Ok(match cfg.obstacles {
+        ObstacleConfig::Polygons {
+            points,
+            radius_min,
+            radius_max,
+            ..
+        } => {
+            let rho = rng.range(radius_min, radius_max);
+            draw_polygon(rng, c, rho, points)?
+        }
+        ObstacleConfig::Circles {
+            radius_min,
+            radius_max,
+            ..
+        } => Obstacle::Circle {
+            centre: c,
+            radius: rng.range(radius_min, radius_max),
+        },
+    })
+}
+
+/// Draws one obstacle layout: the count, then each obstacle, redrawn (at most
+/// [`MAX_OBSTACLE_REDRAWS`] times) while it breaks the overlap rules. `None` when an obstacle
+/// could not be placed: the layout is abandoned.
+fn draw_obstacles(cfg: &WorldConfig, rng: &mut Rng) -> Result<Option<Vec<Obstacle>>> {
     let (count_min, count_max) = cfg.obstacles.count_range();
     let count = rng.int_inclusive(count_min, count_max);
-    let mut obstacles = Vec::with_capacity(count as usize);
+    let may_overlap = cfg.obstacles.overlap();
+    let may_cross_walls = cfg.obstacles.overlap_walls();
+    let mut obstacles: Vec<Obstacle> = Vec::with_capacity(count as usize);
     for _ in 0..count {
-        let c = [rng.range(0.0, l), rng.range(0.0, l)];
-        obstacles.push(match cfg.obstacles {
-            ObstacleConfig::Polygons {
-                points,
-                radius_min,
-                radius_max,
-                ..
-            } => {
-                let rho = rng.range(radius_min, radius_max);
-                draw_polygon(rng, c, rho, points)?
+        let mut placed = false;
+        for _ in 0..MAX_OBSTACLE_REDRAWS {
+            let o = draw_obstacle(cfg, rng)?;
+            if (may_cross_walls || obstacle_inside_room(&o, cfg.room_size))
+                && (may_overlap || !obstacles.iter().any(|p| obstacles_overlap(p, &o)))
+            {
+                obstacles.push(o);
+                placed = true;
+                break;
             }
-            ObstacleConfig::Circles {
-                radius_min,
-                radius_max,
-                ..
-            } => Obstacle::Circle {
-                centre: c,
-                radius: rng.range(radius_min, radius_max),
-            },
-        });
+        }
+        if !placed {
+            return Ok(None);
+        }
     }
-    Ok(obstacles)
+    Ok(Some(obstacles))
 }
 
 /// Whether a disc of `radius` at `p` touches no obstacle (distance > radius to every one).
@@ -250,8 +277,35 @@ fn clear_of(obstacles: &[Obstacle], p: [f64; 2], radius: f64) -> bool {
     obstacles.iter().all(|o| dist_point_obstacle(p, o) > radius)
 }
 
+/// One draw of a goal centre: uniform in [q, L − q]², q the goal clearance.
+fn draw_goal_point(cfg: &WorldConfig, rng: &mut Rng) -> [f64; 2] {
+    let (l, q) = (cfg.room_size, cfg.effective_goal_clearance());
+    [rng.range(q, l - q), rng.range(q, l - q)]
+}
+
+/// One draw of a start centre: uniform in [s, L − s]², s = robot_radius + start_clearance.
+fn draw_start_point(cfg: &WorldConfig, rng: &mut Rng) -> [f64; 2] {
+    let (l, s) = (cfg.room_size, cfg.start_free_radius());
+    [rng.range(s, l - s), rng.range(s, l - s)]
+}
+
+/// The goal rule: farther than the goal clearance from every obstacle.
+fn goal_ok(cfg: &WorldConfig, obstacles: &[Obstacle], goal: [f64; 2]) -> bool {
+    clear_of(obstacles, goal, cfg.effective_goal_clearance())
+}
+
+/// The start rule: farther than `robot_radius + start_clearance` from every obstacle.
+fn start_ok(cfg: &WorldConfig, obstacles: &[Obstacle], start: [f64; 2]) -> bool {
+    clear_of(obstacles, start, cfg.start_free_radius())
+}
+
 /// Draws a random room: up to `room_tries` obstacle layouts, each with up to `placement_tries`
 /// goal/start draws, then the start heading. The exact draw order is in `docs/world.md`.
+///
+/// The goal centre lies in [q, L − q]² farther than q from every obstacle (q the goal
+/// clearance, `goal_radius` by default); the start centre in [s, L − s]² farther than s from
+/// every obstacle (s = `robot_radius + start_clearance`); they are at least `min_start_goal`
+/// apart.
 ///
 /// Fails with [`Error::Generation`] when no layout admits a start and goal; it never loops forever.
 /// `cfg` should be valid ([`WorldConfig::validate`]).
@@ -260,15 +314,16 @@ fn clear_of(obstacles: &[Obstacle], p: [f64; 2], radius: f64) -> bool {
 /// §5.1: random convex polygonal obstacles, random start position and orientation, random goal.
 pub fn generate_room(cfg: &WorldConfig, rng: &mut Rng) -> Result<Room> {
     let l = cfg.room_size;
-    let (g, r) = (cfg.goal_radius, cfg.robot_radius);
     for _ in 0..cfg.room_tries {
-        let obstacles = draw_obstacles(cfg, rng)?;
+        let Some(obstacles) = draw_obstacles(cfg, rng)? else {
+            continue;
+        };
         for _ in 0..cfg.placement_tries {
-            let goal = [rng.range(g, l - g), rng.range(g, l - g)];
-            let start = [rng.range(r, l - r), rng.range(r, l - r)];
+            let goal = draw_goal_point(cfg, rng);
+            let start = draw_start_point(cfg, rng);
             if dist(start, goal) >= cfg.min_start_goal
-                && clear_of(&obstacles, goal, g)
-                && clear_of(&obstacles, start, r)
+                && goal_ok(cfg, &obstacles, goal)
+                && start_ok(cfg, &obstacles, start)
             {
                 let heading = rng.range(0.0, TAU);
                 return Ok(Room {
@@ -286,9 +341,54 @@ pub fn generate_room(cfg: &WorldConfig, rng: &mut Rng) -> Result<Room> {
     }
     Err(Error::Generation(format!(
         "no start and goal fit after {} obstacle layouts x {} placements: obstacles {:?} in a room of \
-         side {l} are too dense for robot_radius {r}, goal_radius {g}, min_start_goal {}",
-        cfg.room_tries, cfg.placement_tries, cfg.obstacles, cfg.min_start_goal
+         side {l} are too dense for robot_radius {}, start_clearance {}, goal_radius {}, goal \
+         clearance {}, min_start_goal {}",
+        cfg.room_tries,
+        cfg.placement_tries,
+        cfg.obstacles,
+        cfg.robot_radius,
+        cfg.start_clearance,
+        cfg.goal_radius,
+        cfg.effective_goal_clearance(),
+        cfg.min_start_goal
     )))
+}
+
+/// A new goal in `room` for a robot at `robot` (the continuing world): up to `placement_tries`
+/// draws of a goal centre, accepted by the goal rule of [`generate_room`] and at least
+/// `min_start_goal` from the robot. `None` when every draw failed.
+///
+/// # References
+/// §7 ("continuously operating systems"), §5.1 (a goal "at a random position").
+pub fn place_goal(
+    cfg: &WorldConfig,
+    room: &Room,
+    robot: [f64; 2],
+    rng: &mut Rng,
+) -> Option<[f64; 2]> {
+    (0..cfg.placement_tries).find_map(|_| {
+        let goal = draw_goal_point(cfg, rng);
+        (dist(robot, goal) >= cfg.min_start_goal && goal_ok(cfg, &room.obstacles, goal))
+            .then_some(goal)
+    })
+}
+
+/// A new free pose in `room` for its goal (the continuing world's relocation): up to
+/// `placement_tries` draws of a centre, accepted by the start rule of [`generate_room`] and at
+/// least `min_start_goal` from the goal, then the heading. `None` when every draw failed.
+///
+/// # References
+/// §5.1 ("the robot starts at a random position with a random orientation").
+pub fn place_start(cfg: &WorldConfig, room: &Room, rng: &mut Rng) -> Option<Pose> {
+    let s = (0..cfg.placement_tries).find_map(|_| {
+        let s = draw_start_point(cfg, rng);
+        (dist(s, room.goal) >= cfg.min_start_goal && start_ok(cfg, &room.obstacles, s)).then_some(s)
+    })?;
+    Some(Pose {
+        x: s[0],
+        y: s[1],
+        heading: rng.range(0.0, TAU),
+    })
 }
 
 /// The reproducible sequence of rooms of a run: room k is
@@ -403,13 +503,7 @@ mod tests {
     #[test]
     fn too_dense_config_fails_with_generation_error() {
         let mut cfg = WorldConfig::paper();
-        cfg.obstacles = ObstacleConfig::Polygons {
-            count_min: 200,
-            count_max: 200,
-            points: 6,
-            radius_min: 2.0,
-            radius_max: 3.0,
-        };
+        cfg.obstacles = ObstacleConfig::polygons(200, 200, 6, 2.0, 3.0);
         cfg.validate().unwrap();
         let e = generate_room(&cfg, &mut Rng::from_seed(1)).unwrap_err();
         assert!(matches!(e, Error::Generation(_)), "{e:?}");

@@ -179,6 +179,21 @@ impl World {
         self.refresh();
     }
 
+    /// Starts a new trial in the same room from `start` towards `goal` (the continuing world's
+    /// new goal or relocation): 0 steps, Running; the room's obstacles are kept as laid out.
+    ///
+    /// # References
+    /// §7 ("continuously operating systems where no end of trial conditions occur").
+    pub fn restart(&mut self, start: Pose, goal: [f64; 2]) {
+        self.room.start = start;
+        self.room.goal = goal;
+        self.pose = start;
+        self.sensed = unsensed();
+        self.steps = 0;
+        self.outcome = Outcome::Running;
+        self.refresh();
+    }
+
     /// Re-reads the sensors at the current pose.
     fn refresh(&mut self) {
         let p = self.pose;
