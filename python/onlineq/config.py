@@ -5,6 +5,11 @@
 is an error, never silently ignored. Every default is the paper's value where the paper gives one
 (§5.2), and otherwise the default named in the issue; see `docs/world.md` and `docs/algorithms.md`.
 
+The world's defaults are not written here: they are the Rust core's named world `"paper"` (the one
+table, `crates/onlineq-core/src/world/presets.rs`), read once at import, so that Python and Rust
+cannot disagree. `world_from(name)` and `WorldConfig.preset(name)` know every named world
+(`WORLD_PRESETS`: `"paper"`, the frozen `"v0.1"`, Fig. 7's `"circle"`, `"circle-v0.1"`).
+
 The Rust side validates again (defence in depth); the JSON produced by `to_core_json()` is what
 crosses the boundary, once per training run.
 """
@@ -17,12 +22,16 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from . import _core
+
 __all__ = [
+    "WORLD_PRESETS",
     "CirclesConfig",
     "CodingConfig",
     "PolygonsConfig",
     "TrainConfig",
     "WorldConfig",
+    "world_from",
 ]
 
 _STRICT = ConfigDict(
@@ -33,6 +42,8 @@ for a flag) are errors: a config is never silently coerced (ints are accepted fo
 
 MAX_OBSTACLES = 100_000
 """Most obstacles per room (as `onlineq_core::world::config::MAX_OBSTACLES`)."""
+MAX_SEPARATE_OBSTACLES = 1_000
+"""Most obstacles per room when they may not overlap (as the core's `MAX_SEPARATE_OBSTACLES`)."""
 MAX_POLYGON_POINTS = 1_000
 """Most points per polygon obstacle (as `onlineq_core::world::config::MAX_POLYGON_POINTS`)."""
 MAX_ROOM_SIZE = 1e6
@@ -42,6 +53,24 @@ MIN_POLYGON_RADIUS = 1e-9
 MAX_PARAMS = 1 << 27
 """Most network parameters (as `onlineq_core::learn::config::MAX_PARAMS`)."""
 
+WORLD_PRESETS: tuple[str, ...] = tuple(_core.world_preset_names())
+"""The named worlds, the default first: "paper", "v0.1" (frozen), "circle", "circle-v0.1"."""
+
+
+def _preset_json(name: str) -> dict[str, Any]:
+    data: dict[str, Any] = json.loads(_core.world_preset(name))
+    return data
+
+
+_PAPER = _preset_json("paper")
+"""The default world's fields (the core's one table)."""
+_POLYGONS = next(
+    o["obstacles"]
+    for o in (_PAPER, _preset_json("v0.1"))
+    if o["obstacles"]["kind"] == "polygons"
+)
+_CIRCLES = _preset_json("circle")["obstacles"]
+
 PosFloat = Annotated[float, Field(gt=0)]
 
 
@@ -50,18 +79,34 @@ class PolygonsConfig(BaseModel):
 
     model_config = _STRICT
     kind: Literal["polygons"] = "polygons"
-    count_min: int = Field(3, ge=0, le=MAX_OBSTACLES, description="fewest obstacles per room")
-    count_max: int = Field(5, ge=0, le=MAX_OBSTACLES, description="most obstacles per room")
-    points: int = Field(
-        6, ge=3, le=MAX_POLYGON_POINTS, description="points whose convex hull is one obstacle"
+    count_min: int = Field(
+        _POLYGONS["count_min"], ge=0, le=MAX_OBSTACLES, description="fewest obstacles per room"
     )
-    radius_min: PosFloat = Field(0.5, description="smallest radius of the disc the points lie in")
-    radius_max: PosFloat = Field(1.5, description="largest radius of the disc the points lie in")
+    count_max: int = Field(
+        _POLYGONS["count_max"], ge=0, le=MAX_OBSTACLES, description="most obstacles per room"
+    )
+    points: int = Field(
+        _POLYGONS["points"],
+        ge=3,
+        le=MAX_POLYGON_POINTS,
+        description="points whose convex hull is one obstacle",
+    )
+    radius_min: PosFloat = Field(
+        _POLYGONS["radius_min"], description="smallest radius of the disc the points lie in"
+    )
+    radius_max: PosFloat = Field(
+        _POLYGONS["radius_max"], description="largest radius of the disc the points lie in"
+    )
+    overlap: bool = Field(
+        _POLYGONS["overlap"], description="obstacles may overlap each other (else redrawn)"
+    )
+    overlap_walls: bool = Field(
+        _POLYGONS["overlap_walls"], description="obstacles may extend past the walls"
+    )
 
     @model_validator(mode="after")
     def _ordered(self) -> PolygonsConfig:
-        _check_ordered("obstacles.count", self.count_min, self.count_max)
-        _check_ordered("obstacles.radius", self.radius_min, self.radius_max)
+        _check_obstacles(self)
         return self
 
 
@@ -70,21 +115,44 @@ class CirclesConfig(BaseModel):
 
     model_config = _STRICT
     kind: Literal["circles"] = "circles"
-    count_min: int = Field(10, ge=0, le=MAX_OBSTACLES, description="fewest circles per room")
-    count_max: int = Field(20, ge=0, le=MAX_OBSTACLES, description="most circles per room")
-    radius_min: PosFloat = Field(0.5, description="smallest circle radius")
-    radius_max: PosFloat = Field(1.5, description="largest circle radius")
+    count_min: int = Field(
+        _CIRCLES["count_min"], ge=0, le=MAX_OBSTACLES, description="fewest circles per room"
+    )
+    count_max: int = Field(
+        _CIRCLES["count_max"], ge=0, le=MAX_OBSTACLES, description="most circles per room"
+    )
+    radius_min: PosFloat = Field(_CIRCLES["radius_min"], description="smallest circle radius")
+    radius_max: PosFloat = Field(_CIRCLES["radius_max"], description="largest circle radius")
+    overlap: bool = Field(
+        _CIRCLES["overlap"], description="circles may overlap each other (else redrawn)"
+    )
+    overlap_walls: bool = Field(
+        _CIRCLES["overlap_walls"], description="circles may extend past the walls"
+    )
 
     @model_validator(mode="after")
     def _ordered(self) -> CirclesConfig:
-        _check_ordered("obstacles.count", self.count_min, self.count_max)
-        _check_ordered("obstacles.radius", self.radius_min, self.radius_max)
+        _check_obstacles(self)
         return self
+
+
+def _check_obstacles(o: PolygonsConfig | CirclesConfig) -> None:
+    _check_ordered("obstacles.count", o.count_min, o.count_max)
+    _check_ordered("obstacles.radius", o.radius_min, o.radius_max)
+    if not o.overlap and o.count_max > MAX_SEPARATE_OBSTACLES:
+        raise ValueError(
+            f"obstacles.count_max = {o.count_max} must be <= {MAX_SEPARATE_OBSTACLES} when "
+            "obstacles.overlap is false (each draw is tested against every obstacle placed "
+            "before it)"
+        )
 
 
 def _check_ordered(name: str, lo: float, hi: float) -> None:
     if lo > hi:
         raise ValueError(f"{name}_min = {lo} must be <= {name}_max = {hi}")
+
+
+_CODING = _PAPER["coding"]
 
 
 class CodingConfig(BaseModel):
@@ -94,58 +162,114 @@ class CodingConfig(BaseModel):
     """
 
     model_config = _STRICT
-    range_centres: list[PosFloat] = Field([0.5, 1.0, 2.0], min_length=1)
-    range_scale_ratio: PosFloat = 0.25
-    distance_centres: list[PosFloat] = Field([0.5, 1.0, 2.0, 4.0, 8.0], min_length=1)
-    distance_scale_ratio: PosFloat = 0.25
-    angle_centres_deg: list[float] = Field([-120.0, -60.0, -20.0, 20.0, 60.0, 120.0], min_length=1)
-    angle_scale_deg: PosFloat = 10.0
+    range_centres: list[PosFloat] = Field(list(_CODING["range_centres"]), min_length=1)
+    range_scale_ratio: PosFloat = _CODING["range_scale_ratio"]
+    distance_centres: list[PosFloat] = Field(list(_CODING["distance_centres"]), min_length=1)
+    distance_scale_ratio: PosFloat = _CODING["distance_scale_ratio"]
+    angle_centres_deg: list[float] = Field(list(_CODING["angle_centres_deg"]), min_length=1)
+    angle_scale_deg: PosFloat = _CODING["angle_scale_deg"]
+
+
+def _default_obstacles() -> PolygonsConfig | CirclesConfig:
+    o = _PAPER["obstacles"]
+    return PolygonsConfig(**o) if o["kind"] == "polygons" else CirclesConfig(**o)
 
 
 class WorldConfig(BaseModel):
-    """The robot world of §5.1-5.2. Defaults: the paper's room (see docs/world.md)."""
+    """The robot world of §5.1-5.2. Defaults: the named world "paper" (see docs/world.md)."""
 
     model_config = _STRICT
     room_size: PosFloat = Field(
-        10.0, le=MAX_ROOM_SIZE, description="side L of the square walled room"
+        _PAPER["room_size"], le=MAX_ROOM_SIZE, description="side L of the square walled room"
     )
-    robot_radius: PosFloat = Field(0.2, description="radius of the robot's disc")
-    goal_radius: PosFloat = Field(0.5, description="the goal is reached within this distance")
-    min_start_goal: float = Field(2.0, ge=0, description="least distance from start to goal")
-    turn_deg: float = Field(15.0, ge=0, le=180, description="turn of the left/right actions")
-    move_distance: PosFloat = Field(0.25, description="forward move d of the moving actions")
-    max_steps: int = Field(200, ge=1, le=1_000_000, description="timeout: steps per trial")
-    ray_angles_deg: list[float] = Field([-30.0, -15.0, 0.0, 15.0, 30.0], min_length=1)
-    max_range: PosFloat | None = Field(None, description="range finder cap; None = diagonal")
+    robot_radius: float = Field(
+        _PAPER["robot_radius"], ge=0, description="radius of the robot's disc; 0 = a point robot"
+    )
+    goal_radius: PosFloat = Field(
+        _PAPER["goal_radius"], description="the goal is reached within this distance"
+    )
+    min_start_goal: float = Field(
+        _PAPER["min_start_goal"], ge=0, description="least distance from start to goal"
+    )
+    start_clearance: float = Field(
+        _PAPER["start_clearance"],
+        ge=0,
+        description="free distance around a generated start beyond the robot's radius "
+        "(from obstacles and walls)",
+    )
+    goal_clearance: float | None = Field(
+        _PAPER["goal_clearance"],
+        ge=0,
+        description="free radius around a generated goal (from obstacles and walls); "
+        "None = goal_radius",
+    )
+    turn_deg: float = Field(
+        _PAPER["turn_deg"], ge=0, le=180, description="turn of the left/right actions"
+    )
+    move_distance: PosFloat = Field(
+        _PAPER["move_distance"], description="forward move d of the moving actions"
+    )
+    max_steps: int = Field(
+        _PAPER["max_steps"], ge=1, le=1_000_000, description="timeout: steps per trial"
+    )
+    ray_angles_deg: list[float] = Field(list(_PAPER["ray_angles_deg"]), min_length=1)
+    max_range: PosFloat | None = Field(
+        _PAPER["max_range"], description="range finder cap; None = diagonal"
+    )
     obstacles: PolygonsConfig | CirclesConfig = Field(
-        default_factory=PolygonsConfig, discriminator="kind"
+        default_factory=_default_obstacles, discriminator="kind"
     )
     coding: CodingConfig = Field(default_factory=CodingConfig)
-    goal_payoff: float = 1.0
-    crash_scale: float = Field(0.5, ge=0)
-    crash_decay: float = Field(2.0, ge=0)
-    timeout_bonus: float = 0.3
-    placement_tries: int = Field(1000, ge=1, le=10_000_000)
-    room_tries: int = Field(100, ge=1, le=1_000_000)
+    goal_payoff: float = _PAPER["goal_payoff"]
+    crash_scale: float = Field(_PAPER["crash_scale"], ge=0)
+    crash_decay: float = Field(_PAPER["crash_decay"], ge=0)
+    timeout_bonus: float = _PAPER["timeout_bonus"]
+    placement_tries: int = Field(_PAPER["placement_tries"], ge=1, le=10_000_000)
+    room_tries: int = Field(_PAPER["room_tries"], ge=1, le=1_000_000)
 
     @model_validator(mode="after")
     def _fits(self) -> WorldConfig:
+        half = self.room_size / 2
         for name in ("robot_radius", "goal_radius"):
             r = getattr(self, name)
             if 2 * r >= self.room_size:
                 raise ValueError(
-                    f"{name} = {r} must be < room_size/2 = {self.room_size / 2} "
-                    "(the disc must fit in the room)"
+                    f"{name} = {r} must be < room_size/2 = {half} (the disc must fit in the room)"
                 )
-        diag = self.room_size * math.sqrt(2)
-        if self.min_start_goal >= diag:
-            raise ValueError(f"min_start_goal = {self.min_start_goal} must be < {diag:.3f}")
-        least = MIN_POLYGON_RADIUS * self.room_size
-        if isinstance(self.obstacles, PolygonsConfig) and self.obstacles.radius_min < least:
+        s = self.robot_radius + self.start_clearance
+        if 2 * s >= self.room_size:
             raise ValueError(
-                f"obstacles.radius_min = {self.obstacles.radius_min} must be >= "
+                f"start_clearance = {self.start_clearance} must be < room_size/2 - robot_radius "
+                f"= {half - self.robot_radius} (the start disc and its clearance must fit in the "
+                "room)"
+            )
+        if self.goal_clearance is not None and 2 * self.goal_clearance >= self.room_size:
+            raise ValueError(
+                f"goal_clearance = {self.goal_clearance} must be < room_size/2 = {half}"
+            )
+        reach = math.sqrt(2) * (self.room_size - s - self.effective_goal_clearance)
+        if self.min_start_goal >= reach:
+            raise ValueError(
+                f"min_start_goal = {self.min_start_goal} must be < {reach:.6g}: a start at least "
+                "robot_radius + start_clearance from the walls and a goal at least the goal "
+                "clearance from them are at most sqrt(2)*(room_size - both) apart"
+            )
+        obstacles = self.obstacles
+        least = MIN_POLYGON_RADIUS * self.room_size
+        if isinstance(obstacles, PolygonsConfig) and obstacles.radius_min < least:
+            raise ValueError(
+                f"obstacles.radius_min = {obstacles.radius_min} must be >= "
                 f"{MIN_POLYGON_RADIUS:g} * room_size = {least:g} (smaller polygons collapse to "
                 "zero area)"
+            )
+        if (
+            isinstance(obstacles, CirclesConfig)
+            and not obstacles.overlap_walls
+            and 2 * obstacles.radius_min >= self.room_size
+        ):
+            raise ValueError(
+                f"obstacles.radius_min = {obstacles.radius_min} must be < room_size/2 = {half} "
+                "when obstacles.overlap_walls is false (the circle must fit in the room)"
             )
         if not math.isfinite(self.crash_scale + abs(self.timeout_bonus)):
             raise ValueError(
@@ -155,14 +279,26 @@ class WorldConfig(BaseModel):
         return self
 
     @classmethod
+    def preset(cls, name: str) -> WorldConfig:
+        """The named world `name`, one of `WORLD_PRESETS` (the core's table)."""
+        if name not in WORLD_PRESETS:
+            raise ValueError(f"world = {name!r}: expected one of {', '.join(WORLD_PRESETS)}")
+        return cls.model_validate_json(_core.world_preset(name))
+
+    @classmethod
     def paper(cls) -> WorldConfig:
-        """The paper's training room (the default)."""
-        return cls()
+        """The paper's training room (the default, the named world "paper")."""
+        return cls.preset("paper")
 
     @classmethod
     def circle_world(cls) -> WorldConfig:
-        """The novel world of Fig. 7 (right): 2.5 times larger, circular obstacles."""
-        return cls(room_size=25.0, obstacles=CirclesConfig())
+        """The novel world of Fig. 7 (right) on the paper's world: 2.5 times larger, circles."""
+        return cls.preset("circle")
+
+    @property
+    def effective_goal_clearance(self) -> float:
+        """The free radius around a generated goal: `goal_clearance`, or `goal_radius`."""
+        return self.goal_radius if self.goal_clearance is None else self.goal_clearance
 
     @property
     def n_inputs(self) -> int:
@@ -187,8 +323,8 @@ class WorldConfig(BaseModel):
 def world_from(
     world: str | WorldConfig | dict[str, Any] | None, max_steps: int | None = None
 ) -> WorldConfig:
-    """A WorldConfig from a name (`"paper"`, `"circle"`), a dict, or a config; `max_steps`, if
-    given, replaces its timeout (validated like every field)."""
+    """A WorldConfig from a name (one of `WORLD_PRESETS`; None is "paper"), a dict, or a config;
+    `max_steps`, if given, replaces its timeout (validated like every field)."""
     w = _world_base(world)
     if max_steps is None:
         return w
@@ -196,15 +332,22 @@ def world_from(
 
 
 def _world_base(world: str | WorldConfig | dict[str, Any] | None) -> WorldConfig:
-    if world is None or world == "paper":
+    if world is None:
         return WorldConfig()
-    if world == "circle":
-        return WorldConfig.circle_world()
+    if isinstance(world, str):
+        if world not in WORLD_PRESETS:
+            raise ValueError(
+                f"world = {world!r}: expected one of {', '.join(WORLD_PRESETS)}, a dict or a "
+                "WorldConfig"
+            )
+        return WorldConfig.preset(world)
     if isinstance(world, WorldConfig):
         return world
     if isinstance(world, dict):
         return WorldConfig.model_validate(world)
-    raise ValueError(f"world = {world!r}: expected 'paper', 'circle', a dict or a WorldConfig")
+    raise ValueError(
+        f"world = {world!r}: expected one of {', '.join(WORLD_PRESETS)}, a dict or a WorldConfig"
+    )
 
 
 Rule = Literal["standard", "mcql", "qlambda"]

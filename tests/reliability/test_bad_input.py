@@ -389,12 +389,15 @@ def test_a_world_whose_robot_cannot_fit_is_refused_naming_the_field(
 
 
 def test_a_robot_that_fits_but_cannot_be_placed_gives_a_bounded_generation_error() -> None:
-    """Radii just under L/2 leave start and goal no room to be 2.0 apart: the generator gives up
-    after room_tries x placement_tries draws (the defaults) with an error naming the limits."""
-    world = {"robot_radius": 4.99, "goal_radius": 4.99}
+    """Radii just under L/2 leave start and goal almost no room to be min_start_goal apart (a
+    hair below the farthest they can be, sqrt(2)*0.2, which validation allows): the generator
+    gives up after room_tries x placement_tries draws (the defaults) with an error naming the
+    limits. (Radii whose start and goal can never be min_start_goal apart are refused by
+    validation, naming world.min_start_goal.)"""
+    world = {"robot_radius": 4.9, "goal_radius": 4.9, "min_start_goal": 0.28284}
     with pytest.raises(onlineq.GenerationError, match=r"100 obstacle layouts x 1000 placements"):
         onlineq.train({**TINY, "world": {**TINY["world"], **world}})
-    with pytest.raises(onlineq.GenerationError, match=r"robot_radius 4\.99"):
+    with pytest.raises(onlineq.GenerationError, match=r"robot_radius 4\.9"):
         gym.make("onlineq/RobotNav-v0", world=world)
 
 

@@ -19,6 +19,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<agent::Agent>()?;
     m.add_function(wrap_pyfunction!(world::generate_room, m)?)?;
     m.add_function(wrap_pyfunction!(world::default_world_config, m)?)?;
+    m.add_function(wrap_pyfunction!(world::world_preset, m)?)?;
+    m.add_function(wrap_pyfunction!(world::world_preset_names, m)?)?;
     m.add_function(wrap_pyfunction!(train::train, m)?)?;
     m.add_function(wrap_pyfunction!(train::evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(train::trajectory, m)?)?;

@@ -212,3 +212,16 @@ pub fn generate_room(config_json: &str, seed: u64, index: u64, stream: &str) -> 
 pub fn default_world_config() -> String {
     serde_json::to_string(&WorldConfig::default()).expect("config serialises")
 }
+
+/// The named world `name` (`"paper"`, `"v0.1"`, `"circle"`, `"circle-v0.1"`) as JSON.
+#[pyfunction]
+pub fn world_preset(name: &str) -> PyResult<String> {
+    let cfg = guard(|| WorldConfig::preset(name))?;
+    Ok(serde_json::to_string(&cfg).expect("config serialises"))
+}
+
+/// The names `world_preset` knows, the default first.
+#[pyfunction]
+pub fn world_preset_names() -> Vec<&'static str> {
+    w::PRESET_NAMES.to_vec()
+}
