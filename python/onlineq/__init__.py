@@ -1,8 +1,9 @@
 """onlineq: on-line connectionist Q-learning (Rummery & Niranjan 1994).
 
 The robot world and the learners run in Rust (`onlineq._core`, private); this package is the
-front: typed configs, `train`, `evaluate`, the step-level `Agent`, a Gymnasium environment, plots,
-experiments and the CLI.
+front: typed configs and named worlds, `train`, `evaluate`, the failure `anatomy`, the continuing
+world (`onlineq.continuing`), the step-level `Agent`, Gymnasium environments, plots, experiments
+and the CLI.
 
 >>> import onlineq
 >>> res = onlineq.train(onlineq.TrainConfig(trials=20, seed=1))
@@ -14,9 +15,19 @@ from __future__ import annotations
 
 from importlib.metadata import PackageNotFoundError, version
 
-from . import _core
+from . import _core, continuing
 from .agent import Agent
-from .config import CirclesConfig, CodingConfig, PolygonsConfig, TrainConfig, WorldConfig
+from .anatomy import Anatomy, anatomy, format_anatomy
+from .config import (
+    WORLD_PRESETS,
+    CirclesConfig,
+    CodingConfig,
+    PolygonsConfig,
+    TrainConfig,
+    WorldConfig,
+    world_from,
+)
+from .continuing import ContinuingConfig, ContinuingResult
 from .training import EvalResult, TrainResult, evaluate, train, trajectory
 
 try:
@@ -28,9 +39,13 @@ GenerationError = _core.GenerationError
 InternalError = _core.InternalError
 
 __all__ = [
+    "WORLD_PRESETS",
     "Agent",
+    "Anatomy",
     "CirclesConfig",
     "CodingConfig",
+    "ContinuingConfig",
+    "ContinuingResult",
     "EvalResult",
     "GenerationError",
     "InternalError",
@@ -39,9 +54,13 @@ __all__ = [
     "TrainResult",
     "WorldConfig",
     "__version__",
+    "anatomy",
+    "continuing",
     "evaluate",
+    "format_anatomy",
     "train",
     "trajectory",
+    "world_from",
 ]
 
 

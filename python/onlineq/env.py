@@ -1,5 +1,6 @@
-"""Gymnasium environments: the robot world of §5 (`onlineq/RobotNav-v0`) and the circle world of
-Fig. 7 (`onlineq/CircleWorld-v0`)."""
+"""Gymnasium environments: the robot world of §5 (`onlineq/RobotNav-v0`), the circle world of
+Fig. 7 (`onlineq/CircleWorld-v0`) and the continuing world of §7 (`onlineq/RobotNavContinuing-v0`,
+or `continuing=True`)."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ from gymnasium import spaces
 
 from . import _core
 from .config import WorldConfig, world_from
+from .continuing import EVENTS, ContinuingConfig
 
 __all__ = ["RobotNavEnv", "register_envs"]
 
@@ -48,9 +50,20 @@ class RobotNavEnv(gym.Env[np.ndarray, np.int64]):
     `terminated` on goal or crash (the disc swept along the move touches an obstacle or a wall);
     `truncated` on timeout after `max_steps` (200) actions. `info["outcome"]` names which.
 
+    ## The continuing world (`continuing=True`, §7)
+    No episode ends (`terminated` and `truncated` are always False): at a goal the robot is paid
+    the goal payoff, a new goal is placed and it carries on; at a crash it is paid the crash
+    payoff and put back at a free pose; after `max_steps` steps without either (a time-out) it is
+    put back too, paid 0. `info["event"]` is "none", "goal", "crash" or "timeout";
+    `info["room_index"]` the room of the stream "continuing-rooms". `reset(seed=s)` restarts the
+    stream of `s`; `reset()` moves on to the next room. `continuing` may also be a
+    `ContinuingConfig` or a dict of its fields (`goals_per_room`, `relocation`,
+    `timeout_payoff`).
+
     ## Arguments
     `gym.make("onlineq/RobotNav-v0", observation="coded", render_mode=None, world=None,
-    max_steps=None)`; `world` is a `WorldConfig`, a dict of its fields, or "paper"/"circle".
+    max_steps=None, continuing=False)`; `world` is a `WorldConfig`, a dict of its fields, or a
+    named world ("paper", "v0.1", "circle", "circle-v0.1"; see `onlineq.config.WORLD_PRESETS`).
 
     ## Version History
     * v0: initial version.
@@ -64,6 +77,7 @@ class RobotNavEnv(gym.Env[np.ndarray, np.int64]):
         render_mode: str | None = None,
         world: WorldConfig | dict[str, Any] | str | None = None,
         max_steps: int | None = None,
+        continuing: bool | ContinuingConfig | dict[str, Any] = False,
     ) -> None:
         if observation not in ("coded", "raw"):
             raise ValueError(f"observation = {observation!r}: expected 'coded' or 'raw'")
@@ -82,7 +96,12 @@ class RobotNavEnv(gym.Env[np.ndarray, np.int64]):
             low = np.array([0.0] * n + [0.0, -math.pi])
             high = np.array([max_range] * n + [cfg.room_size * math.sqrt(2), math.pi])
             self.observation_space = spaces.Box(low, high, dtype=np.float64)
-        self._core = _core.World(cfg.to_core_json(), 0)
+        self.continuing = _continuing_arg(continuing)
+        self._core: Any = (
+            _core.World(cfg.to_core_json(), 0)
+            if self.continuing is None
+            else _core.ContinuingWorld(cfg.to_core_json(), self.continuing.to_core_json(), 0)
+        )
         self._trail: list[tuple[float, float]] = []
         self._fig: Any = None
 
@@ -94,6 +113,8 @@ class RobotNavEnv(gym.Env[np.ndarray, np.int64]):
         super().reset(seed=seed)
         self._core.reset(seed)
         if options and "room" in options:
+            if self.continuing is not None:
+                raise ValueError("options['room']: not supported by the continuing world")
             self._core.set_room(json.dumps(options["room"]))
         self._trail = [self._core.pose[:2]]
         if self.render_mode == "human":
@@ -104,6 +125,8 @@ class RobotNavEnv(gym.Env[np.ndarray, np.int64]):
         """One action; see the class docstring for payoffs and episode ends."""
         if not self.action_space.contains(action):
             raise ValueError(f"action = {action!r}: must be an integer in 0..6")
+        if self.continuing is not None:
+            return self._step_continuing(int(action))
         outcome, payoff = self._core.step(int(action))
         self._trail.append(self._core.pose[:2])
         if self.render_mode == "human":
@@ -176,10 +199,32 @@ class RobotNavEnv(gym.Env[np.ndarray, np.int64]):
         return self._core.sense()
 
     # --- helpers ---------------------------------------------------------------------------------
+    def _step_continuing(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        event, payoff, new_room = self._core.step(action)
+        if new_room or event != 0:
+            self._trail = []
+        self._trail.append(self._core.pose[:2])
+        if self.render_mode == "human":
+            self.render()
+        info = {
+            "event": EVENTS[event],
+            "steps": self._core.steps,
+            "room_index": self._core.room_index,
+            "new_room": new_room,
+        }
+        return self._obs(), float(payoff), False, False, info
+
     def _obs(self) -> np.ndarray:
         return self._core.observe() if self.observation_kind == "coded" else self._core.sense()
 
     def _info(self, outcome: int) -> dict[str, Any]:
+        if self.continuing is not None:
+            return {
+                "event": "none",
+                "steps": self._core.steps,
+                "room_index": self._core.room_index,
+                "new_room": True,
+            }
         return {"outcome": _OUTCOME[outcome], "steps": self._core.steps}
 
     # --- pickling --------------------------------------------------------------------------------
@@ -191,12 +236,31 @@ class RobotNavEnv(gym.Env[np.ndarray, np.int64]):
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         state = dict(state)
-        state["_core"] = _core.World.from_state_json(state["_core"])
+        core = _core.World if state.get("continuing") is None else _core.ContinuingWorld
+        state["_core"] = core.from_state_json(state["_core"])
         self.__dict__.update(state)
 
 
+def _continuing_arg(
+    continuing: bool | ContinuingConfig | dict[str, Any],
+) -> ContinuingConfig | None:
+    if continuing is False:
+        return None
+    if continuing is True:
+        return ContinuingConfig()
+    if isinstance(continuing, ContinuingConfig):
+        return continuing
+    if isinstance(continuing, dict):
+        return ContinuingConfig.model_validate(continuing)
+    raise ValueError(
+        f"continuing = {continuing!r}: expected True/False, a ContinuingConfig or a dict of its "
+        "fields"
+    )
+
+
 def register_envs() -> None:
-    """Registers `onlineq/RobotNav-v0` and `onlineq/CircleWorld-v0` (idempotent)."""
+    """Registers `onlineq/RobotNav-v0`, `onlineq/CircleWorld-v0` and
+    `onlineq/RobotNavContinuing-v0` (idempotent)."""
     registry = gym.envs.registration.registry
     if "onlineq/RobotNav-v0" not in registry:
         gym.register(id="onlineq/RobotNav-v0", entry_point="onlineq.env:RobotNavEnv")
@@ -205,4 +269,10 @@ def register_envs() -> None:
             id="onlineq/CircleWorld-v0",
             entry_point="onlineq.env:RobotNavEnv",
             kwargs={"world": "circle"},
+        )
+    if "onlineq/RobotNavContinuing-v0" not in registry:
+        gym.register(
+            id="onlineq/RobotNavContinuing-v0",
+            entry_point="onlineq.env:RobotNavEnv",
+            kwargs={"continuing": True},
         )

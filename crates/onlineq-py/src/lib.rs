@@ -4,7 +4,9 @@
 use pyo3::prelude::*;
 
 mod agent;
+mod anatomy;
 mod bench;
+mod continuing;
 mod errors;
 mod train;
 mod world;
@@ -17,6 +19,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     m.add_class::<world::World>()?;
     m.add_class::<agent::Agent>()?;
+    m.add_class::<continuing::ContinuingWorld>()?;
+    m.add_function(wrap_pyfunction!(anatomy::anatomy, m)?)?;
+    m.add_function(wrap_pyfunction!(anatomy::anatomy_kinds, m)?)?;
+    m.add_function(wrap_pyfunction!(continuing::train_continuing, m)?)?;
+    m.add_function(wrap_pyfunction!(continuing::evaluate_continuing, m)?)?;
     m.add_function(wrap_pyfunction!(world::generate_room, m)?)?;
     m.add_function(wrap_pyfunction!(world::default_world_config, m)?)?;
     m.add_function(wrap_pyfunction!(world::world_preset, m)?)?;

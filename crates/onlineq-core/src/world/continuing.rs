@@ -185,7 +185,13 @@ impl ContinuingWorld {
         })
     }
 
-    /// Moves the robot to the start of room `index` of the stream.
+    /// Moves the robot on to the start of the next room of the stream (a fresh start, e.g. a
+    /// Gymnasium `reset`); on error nothing changes.
+    pub fn next_room(&mut self) -> Result<()> {
+        self.enter_room(self.room_index + 1)
+    }
+
+    /// Moves the robot to the start of room `index` of the stream; on error nothing changes.
     fn enter_room(&mut self, index: u64) -> Result<()> {
         let room = self.rooms.room(self.world.config(), index)?;
         self.world.reset(room);
