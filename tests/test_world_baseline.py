@@ -44,7 +44,7 @@ def _digest(value: Any) -> str:
 
 
 def _action(room: int, step: int) -> int:
-    """A fixed action sequence, the same forever: mostly forward moves, sometimes a turn or a stay."""
+    """A fixed action sequence, the same forever: mostly forward moves, some turns and stays."""
     h = hashlib.sha256(f"{room}:{step}".encode()).digest()[0]
     return 1 if h < 110 else h % 6
 

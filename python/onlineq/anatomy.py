@@ -218,8 +218,9 @@ def format_anatomy(a: Anatomy) -> str:
         else:
             wall, early = str(c[f"{name}.wall"]), str(c[f"{name}.early"])
         if name == "loop" and c["loop"]:
-            periods, counts = np.unique(a.loop_period[a.kind == KINDS.index("loop")],
-                                        return_counts=True)
+            periods, counts = np.unique(
+                a.loop_period[a.kind == KINDS.index("loop")], return_counts=True
+            )
             top = sorted(zip(counts, periods, strict=True), key=lambda t: (-t[0], t[1]))[:3]
             label += " - periods " + ", ".join(f"{p} ({n}x)" for n, p in top)
         lines.append(f"| {label} | {c[name]} | {_share(c[name], a.rooms)} | {wall} | {early} |")

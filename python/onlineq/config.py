@@ -65,9 +65,7 @@ def _preset_json(name: str) -> dict[str, Any]:
 _PAPER = _preset_json("paper")
 """The default world's fields (the core's one table)."""
 _POLYGONS = next(
-    o["obstacles"]
-    for o in (_PAPER, _preset_json("v0.1"))
-    if o["obstacles"]["kind"] == "polygons"
+    o["obstacles"] for o in (_PAPER, _preset_json("v0.1")) if o["obstacles"]["kind"] == "polygons"
 )
 _CIRCLES = _preset_json("circle")["obstacles"]
 
