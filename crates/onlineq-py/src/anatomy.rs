@@ -32,8 +32,7 @@ pub fn anatomy<'py>(
         None => Rooms::Stream(rooms),
     };
     let net = agent.inner.net().clone();
-    let log =
-        py.detach(|| guard(|| an::anatomy(&net, &cfg, &source, seed, temperature, &acfg)))?;
+    let log = py.detach(|| guard(|| an::anatomy(&net, &cfg, &source, seed, temperature, &acfg)))?;
     let d = PyDict::new(py);
     d.set_item("outcome", PyArray1::from_vec(py, log.outcome))?;
     d.set_item("steps", PyArray1::from_vec(py, log.steps))?;

@@ -212,13 +212,15 @@ pub fn train_continuing<'py>(
             let Some(f) = progress.as_ref() else {
                 return true;
             };
-            Python::attach(|py| match py.check_signals().and_then(|_| f.call1(py, (done,))) {
-                Ok(_) => true,
-                Err(e) => {
-                    err = Some(e);
-                    false
-                }
-            })
+            Python::attach(
+                |py| match py.check_signals().and_then(|_| f.call1(py, (done,))) {
+                    Ok(_) => true,
+                    Err(e) => {
+                        err = Some(e);
+                        false
+                    }
+                },
+            )
         };
         guard(|| c::train(&cfg, &run, &mut cb, every))
     });

@@ -5,7 +5,9 @@ with five range finders at −30°…+30° (§5.1, Fig. 3), which also knows the
 goal; six actions (turn left 15°, keep heading, turn right 15°, each with or without a forward move,
 §5.2); a payoff only at the end of a trial (§5.2 "Goal", "Crash", "Safe").
 
-No random numbers are drawn here: a room (the dict exported by the Rust side) is given.
+No random numbers are drawn here: a room (the dict exported by the Rust side, or drawn by
+``rooms.generate_room``) is given. A robot of radius 0 is a point: its swept disc is the move's
+segment.
 
 References
 ----------
@@ -25,11 +27,15 @@ Config = dict[str, Any]
 Room = Mapping[str, Any]
 Vec = tuple[float, float]
 
-#: Every world parameter, with the paper's value where it gives one (§5.1–5.2).
+#: Every world parameter, as version 0.1 set them (the named world "v0.1"), with the paper's
+#: value where it gives one (§5.1–5.2). The cross-checks pass every field explicitly.
 DEFAULT_CONFIG: Config = {
     "room_size": 10.0,
-    "robot_radius": 0.2,
+    "robot_radius": 0.2,  # 0 = a point robot
     "goal_radius": 0.5,
+    "min_start_goal": 2.0,
+    "start_clearance": 0.0,  # free distance around a generated start beyond the robot's radius
+    "goal_clearance": None,  # free radius around a generated goal; None => goal_radius
     "turn_deg": 15.0,  # §5.2 "turn left 15°, turn right 15°"
     "move_distance": 0.25,  # §5.2 "a fixed distance d"
     "max_steps": 200,  # §5.2 "timed-out ... after 200 steps"
@@ -47,6 +53,19 @@ DEFAULT_CONFIG: Config = {
         "angle_centres_deg": [-120.0, -60.0, -20.0, 20.0, 60.0, 120.0],
         "angle_scale_deg": 10.0,
     },
+    # §5.1 "randomly placed convex polygonal obstacles" (replaced as a whole by make_config)
+    "obstacles": {
+        "kind": "polygons",
+        "count_min": 3,
+        "count_max": 5,
+        "points": 6,
+        "radius_min": 0.5,
+        "radius_max": 1.5,
+        "overlap": True,  # obstacles may overlap each other
+        "overlap_walls": True,  # obstacles may extend past the walls
+    },
+    "placement_tries": 1000,
+    "room_tries": 100,
 }
 
 #: Outcome names, indexed by outcome code (World.step returns the code).
@@ -66,7 +85,8 @@ class Pose(NamedTuple):
 
 
 def make_config(overrides: Mapping[str, Any] | None = None) -> Config:
-    """A full config: DEFAULT_CONFIG with `overrides` applied (the `coding` dict key by key)."""
+    """A full config: DEFAULT_CONFIG with `overrides` applied (the `coding` dict key by key; the
+    `obstacles` dict as a whole, its overlap flags True unless given)."""
     cfg = copy.deepcopy(DEFAULT_CONFIG)
     for key, value in (overrides or {}).items():
         if key not in cfg:
@@ -78,6 +98,8 @@ def make_config(overrides: Mapping[str, Any] | None = None) -> Config:
                         f"config: unknown field coding.{ckey}; allowed: {sorted(cfg['coding'])}"
                     )
                 cfg["coding"][ckey] = cvalue
+        elif key == "obstacles":
+            cfg["obstacles"] = {"overlap": True, "overlap_walls": True, **value}
         else:
             cfg[key] = value
     return cfg
@@ -286,6 +308,16 @@ def _inside_convex(p: Vec, vertices: list[Vec]) -> bool:
         for i in range(len(vertices))
     ]
     return all(s >= 0.0 for s in sides) or all(s <= 0.0 for s in sides)
+
+
+def distance_to_obstacle(p: Sequence[float], obstacle: Mapping[str, Any]) -> float:
+    """Distance from the point p to the obstacle's region (0 on or inside it)."""
+    c: Vec = (float(p[0]), float(p[1]))
+    if obstacle["kind"] == "circle":
+        return max(0.0, math.hypot(*_sub(c, _centre(obstacle))) - float(obstacle["radius"]))
+    if _inside_convex(c, _vertices(obstacle)):
+        return 0.0
+    return min(_point_segment_distance(c, a, b) for a, b in _edges(obstacle))
 
 
 def touches(room: Room, p: Sequence[float], radius: float) -> bool:
