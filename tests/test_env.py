@@ -161,3 +161,87 @@ def test_human_render_draws_room_robot_rays_and_trail_into_a_figure():
     assert ax.get_title() == "step 3"
     env.close()
     assert env._fig is None
+
+
+# --- the continuing world (§7) -------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda **kw: gym.make("onlineq/RobotNavContinuing-v0", **kw),
+        lambda **kw: gym.make("onlineq/RobotNav-v0", continuing=True, **kw),
+        lambda **kw: gym.make("onlineq/RobotNav-v0", continuing={"relocation": "same_room"}, **kw),
+    ],
+    ids=["id", "flag", "config"],
+)
+def test_continuing_env_never_ends_and_reports_events(make, recwarn):
+    env = make(max_steps=30).unwrapped
+    check_env(env, skip_render_check=True)
+    assert not [w for w in recwarn if "gymnasium" in str(w.filename).lower()]
+    rng = np.random.default_rng(3)
+    env.reset(seed=3)
+    events = set()
+    for _ in range(1500):
+        obs, r, term, trunc, info = env.step(
+            int(rng.choice(6, p=[0.2, 0.5, 0.2, 0.04, 0.02, 0.04]))
+        )
+        assert not term and not trunc
+        assert env.observation_space.contains(obs)
+        events.add(info["event"])
+        if info["event"] == "none":
+            assert r == 0.0
+        elif info["event"] == "timeout":
+            assert r == 0.0  # paid only with timeout_payoff
+        else:
+            assert r > 0.0
+    assert {"none", "crash", "timeout"} <= events
+
+
+def test_continuing_env_is_the_core_stream_and_pickles_mid_stream():
+    from onlineq import _core
+
+    env = gym.make("onlineq/RobotNavContinuing-v0").unwrapped
+    env.reset(seed=8)
+    core = _core.ContinuingWorld(onlineq.WorldConfig().to_core_json(), "{}", 8)
+    actions = [1, 1, 0, 1, 2, 1, 1, 1, 3, 1] * 20
+    for a in actions[:100]:
+        assert env.step(a)[4]["event"] == ["none", "goal", "crash", "timeout"][core.step(a)[0]]
+    assert env.pose == core.pose
+    clone = pickle.loads(pickle.dumps(env))
+    for a in actions[100:]:
+        o1, o2 = env.step(a), clone.step(a)
+        np.testing.assert_array_equal(o1[0], o2[0])
+        assert o1[1:] == o2[1:]
+    # reset() without a seed moves on to the next room; reset(seed=s) restarts the stream.
+    index = env._core.room_index
+    env.reset()
+    assert env._core.room_index == index + 1
+    env.reset(seed=8)
+    assert (
+        env._core.room_index == 0
+        and env.pose == _core.ContinuingWorld(onlineq.WorldConfig().to_core_json(), "{}", 8).pose
+    )
+
+
+def test_continuing_env_bad_arguments():
+    with pytest.raises(ValueError, match="continuing"):
+        gym.make("onlineq/RobotNav-v0", continuing="yes")
+    with pytest.raises(ValueError, match="goals_per_room"):
+        gym.make("onlineq/RobotNav-v0", continuing={"goals_per_room": 0})
+    env = gym.make("onlineq/RobotNavContinuing-v0").unwrapped
+    with pytest.raises(ValueError, match="room"):
+        env.reset(options={"room": env.room})
+
+
+@pytest.mark.parametrize("name", onlineq.WORLD_PRESETS)
+def test_env_accepts_every_named_world(name):
+    env = gym.make("onlineq/RobotNav-v0", world=name).unwrapped
+    assert env.world_config == onlineq.WorldConfig.preset(name)
+    env.reset(seed=0)
+    assert env.room["size"] == env.world_config.room_size
+
+
+def test_env_names_the_known_worlds_for_an_unknown_one():
+    with pytest.raises(ValueError, match=r"paper, v0\.1, circle, circle-v0\.1"):
+        gym.make("onlineq/RobotNav-v0", world="paper2")

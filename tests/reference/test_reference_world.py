@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 import reference as ref
-from reference import world
+from reference import anatomy as ref_anatomy
+from reference import continuing as ref_continuing
+from reference import rooms, world
 
 CFG = ref.make_config()
 SQUARE = {  # the square [4, 6]², CCW
@@ -263,3 +265,145 @@ def test_world_rejects_bad_action_without_stepping():
         w.step(7)
     assert w.steps == 0
     assert w.pose == (2.0, 5.0, 0.0)
+
+
+# ------------------------------------------------------------------ a point robot (radius 0)
+
+
+def test_point_robot_stops_on_the_boundary_of_a_sliver():
+    cfg = ref.make_config({"robot_radius": 0.0, "move_distance": 1.0})
+    sliver = {
+        "kind": "polygon",
+        "vertices": [[5.3, 4.0], [5.31, 4.0], [5.31, 6.0], [5.3, 6.0]],
+        "centre": [5.305, 5.0],
+        "bound_radius": 1.0001,
+    }
+    pose, crashed = ref.step_pose(cfg, room(sliver), (5.0, 5.0, 0.0), 1)
+    assert crashed and pose.x == pytest.approx(5.3, abs=1e-12) and pose.y == 5.0
+    pose, crashed = ref.step_pose(cfg, room(sliver), (5.0, 6.5, 0.0), 1)
+    assert not crashed and pose.x == pytest.approx(6.0)
+
+
+# ------------------------------------------------------------------ rooms: streams and rules
+
+
+def test_streams_reference_values():
+    # SplitMix64's published first output from state 0, and FNV-1a of the empty string.
+    assert rooms.splitmix64(0)[1] == 0xE220A8397B1DCDAF
+    assert rooms.fnv1a("") == 0xCBF29CE484222325
+    r = rooms.Rng(1)
+    u = [r.uniform() for _ in range(2000)]
+    assert all(0.0 <= x < 1.0 for x in u) and abs(sum(u) / 2000 - 0.5) < 0.03
+    assert {r.int_inclusive(3, 5) for _ in range(200)} == {3, 4, 5}
+    assert rooms.derive_seed(7, "rooms") != rooms.derive_seed(7, "test-rooms")
+
+
+def test_convex_hull_drops_interior_and_collinear_points():
+    pts = [(0.0, 0.0), (2.0, 0.0), (1.0, 0.0), (2.0, 2.0), (0.0, 2.0), (1.0, 1.0), (2.0, 2.0)]
+    assert rooms.convex_hull(pts) == [(0.0, 0.0), (2.0, 0.0), (2.0, 2.0), (0.0, 2.0)]
+
+
+def _square(x0, y0, x1, y1):
+    return {
+        "kind": "polygon",
+        "vertices": [[x0, y0], [x1, y0], [x1, y1], [x0, y1]],
+        "centre": [(x0 + x1) / 2, (y0 + y1) / 2],
+        "bound_radius": math.hypot(x1 - x0, y1 - y0) / 2,
+    }
+
+
+def test_overlap_and_inside_room():
+    a = _square(1, 1, 2, 2)
+    assert rooms.overlap(a, _square(2, 1.5, 3, 2.5))  # touching
+    assert rooms.overlap(a, _square(1.2, 1.2, 1.4, 1.4))  # contained
+    assert not rooms.overlap(a, _square(2.1, 2.1, 3, 3))
+    c = {"kind": "circle", "centre": [2.5, 1.5], "radius": 0.5}
+    assert rooms.overlap(a, c) and rooms.overlap(c, a)
+    assert not rooms.overlap(a, {"kind": "circle", "centre": [2.6, 1.5], "radius": 0.5})
+    assert rooms.inside_room(a, 10.0) and not rooms.inside_room(_square(-0.1, 0, 1, 1), 10.0)
+    assert rooms.inside_room(c, 3.0) and not rooms.inside_room(c, 2.9)
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        {},
+        {"start_clearance": 0.6, "goal_clearance": 0.0, "robot_radius": 0.0},
+        {
+            "obstacles": {
+                "kind": "polygons",
+                "count_min": 6,
+                "count_max": 8,
+                "overlap": False,
+                "overlap_walls": False,
+                "points": 6,
+                "radius_min": 0.5,
+                "radius_max": 1.5,
+            }
+        },
+        {
+            "obstacles": {
+                "kind": "circles",
+                "count_min": 8,
+                "count_max": 12,
+                "overlap": False,
+                "radius_min": 0.5,
+                "radius_max": 1.5,
+            }
+        },
+    ],
+)
+def test_generated_rooms_obey_the_rules(overrides):
+    cfg = ref.make_config(overrides)
+    s, q = rooms.start_clearance(cfg), rooms.goal_clearance(cfg)
+    for k in range(30):
+        r = rooms.stream_room(cfg, 1, "rooms", k)
+        start = (r["start"]["x"], r["start"]["y"])
+        assert all(s <= v <= 10 - s for v in start) and all(q <= v <= 10 - q for v in r["goal"])
+        assert all(world.distance_to_obstacle(start, o) > s for o in r["obstacles"])
+        assert all(world.distance_to_obstacle(r["goal"], o) > q for o in r["obstacles"])
+        assert math.dist(start, r["goal"]) >= cfg["min_start_goal"]
+        obs = r["obstacles"]
+        if not cfg["obstacles"]["overlap"]:
+            assert not any(rooms.overlap(a, b) for i, a in enumerate(obs) for b in obs[i + 1 :])
+        if not cfg["obstacles"]["overlap_walls"]:
+            assert all(rooms.inside_room(o, 10.0) for o in obs)
+
+
+# ------------------------------------------------------------------ anatomy, continuing
+
+
+def test_anatomy_of_a_wall_dead_ahead_and_a_spin():
+    r = room(start=(9.5, 5.0, 0.0))
+    w = ref.World(CFG, r)
+    poses = [w.pose]
+    while not w.outcome:
+        w.step(1)
+        poses.append(w.pose)
+    got = ref_anatomy.classify(CFG, r, poses, w.outcome)
+    assert (got["kind"], got["wall"], got["early"], got["seen_by"]) == ("head_on", True, True, 0)
+    assert got["bearing"] == pytest.approx(0.0, abs=1e-12)
+    spin = [(5.0, 5.0, world.wrap_heading(0.3 + k * math.radians(15))) for k in range(31)]
+    got = ref_anatomy.classify(CFG, room(), spin, ref.TIMEOUT)
+    assert (got["kind"], got["loop_period"]) == ("loop", 24)
+    line = [(1.0 + 0.25 * k, 5.0, 0.0) for k in range(20)]
+    assert ref_anatomy.classify(CFG, room(), line, ref.TIMEOUT)["kind"] == "no_loop"
+
+
+def test_continuing_world_carries_on_after_a_goal_and_relocates_after_a_crash():
+    cfg = ref.make_config({"goal_radius": 1.0, "max_steps": 1000})
+    w = ref_continuing.ContinuingWorld(cfg, {"goals_per_room": 2}, 3)
+    first = w.room
+    w.room = {**first, "obstacles": [], "goal": [w.world.pose.x + 0.5, w.world.pose.y]}
+    w.world = ref.World(cfg, w.room)
+    before = w.world.pose
+    event, payoff, new_room = w.step(4)  # stay: already within the goal radius
+    assert (event, payoff, new_room) == (ref.GOAL, 1.0, False)
+    assert w.world.pose == before and w.room["goal"] != first["goal"]
+    assert math.dist((before.x, before.y), w.room["goal"]) >= cfg["min_start_goal"]
+    # Straight into the nearest wall: a crash pays the crash payoff and moves on to room 1.
+    w.world.pose = ref.Pose(9.7, 5.0, 0.0)
+    event, payoff, new_room = w.step(1)
+    assert (event, new_room, w.room_index) == (ref.CRASH, True, 1)
+    assert 0 < payoff <= 0.5
+    assert w.room == rooms.stream_room(cfg, 3, "continuing-rooms", 1)

@@ -185,8 +185,8 @@ fn check_online(cfg: &TrainConfig) -> Result<()> {
 /// Trains an on-line learner for `run.steps` steps of the continuing world of `cfg.seed`:
 /// `Agent::begin` at the first state, then `Agent::step(payoff, obs, T)` after every action, the
 /// payoff being the event's (§5.2) or 0. The temperature falls from `cfg.t_start` to `cfg.t_end`
-/// over `run.t_steps` steps. `progress(done)` is called every `every` steps (and at the end);
-/// returning `false` stops the run early.
+/// over `run.t_steps` steps. `progress(done)` is called every `every` steps and at the end;
+/// returning `false` stops the run early (and skips the call at the end).
 ///
 /// # References
 /// §7; Fig. 1, Fig. 2 (on-line updates, traces never reset); eq. 15 (exploration).
@@ -232,7 +232,9 @@ pub fn train(
             break;
         }
     }
-    progress(log.steps.iter().map(|&s| u64::from(s)).sum());
+    if completed {
+        progress(log.steps.iter().map(|&s| u64::from(s)).sum());
+    }
     Ok(ContinuingResult {
         log,
         agent,

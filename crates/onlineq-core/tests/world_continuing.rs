@@ -102,7 +102,7 @@ fn progress_can_stop_the_run() {
         r.log.steps.iter().map(|&s| u64::from(s)).sum::<u64>(),
         2_000
     );
-    assert_eq!(calls, vec![1_000, 2_000, 2_000]);
+    assert_eq!(calls, vec![1_000, 2_000]);
 }
 
 #[test]
