@@ -129,7 +129,7 @@ def test_bad_input_names_the_field(call, match):
 
 def test_core_refuses_bad_rules_itself():
     w = onlineq.WorldConfig().to_core_json()
-    with pytest.raises(ValueError, match="continuing.goals_per_room"):
+    with pytest.raises(ValueError, match=r"continuing\.goals_per_room"):
         _core.ContinuingWorld(w, '{"goals_per_room": 0}', 0)
     run = json.dumps({"steps": 10, "window": 5, "t_steps": 0, "continuing": {}})
     with pytest.raises(ValueError, match="mode"):
