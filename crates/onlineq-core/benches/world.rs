@@ -1,9 +1,13 @@
 //! Benchmarks of the robot world: one step with sensing and coding, one ray cast, one room
-//! generation (paper world, §5.1–5.2).
+//! generation (paper world, §5.1–5.2); a room whose obstacles may not overlap; one step of the
+//! continuing world (§7).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use onlineq_core::rng::Rng;
-use onlineq_core::world::{cast_ray, generate_room, Outcome, RoomSequence, World, WorldConfig};
+use onlineq_core::world::{
+    cast_ray, generate_room, ContinuingConfig, ContinuingWorld, Outcome, RoomSequence, World,
+    WorldConfig,
+};
 use std::hint::black_box;
 
 /// `World::step` + `World::observe` with a fixed pseudo-random action stream (`p_straight`: the
@@ -69,11 +73,43 @@ fn room_generation(c: &mut Criterion) {
     });
 }
 
+/// Generation when obstacles may overlap neither each other nor the walls (redraws).
+fn room_generation_apart(c: &mut Criterion) {
+    let mut cfg = WorldConfig::paper();
+    cfg.obstacles = cfg.obstacles.with_overlap(false, false);
+    let mut rng = Rng::from_seed(3);
+    c.bench_function("world/generate_room/apart", |b| {
+        b.iter(|| black_box(generate_room(&cfg, &mut rng).unwrap()))
+    });
+}
+
+/// One continuing step with observation, mostly forward moves (events and new rooms included).
+fn continuing_step(c: &mut Criterion) {
+    let cfg = WorldConfig::paper();
+    let mut world = ContinuingWorld::new(cfg.clone(), ContinuingConfig::default(), 1).unwrap();
+    let mut inputs = vec![0.0; cfg.n_inputs()];
+    let mut rng = Rng::from_seed(7);
+    c.bench_function("world/continuing_step+observe", |b| {
+        b.iter(|| {
+            let a = if rng.uniform() < 0.8 {
+                1
+            } else {
+                (rng.next_u64() % 6) as usize
+            };
+            black_box(world.step(black_box(a)).unwrap());
+            world.observe(&mut inputs);
+            black_box(&inputs);
+        })
+    });
+}
+
 criterion_group!(
     benches,
     step_sense_code,
     step_sense_code_uniform,
     ray_cast,
-    room_generation
+    room_generation,
+    room_generation_apart,
+    continuing_step
 );
 criterion_main!(benches);
