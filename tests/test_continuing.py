@@ -118,7 +118,7 @@ def test_progress_is_called_and_can_stop_the_run():
         (lambda: continuing.train(TINY, steps=10, continuing={"relocation": "x"}), "relocation"),
         (lambda: continuing.train(TINY, steps=10, continuing={"goal": 1}), "goal"),
         (lambda: continuing.evaluate(onlineq.Agent(), steps=10, temperature=-1), "temperature"),
-        (lambda: continuing.evaluate(onlineq.Agent(), steps=10, world="x"), "paper, v0.1"),
+        (lambda: continuing.evaluate(onlineq.Agent(), steps=10, world="x"), "'paper', 'v0.1'"),
         (lambda: continuing.evaluate(onlineq.Agent(), steps=True), "steps"),
     ],
 )

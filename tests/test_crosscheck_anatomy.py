@@ -184,7 +184,7 @@ def test_tolerances_change_what_counts_as_a_loop():
         ({"early_steps": -1}, "early_steps"),
         ({"loop_distance": float("nan")}, "loop_distance"),
         ({"loop_heading_deg": 200.0}, "loop_heading_deg"),
-        ({"world": "papr"}, "paper, v0.1"),
+        ({"world": "papr"}, "'paper', 'v0.1'"),
     ],
 )
 def test_bad_input_names_the_argument(kwargs, match):

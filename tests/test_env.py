@@ -243,5 +243,5 @@ def test_env_accepts_every_named_world(name):
 
 
 def test_env_names_the_known_worlds_for_an_unknown_one():
-    with pytest.raises(ValueError, match=r"paper, v0\.1, circle, circle-v0\.1"):
+    with pytest.raises(ValueError, match=r"'paper', 'v0\.1', 'circle', 'circle-v0\.1'"):
         gym.make("onlineq/RobotNav-v0", world="paper2")

@@ -30,6 +30,9 @@ def _subset(now: Any, stored: Any, path: str) -> None:
 
 
 def test_python_defaults_are_the_cores_paper_world():
+    """Python's one table (`PAPER_CHANGES` over `V0_1_WORLD`) and Rust's `WorldConfig::paper()`
+    must agree: edit both, or this fails."""
+    assert tuple(_core.world_preset_names()) == WORLD_PRESETS
     core = json.loads(_core.default_world_config())
     assert json.loads(onlineq.WorldConfig().to_core_json()) == core
     assert json.loads(_core.world_preset("paper")) == core
@@ -53,7 +56,7 @@ def test_v0_1_is_frozen_and_the_reference_uses_it():
 
 
 @pytest.mark.parametrize("name", WORLD_PRESETS)
-def test_every_preset_round_trips_through_both_sides(name):
+def test_every_preset_is_the_same_on_both_sides(name):
     w = onlineq.WorldConfig.preset(name)
     assert json.loads(w.to_core_json()) == json.loads(_core.world_preset(name))
     assert world_from(name) == w
@@ -78,7 +81,7 @@ def test_circle_world_is_built_on_the_paper_world():
     ],
 )
 def test_unknown_names_list_the_known_ones(call):
-    with pytest.raises(ValueError, match=r"paper, v0\.1, circle, circle-v0\.1"):
+    with pytest.raises(ValueError, match=r"'paper', 'v0\.1', 'circle', 'circle-v0\.1'"):
         call()
 
 

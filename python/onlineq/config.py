@@ -5,10 +5,12 @@
 is an error, never silently ignored. Every default is the paper's value where the paper gives one
 (§5.2), and otherwise the default named in the issue; see `docs/world.md` and `docs/algorithms.md`.
 
-The world's defaults are not written here: they are the Rust core's named world `"paper"` (the one
-table, `crates/onlineq-core/src/world/presets.rs`), read once at import, so that Python and Rust
-cannot disagree. `world_from(name)` and `WorldConfig.preset(name)` know every named world
-(`WORLD_PRESETS`: `"paper"`, the frozen `"v0.1"`, Fig. 7's `"circle"`, `"circle-v0.1"`).
+The named worlds (`WORLD_PRESETS`: `"paper"`, the default; the frozen `"v0.1"`; Fig. 7's
+`"circle"` and `"circle-v0.1"`) are defined once here: `V0_1_WORLD` (frozen) and `PAPER_CHANGES`,
+**the one table** of the default world (the calibrated world's changes from v0.1 go there). Every
+field default of `WorldConfig` and its sub-configs is read from them. Rust's mirror
+(`WorldConfig::paper()` in `crates/onlineq-core/src/world/presets.rs`) is kept equal by
+`tests/test_world_options.py`. `world_from(name)` and `WorldConfig.preset(name)` know every name.
 
 The Rust side validates again (defence in depth); the JSON produced by `to_core_json()` is what
 crosses the boundary, once per training run.
@@ -16,15 +18,16 @@ crosses the boundary, once per training run.
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from . import _core
-
 __all__ = [
+    "PAPER_CHANGES",
+    "V0_1_WORLD",
     "WORLD_PRESETS",
     "CirclesConfig",
     "CodingConfig",
@@ -53,21 +56,102 @@ MIN_POLYGON_RADIUS = 1e-9
 MAX_PARAMS = 1 << 27
 """Most network parameters (as `onlineq_core::learn::config::MAX_PARAMS`)."""
 
-WORLD_PRESETS: tuple[str, ...] = tuple(_core.world_preset_names())
+V0_1_WORLD: dict[str, Any] = {
+    "room_size": 10.0,
+    "robot_radius": 0.2,
+    "goal_radius": 0.5,
+    "min_start_goal": 2.0,
+    "start_clearance": 0.0,
+    "goal_clearance": None,
+    "turn_deg": 15.0,
+    "move_distance": 0.25,
+    "max_steps": 200,
+    "ray_angles_deg": [-30.0, -15.0, 0.0, 15.0, 30.0],
+    "max_range": None,
+    "obstacles": {
+        "kind": "polygons",
+        "count_min": 3,
+        "count_max": 5,
+        "points": 6,
+        "radius_min": 0.5,
+        "radius_max": 1.5,
+        "overlap": True,
+        "overlap_walls": True,
+    },
+    "coding": {
+        "range_centres": [0.5, 1.0, 2.0],
+        "range_scale_ratio": 0.25,
+        "distance_centres": [0.5, 1.0, 2.0, 4.0, 8.0],
+        "distance_scale_ratio": 0.25,
+        "angle_centres_deg": [-120.0, -60.0, -20.0, 20.0, 60.0, 120.0],
+        "angle_scale_deg": 10.0,
+    },
+    "goal_payoff": 1.0,
+    "crash_scale": 0.5,
+    "crash_decay": 2.0,
+    "timeout_bonus": 0.3,
+    "placement_tries": 1000,
+    "room_tries": 100,
+}
+"""Version 0.1's world, every field written out: frozen forever (old stores load and re-run)."""
+
+PAPER_CHANGES: dict[str, Any] = {}
+"""**The one table** of the default world `"paper"`: the fields in which it differs from
+`V0_1_WORLD` (sub-configs `obstacles` and `coding` key by key). Empty for now: "paper" is v0.1.
+The calibrated world of issue 10 goes here, and into Rust's `WorldConfig::paper()`."""
+
+CIRCLE_ROOM_SCALE = 2.5
+"""Fig. 7: the circle world's room is "2.5 times larger" than the training room."""
+
+_CIRCLE_OBSTACLES: dict[str, Any] = {
+    "kind": "circles",
+    "count_min": 10,
+    "count_max": 20,
+    "radius_min": 0.5,
+    "radius_max": 1.5,
+}
+
+
+def _merged(base: dict[str, Any], changes: dict[str, Any]) -> dict[str, Any]:
+    """`base` with `changes`: `coding`, and `obstacles` of the same kind, merged key by key."""
+    out = copy.deepcopy(base)
+    for key, value in changes.items():
+        kind = out["obstacles"]["kind"]
+        if key == "coding" or (key == "obstacles" and value.get("kind", kind) == kind):
+            out[key] = {**out[key], **value}
+        else:
+            out[key] = value
+    return out
+
+
+def _circle_of(base: dict[str, Any]) -> dict[str, Any]:
+    flags = {k: base["obstacles"][k] for k in ("overlap", "overlap_walls")}
+    return {
+        **base,
+        "room_size": CIRCLE_ROOM_SCALE * base["room_size"],
+        "obstacles": {**_CIRCLE_OBSTACLES, **flags},
+    }
+
+
+_PAPER = _merged(V0_1_WORLD, PAPER_CHANGES)
+_PRESETS: dict[str, dict[str, Any]] = {
+    "paper": _PAPER,
+    "v0.1": V0_1_WORLD,
+    "circle": _circle_of(_PAPER),
+    "circle-v0.1": _circle_of(V0_1_WORLD),
+}
+WORLD_PRESETS: tuple[str, ...] = tuple(_PRESETS)
 """The named worlds, the default first: "paper", "v0.1" (frozen), "circle", "circle-v0.1"."""
 
 
-def _preset_json(name: str) -> dict[str, Any]:
-    data: dict[str, Any] = json.loads(_core.world_preset(name))
-    return data
+def _known_worlds() -> str:
+    return ", ".join(repr(n) for n in WORLD_PRESETS)
 
 
-_PAPER = _preset_json("paper")
-"""The default world's fields (the core's one table)."""
 _POLYGONS = next(
-    o["obstacles"] for o in (_PAPER, _preset_json("v0.1")) if o["obstacles"]["kind"] == "polygons"
+    o["obstacles"] for o in (_PAPER, V0_1_WORLD) if o["obstacles"]["kind"] == "polygons"
 )
-_CIRCLES = _preset_json("circle")["obstacles"]
+_CIRCLES = _PRESETS["circle"]["obstacles"]
 
 PosFloat = Annotated[float, Field(gt=0)]
 
@@ -278,10 +362,10 @@ class WorldConfig(BaseModel):
 
     @classmethod
     def preset(cls, name: str) -> WorldConfig:
-        """The named world `name`, one of `WORLD_PRESETS` (the core's table)."""
-        if name not in WORLD_PRESETS:
-            raise ValueError(f"world = {name!r}: expected one of {', '.join(WORLD_PRESETS)}")
-        return cls.model_validate_json(_core.world_preset(name))
+        """The named world `name`, one of `WORLD_PRESETS`."""
+        if name not in _PRESETS:
+            raise ValueError(f"world = {name!r}: expected {_known_worlds()}")
+        return cls.model_validate(_PRESETS[name])
 
     @classmethod
     def paper(cls) -> WorldConfig:
@@ -333,19 +417,16 @@ def _world_base(world: str | WorldConfig | dict[str, Any] | None) -> WorldConfig
     if world is None:
         return WorldConfig()
     if isinstance(world, str):
-        if world not in WORLD_PRESETS:
+        if world not in _PRESETS:
             raise ValueError(
-                f"world = {world!r}: expected one of {', '.join(WORLD_PRESETS)}, a dict or a "
-                "WorldConfig"
+                f"world = {world!r}: expected {_known_worlds()}, a dict or a WorldConfig"
             )
         return WorldConfig.preset(world)
     if isinstance(world, WorldConfig):
         return world
     if isinstance(world, dict):
         return WorldConfig.model_validate(world)
-    raise ValueError(
-        f"world = {world!r}: expected one of {', '.join(WORLD_PRESETS)}, a dict or a WorldConfig"
-    )
+    raise ValueError(f"world = {world!r}: expected {_known_worlds()}, a dict or a WorldConfig")
 
 
 Rule = Literal["standard", "mcql", "qlambda"]

@@ -1,10 +1,11 @@
 //! The named worlds: `"paper"` (the default), `"v0.1"` (version 0.1's guesses, frozen forever so
 //! that old stores still load and re-run), and Fig. 7's circle world built on each of them.
 //!
-//! **The one table.** [`WorldConfig::paper`] is the only definition of the default world: Rust's
-//! [`Default`], Python's `WorldConfig()` field defaults (read from here through
-//! `onlineq._core.world_preset("paper")`) and the `"circle"` world all follow it. The calibrated
-//! world of issue 10 replaces its body; `v0_1` must never change.
+//! **The one table.** [`WorldConfig::paper`] is the only Rust definition of the default world:
+//! [`Default`] and the `"circle"` world follow it. Python's one table is `PAPER_CHANGES` (over the
+//! frozen `V0_1_WORLD`) in `python/onlineq/config.py`, from which every `WorldConfig()` default is
+//! read; `tests/test_world_options.py` holds the two equal, preset by preset. The calibrated world
+//! of issue 10 changes both; `v0_1` must never change.
 //!
 //! # References
 //! §5.1–5.2 (the room, robot and payoffs), §5.4 and Fig. 7 (the circle world: "a novel
