@@ -216,6 +216,7 @@ def train(
     cb = None if progress is None else (lambda done: progress(done, steps))
     t0 = time.perf_counter()
     out = _core.train_continuing(cfg.to_core_json(), json.dumps(run), cb, every)
+    wall = time.perf_counter() - t0
     return _result(
         out,
         window,
@@ -224,7 +225,7 @@ def train(
         cfg.seed,
         config=cfg,
         agent=Agent._wrap(out["agent"]),
-        wall_time=time.perf_counter() - t0,
+        wall_time=wall,
         diverged_at=out["diverged_at"],
         completed=out["completed"],
     )
@@ -256,4 +257,5 @@ def evaluate(
     out = _core.evaluate_continuing(
         agent._core, w.to_core_json(), json.dumps(run), seed, float(temperature)
     )
-    return _result(out, window, w, cont, seed, wall_time=time.perf_counter() - t0)
+    wall = time.perf_counter() - t0
+    return _result(out, window, w, cont, seed, wall_time=wall)
