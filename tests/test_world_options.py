@@ -109,6 +109,7 @@ BAD = [
         "radius_min",
     ),
     ({"obstacles": {"kind": "polygons", "overlap": "no"}}, "overlap"),
+    ({"obstacles": {"kind": "polygons", "radius_max": 2e6}}, "radius_max"),
 ]
 
 

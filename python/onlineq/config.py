@@ -177,7 +177,9 @@ class PolygonsConfig(BaseModel):
         _POLYGONS["radius_min"], description="smallest radius of the disc the points lie in"
     )
     radius_max: PosFloat = Field(
-        _POLYGONS["radius_max"], description="largest radius of the disc the points lie in"
+        _POLYGONS["radius_max"],
+        le=MAX_ROOM_SIZE,
+        description="largest radius of the disc the points lie in",
     )
     overlap: bool = Field(
         _POLYGONS["overlap"], description="obstacles may overlap each other (else redrawn)"
@@ -204,7 +206,9 @@ class CirclesConfig(BaseModel):
         _CIRCLES["count_max"], ge=0, le=MAX_OBSTACLES, description="most circles per room"
     )
     radius_min: PosFloat = Field(_CIRCLES["radius_min"], description="smallest circle radius")
-    radius_max: PosFloat = Field(_CIRCLES["radius_max"], description="largest circle radius")
+    radius_max: PosFloat = Field(
+        _CIRCLES["radius_max"], le=MAX_ROOM_SIZE, description="largest circle radius"
+    )
     overlap: bool = Field(
         _CIRCLES["overlap"], description="circles may overlap each other (else redrawn)"
     )

@@ -34,6 +34,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from . import _core
 from .agent import Agent
 from .config import TrainConfig, WorldConfig, world_from
+from .training import _config as _train_config
 
 __all__ = ["EVENTS", "ContinuingConfig", "ContinuingResult", "evaluate", "train"]
 
@@ -199,7 +200,7 @@ def train(
         progress: called as ``progress(done, steps)`` every `every` steps, with the GIL held; if
             it raises (or on Ctrl-C), the run stops and the exception propagates.
     """
-    cfg = config if isinstance(config, TrainConfig) else TrainConfig.model_validate(config or {})
+    cfg = _train_config(config)
     if cfg.mode != "online":
         raise ValueError(
             f"mode = {cfg.mode!r}: must be 'online' (the continuing world has no trial end, so "

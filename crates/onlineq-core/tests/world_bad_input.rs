@@ -126,3 +126,42 @@ fn observe_with_a_wrong_buffer_length_panics() {
     let mut short = [0.0; 25];
     w.observe(&mut short);
 }
+
+#[test]
+fn a_polygon_that_revisits_a_vertex_is_not_convex() {
+    // Found by `fuzz_any_room`: consecutive turns are all left, yet the outline winds twice
+    // (it returns to its first vertex and sets off again), so the swept test does not apply.
+    let cfg = WorldConfig::paper();
+    let mut room = RoomSequence::new(2).next(&cfg).unwrap();
+    let a = [2.95, 5.15];
+    room.obstacles = vec![onlineq_core::world::Obstacle::Polygon {
+        vertices: vec![a, a, [3.6, 6.0], [3.0, 6.15], [1.86, 6.04], a, [4.8, 4.63]],
+        centre: a,
+        bound_radius: 2.0,
+    }];
+    room.start = Pose {
+        x: 8.0,
+        y: 8.0,
+        heading: 0.0,
+    };
+    let e = room.validate(&cfg).unwrap_err().to_string();
+    assert!(
+        e.contains("room.obstacles[0].vertices") && e.contains("convex"),
+        "{e}"
+    );
+}
+
+#[test]
+fn obstacles_larger_than_any_room_are_refused() {
+    let mut c = WorldConfig::paper();
+    c.obstacles = ObstacleConfig::polygons(1, 2, 3, 1e300, 1e300);
+    assert_eq!(
+        config_field(c.validate().unwrap_err()),
+        "world.obstacles.radius_max"
+    );
+    c.obstacles = ObstacleConfig::circles(1, 2, 1.0, 2e6);
+    assert_eq!(
+        config_field(c.validate().unwrap_err()),
+        "world.obstacles.radius_max"
+    );
+}

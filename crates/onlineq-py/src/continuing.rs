@@ -1,18 +1,18 @@
 //! The continuing world of §7: `ContinuingWorld` one step at a time (for Gymnasium), and
 //! `train_continuing` / `evaluate_continuing`, whole runs in one crossing with the GIL released.
 
-use numpy::{PyArray1, PyArrayMethods};
+use numpy::PyArray1;
 use onlineq_core::continuing::{self as c, ContinuingRun, WindowLog};
 use onlineq_core::train::TrainConfig;
 use onlineq_core::world::continuing::ContinuingState;
 use onlineq_core::world::{self as w, ContinuingConfig, WorldConfig};
-use onlineq_core::Error;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde::{Deserialize, Serialize};
 
 use crate::agent::Agent;
-use crate::errors::{guard, parse_json, to_py};
+use crate::errors::{guard, parse_json};
+use crate::world::{action_index, observe_into};
 
 /// The continuing world of `seed`, stepped from Python. Configs cross as JSON text.
 #[pyclass(module = "onlineq._core")]
@@ -73,13 +73,7 @@ impl ContinuingWorld {
     /// One action (0..6): `(event, payoff, new_room)` with event 0 none, 1 goal, 2 crash,
     /// 3 time-out.
     fn step(&mut self, action: i64) -> PyResult<(u8, f64, bool)> {
-        let a = usize::try_from(action).map_err(|_| {
-            to_py(Error::argument(
-                "action",
-                action,
-                "must be an integer in 0..6",
-            ))
-        })?;
+        let a = action_index(action)?;
         let s = guard(|| self.inner.step(a))?;
         Ok((s.event as u8, s.payoff, s.new_room))
     }
@@ -98,17 +92,7 @@ impl ContinuingWorld {
 
     /// Writes the coded inputs into a preallocated float64 array (no allocation).
     fn observe_into(&mut self, out: &Bound<'_, PyArray1<f64>>) -> PyResult<()> {
-        let mut rw = out.readwrite();
-        let s = rw.as_slice_mut()?;
-        if s.len() != self.coded.len() {
-            return Err(to_py(Error::argument(
-                "out",
-                s.len(),
-                &format!("must have length {}", self.coded.len()),
-            )));
-        }
-        self.inner.observe(s);
-        Ok(())
+        observe_into(self.inner.world(), out)
     }
 
     /// The robot's pose `(x, y, heading)`.

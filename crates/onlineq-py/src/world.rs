@@ -89,13 +89,7 @@ impl World {
     /// One action (0..6): returns `(outcome, payoff)` with outcome 0 running, 1 goal, 2 crash,
     /// 3 timeout.
     fn step(&mut self, action: i64) -> PyResult<(u8, f64)> {
-        let a = usize::try_from(action).map_err(|_| {
-            to_py(Error::argument(
-                "action",
-                action,
-                "must be an integer in 0..6",
-            ))
-        })?;
+        let a = action_index(action)?;
         let r = guard(|| self.world.step(a))?;
         Ok((r.outcome as u8, r.payoff))
     }
@@ -114,17 +108,7 @@ impl World {
 
     /// Writes the coded inputs into a preallocated float64 array (no allocation).
     fn observe_into(&mut self, out: &Bound<'_, PyArray1<f64>>) -> PyResult<()> {
-        let mut rw = out.readwrite();
-        let s = rw.as_slice_mut()?;
-        if s.len() != self.coded.len() {
-            return Err(to_py(Error::argument(
-                "out",
-                s.len(),
-                &format!("must have length {}", self.coded.len()),
-            )));
-        }
-        self.world.observe(s);
-        Ok(())
+        observe_into(&self.world, out)
     }
 
     /// The robot's pose `(x, y, heading)`.
@@ -193,6 +177,33 @@ impl World {
             })
         })
     }
+}
+
+/// An action from Python as an index, or a `ValueError` naming it.
+pub fn action_index(action: i64) -> PyResult<usize> {
+    usize::try_from(action).map_err(|_| {
+        to_py(Error::argument(
+            "action",
+            action,
+            "must be an integer in 0..6",
+        ))
+    })
+}
+
+/// Writes `world`'s coded inputs into a preallocated float64 array of `n_inputs()` entries.
+pub fn observe_into(world: &w::World, out: &Bound<'_, PyArray1<f64>>) -> PyResult<()> {
+    let mut rw = out.readwrite();
+    let s = rw.as_slice_mut()?;
+    let n = world.config().n_inputs();
+    if s.len() != n {
+        return Err(to_py(Error::argument(
+            "out",
+            s.len(),
+            &format!("must have length {n}"),
+        )));
+    }
+    world.observe(s);
+    Ok(())
 }
 
 /// Room `index` of the sequence `stream` of `seed`, as JSON.

@@ -231,15 +231,10 @@ pub struct CodingConfig {
 }
 
 impl Default for CodingConfig {
+    /// Version 0.1's coding ([`WorldConfig::v0_1`]): 3 range units at 0.5, 1, 2; 5 distance
+    /// units at 0.5 … 8; 6 angle units at ±20°, ±60°, ±120°.
     fn default() -> Self {
-        CodingConfig {
-            range_centres: vec![0.5, 1.0, 2.0],
-            range_scale_ratio: 0.25,
-            distance_centres: vec![0.5, 1.0, 2.0, 4.0, 8.0],
-            distance_scale_ratio: 0.25,
-            angle_centres_deg: vec![-120.0, -60.0, -20.0, 20.0, 60.0, 120.0],
-            angle_scale_deg: 10.0,
-        }
+        WorldConfig::v0_1().coding
     }
 }
 
@@ -581,6 +576,14 @@ fn check_finite_payoffs_and_geometry(w: &WorldConfig) -> Result<()> {
             "world.room_size",
             w.room_size,
             &format!("must be <= {MAX_ROOM_SIZE:e}"),
+        ));
+    }
+    let (_, radius_max) = w.obstacles.radius_range();
+    if radius_max > MAX_ROOM_SIZE {
+        return Err(Error::config(
+            "world.obstacles.radius_max",
+            radius_max,
+            &format!("must be <= {MAX_ROOM_SIZE:e} (larger obstacles overflow the geometry)"),
         ));
     }
     if let ObstacleConfig::Polygons { radius_min, .. } = w.obstacles {

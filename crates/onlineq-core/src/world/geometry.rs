@@ -133,14 +133,7 @@ pub fn point_in_convex_polygon(p: [f64; 2], verts: &[[f64; 2]]) -> bool {
 
 /// Distance from `p` to the segment `a`–`b`.
 pub fn dist_point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let e = sub(b, a);
-    let len2 = dot(e, e);
-    let s = if len2 > 0.0 {
-        (dot(sub(p, a), e) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    dist(p, [a[0] + s * e[0], a[1] + s * e[1]])
+    dist(p, closest_point_segment(p, a, b))
 }
 
 /// Distance from `p` to an obstacle (0 inside it).

@@ -8,7 +8,8 @@
 
 use super::config::{ObstacleConfig, WorldConfig};
 use super::geometry::{
-    convex_hull, dist, dist_point_obstacle, obstacle_inside_room, obstacles_overlap, orient,
+    convex_hull, cross, dist, dist_point_obstacle, obstacle_inside_room, obstacles_overlap, orient,
+    sub,
 };
 use crate::error::{Error, Result};
 use crate::rng::{derive_index, derive_seed, Rng};
@@ -116,22 +117,38 @@ impl Obstacle {
                     .iter()
                     .map(|v| dist(*v, *centre))
                     .fold(0.0, f64::max);
-                let tol = 1e-12 * scale * scale;
+                // Tested on the vertices relative to the centre in units of `scale`, so that
+                // huge coordinates cannot overflow the products.
+                let unit: Vec<[f64; 2]> = vertices
+                    .iter()
+                    .map(|v| {
+                        let w = sub(*v, *centre);
+                        if scale > 0.0 {
+                            [w[0] / scale, w[1] / scale]
+                        } else {
+                            w
+                        }
+                    })
+                    .collect();
+                // Convex and counter-clockwise: every vertex on or left of every edge. (Testing
+                // only consecutive turns misses a polygon that revisits a vertex and winds twice.)
                 for k in 0..n {
-                    let turn = orient(vertices[k], vertices[(k + 1) % n], vertices[(k + 2) % n]);
-                    if turn < -tol {
+                    let (a, b) = (unit[k], unit[(k + 1) % n]);
+                    if let Some(j) = (0..n).find(|&j| orient(a, b, unit[j]) < -1e-12) {
                         return Err(bad_room(
                             &f,
-                            format!("vertex {}", (k + 1) % n),
-                            "must be a convex polygon in counter-clockwise order",
+                            format!("vertex {j}"),
+                            &format!(
+                                "must be a convex polygon in counter-clockwise order (vertex {j} \
+                                 is right of edge {k})"
+                            ),
                         ));
                     }
                 }
-                let area2: f64 = (0..n)
-                    .map(|k| super::geometry::cross(vertices[k], vertices[(k + 1) % n]))
-                    .sum();
+                let area2: f64 = (0..n).map(|k| cross(unit[k], unit[(k + 1) % n])).sum();
                 if area2 <= 0.0 {
-                    return Err(bad_room(&f, area2 / 2.0, "must have positive (CCW) area"));
+                    let area = area2 / 2.0 * scale * scale;
+                    return Err(bad_room(&f, area, "must have positive (CCW) area"));
                 }
                 if !(bound_radius.is_finite() && *bound_radius >= scale * (1.0 - 1e-12)) {
                     return Err(bad_room(
