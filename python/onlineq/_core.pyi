@@ -93,20 +93,26 @@ class Agent:
     def config_json(self) -> str: ...
     def q_values(self, obs: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
     def begin(
-        self, obs: npt.NDArray[np.float64], temperature: float = 0.0, action: int | None = None
+        self,
+        obs: npt.NDArray[np.float64],
+        temperature: float | None = None,
+        action: int | None = None,
+        epsilon: float | None = None,
     ) -> int: ...
     def step(
         self,
         reward: float,
         obs: npt.NDArray[np.float64],
-        temperature: float = 0.0,
+        temperature: float | None = None,
         action: int | None = None,
+        epsilon: float | None = None,
     ) -> int: ...
     def end(
         self,
         reward: float,
         bootstrap_obs: npt.NDArray[np.float64] | None = None,
-        temperature: float = 0.0,
+        temperature: float | None = None,
+        epsilon: float | None = None,
     ) -> None: ...
     def params(self) -> npt.NDArray[np.float64]: ...
     def set_params(self, params: npt.NDArray[np.float64]) -> None: ...

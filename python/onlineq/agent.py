@@ -6,6 +6,9 @@
 >>> agent.end(1.0)
 >>> agent.updates
 1
+>>> eg = onlineq.Agent(rule="expected", seed=0)
+>>> eg.begin(np.zeros(26), epsilon=0.1) in range(6)
+True
 """
 
 from __future__ import annotations
@@ -14,11 +17,11 @@ import json
 import os
 import zipfile
 from pathlib import Path
-from typing import Any
+from typing import Any, get_args
 
 import numpy as np
 
-from . import _core
+from . import _core, config
 from .atomic import atomic_write
 
 __all__ = ["AGENT_FORMAT", "Agent"]
@@ -26,32 +29,65 @@ __all__ = ["AGENT_FORMAT", "Agent"]
 AGENT_FORMAT = 1
 """Version of the agent file format (an .npz of plain arrays: no pickle, no code on load)."""
 
-_KEYS = ("w_hidden", "b_hidden", "w_out", "b_out")
-RULES = ("standard", "mcql", "qlambda")
-MODES = ("online", "replay")
-ARCHITECTURES = ("separate", "shared")
+RULES: tuple[str, ...] = get_args(config.Rule)
+MODES: tuple[str, ...] = get_args(config.Mode)
+ARCHITECTURES: tuple[str, ...] = get_args(config.Architecture)
+OUTPUTS: tuple[str, ...] = get_args(config.Output)
+STEP_SIZES: tuple[str, ...] = get_args(config.StepSize)
+PREV_QS: tuple[str, ...] = get_args(config.PrevQ)
+REPLAY_TARGETS: tuple[str, ...] = get_args(config.ReplayTargets)
+_NAMED = {
+    "rule": RULES,
+    "mode": MODES,
+    "architecture": ARCHITECTURES,
+    "output": OUTPUTS,
+    "step_size": STEP_SIZES,
+    "prev_q": PREV_QS,
+    "replay_targets": REPLAY_TARGETS,
+}
+"""The fields whose values are names, and the names allowed (case-insensitive)."""
 
 
 def _shapes(cfg: dict[str, Any]) -> dict[str, tuple[int, ...]]:
+    """The weight blocks of a config, in flat order (absent blocks omitted: `linear` has no
+    hidden layer, `bias=False` no biases)."""
     a, h, i = cfg["n_actions"], cfg["n_hidden"], cfg["n_inputs"]
-    if cfg["architecture"] == "shared":
-        return {"w_hidden": (h, i), "b_hidden": (h,), "w_out": (a, h), "b_out": (a,)}
-    return {"w_hidden": (a, h, i), "b_hidden": (a, h), "w_out": (a, h), "b_out": (a,)}
+    arch = cfg["architecture"]
+    if arch == "linear":
+        shapes = {"w_out": (a, i), "b_out": (a,)}
+    elif arch == "shared":
+        shapes = {"w_hidden": (h, i), "b_hidden": (h,), "w_out": (a, h), "b_out": (a,)}
+    else:
+        shapes = {"w_hidden": (a, h, i), "b_hidden": (a, h), "w_out": (a, h), "b_out": (a,)}
+    if not cfg.get("bias", True):
+        shapes = {k: v for k, v in shapes.items() if not k.startswith("b_")}
+    return shapes
 
 
 class Agent:
     """A connectionist Q-learner: one update rule in one mode (§3, §4).
 
     Args:
-        rule: ``"standard"`` (eq. 5, λ cut on exploratory actions), ``"mcql"`` (eq. 9, SARSA(λ))
-            or ``"qlambda"`` (Peng's Q(λ), eq. 12).
+        rule: ``"standard"`` (eq. 5, λ cut on exploratory actions), ``"mcql"`` (eq. 9, SARSA(λ)),
+            ``"qlambda"`` (Peng's Q(λ), eq. 12) or ``"expected"`` (Expected SARSA(λ)).
         mode: ``"online"`` (Fig. 1 / Fig. 2) or ``"replay"`` (Lin's backward replay, eqs. 6-7).
         eta, lam, gamma: learning rate η > 0, TD parameter λ ∈ [0, 1], discount γ ∈ [0, 1].
         n_inputs, n_actions, n_hidden: network shape (26, 6, 3 in the paper).
-        architecture: ``"separate"`` (one net per action, the paper's) or ``"shared"``.
+        architecture: ``"separate"`` (one net per action, the paper's), ``"shared"`` or
+            ``"linear"`` (no hidden layer; `n_hidden` is ignored).
         init_range: initial weights are U(-init_range, init_range), from the seed's "weights"
-            stream.
+            stream (0 allowed: all weights 0).
         seed: seeds the "weights" and "exploration" streams.
+        output: the output unit, ``"sigmoid"`` (the paper's, Q in (0, 1)) or ``"linear"``.
+        bias: whether every unit has a bias.
+        momentum: μ ∈ [0, 1) of the replayed updates (§6.2; replay only, 0 = eq. 6 as printed).
+        step_size: ``"fixed"`` (η) or ``"obgd"`` (Elsayed et al. 2024; on-line standard, mcql and
+            expected only).
+        kappa: κ > 0 of the ObGD step.
+        prev_q: ``"selection"`` (Fig. 1/2 step 4 as printed) or ``"updated"`` (on-line only).
+        replay_targets: ``"current"`` or ``"frozen"`` weights for eq. 7's values (replay only).
+
+    Names are case-insensitive (``rule="MCQL"`` is ``rule="mcql"``). See docs/algorithms.md.
     """
 
     def __init__(
@@ -67,8 +103,16 @@ class Agent:
         architecture: str = "separate",
         init_range: float = 0.1,
         seed: int = 0,
+        *,
+        output: str = "sigmoid",
+        bias: bool = True,
+        momentum: float = 0.0,
+        step_size: str = "fixed",
+        kappa: float = config.DEFAULT_KAPPA,
+        prev_q: str = "selection",
+        replay_targets: str = "current",
     ) -> None:
-        cfg = {
+        cfg: dict[str, Any] = {
             "rule": rule,
             "mode": mode,
             "architecture": architecture,
@@ -79,15 +123,29 @@ class Agent:
             "n_hidden": n_hidden,
             "n_actions": n_actions,
             "init_range": init_range,
+            "output": output,
+            "bias": bias,
+            "momentum": momentum,
+            "step_size": step_size,
+            "kappa": kappa,
+            "prev_q": prev_q,
+            "replay_targets": replay_targets,
         }
         _check_seed(seed)
-        for field, value, allowed in (
-            ("rule", rule, RULES),
-            ("mode", mode, MODES),
-            ("architecture", architecture, ARCHITECTURES),
-        ):
-            if value not in allowed:
-                raise ValueError(f"{field} = {value!r}: expected one of {', '.join(allowed)}")
+        for field, allowed in _NAMED.items():
+            cfg[field] = _named(field, cfg[field], allowed)
+        if not isinstance(bias, (bool, np.bool_)):
+            raise ValueError(f"bias = {bias!r}: must be True or False")
+        cfg["bias"] = bool(bias)
+        if isinstance(momentum, (int, float)) and not isinstance(momentum, bool):
+            config.check_learner_options(
+                cfg["rule"],
+                cfg["mode"],
+                momentum,
+                cfg["step_size"],
+                cfg["prev_q"],
+                cfg["replay_targets"],
+            )
         self._core = _core.Agent(json.dumps(cfg), int(seed))
 
     @classmethod
@@ -121,7 +179,9 @@ class Agent:
     # --- weights -------------------------------------------------------------------------------
     @property
     def weights(self) -> dict[str, np.ndarray]:
-        """Copies of the weights: w_hidden (A,H,I), b_hidden (A,H), w_out (A,H), b_out (A,)."""
+        """Copies of the weights: w_hidden (A,H,I), b_hidden (A,H), w_out (A,H), b_out (A,) for
+        separate nets; (H,I), (H,), (A,H), (A,) shared; w_out (A,I), b_out (A,) linear. Without
+        biases the b_ blocks are absent."""
         flat = self._core.params()
         out, k = {}, 0
         for key, shape in _shapes(self.config).items():
@@ -135,7 +195,7 @@ class Agent:
         shapes = _shapes(self.config)
         unknown = set(weights) - set(shapes)
         if unknown:
-            raise ValueError(f"weights: unknown keys {sorted(unknown)}; expected {list(_KEYS)}")
+            raise ValueError(f"weights: unknown keys {sorted(unknown)}; expected {list(shapes)}")
         parts = []
         for key, shape in shapes.items():
             if key not in weights:
@@ -151,26 +211,48 @@ class Agent:
         """Q(x, a) for every action a, shape (A,)."""
         return self._core.q_values(_obs(obs))
 
-    def begin(self, obs: np.ndarray, temperature: float = 0.0, action: int | None = None) -> int:
-        """First state of a trial; returns a_0 (Boltzmann at `temperature`, or `action`)."""
-        return int(self._core.begin(_obs(obs), float(temperature), _act(action)))
+    def begin(
+        self,
+        obs: np.ndarray,
+        temperature: float | None = None,
+        action: int | None = None,
+        *,
+        epsilon: float | None = None,
+    ) -> int:
+        """First state of a trial; returns a_0, drawn at `temperature` (Boltzmann, eq. 15) or
+        `epsilon` (ε-greedy), exactly one of the two, or the forced `action` (then neither is
+        needed, except by rule "expected", whose π comes from the policy given)."""
+        t, e = _policy(temperature, epsilon)
+        return int(self._core.begin(_obs(obs), t, _act(action), e))
 
     def step(
         self,
         reward: float,
         obs: np.ndarray,
-        temperature: float = 0.0,
+        temperature: float | None = None,
         action: int | None = None,
+        *,
+        epsilon: float | None = None,
     ) -> int:
-        """Non-terminal transition (payoff `reward`, next state `obs`); returns the next action."""
-        return int(self._core.step(float(reward), _obs(obs), float(temperature), _act(action)))
+        """Non-terminal transition (payoff `reward`, next state `obs`); returns the next action,
+        selected as in `begin`."""
+        t, e = _policy(temperature, epsilon)
+        return int(self._core.step(float(reward), _obs(obs), t, _act(action), e))
 
     def end(
-        self, reward: float, bootstrap_obs: np.ndarray | None = None, temperature: float = 0.0
+        self,
+        reward: float,
+        bootstrap_obs: np.ndarray | None = None,
+        temperature: float | None = None,
+        *,
+        epsilon: float | None = None,
     ) -> None:
-        """Terminal transition with payoff `reward` (Q = 0 beyond it, unless `bootstrap_obs`)."""
+        """Terminal transition with payoff `reward` (Q = 0 beyond it, unless `bootstrap_obs`:
+        then V(bootstrap_obs) under the policy `temperature` or `epsilon`, which rules "mcql"
+        and "expected" need)."""
         boot = None if bootstrap_obs is None else _obs(bootstrap_obs)
-        self._core.end(float(reward), boot, float(temperature))
+        t, e = _policy(temperature, epsilon)
+        self._core.end(float(reward), boot, t, e)
 
     # --- files ---------------------------------------------------------------------------------
     def save(self, path: str | os.PathLike[str]) -> Path:
@@ -218,8 +300,31 @@ class Agent:
         return (
             f"Agent(rule={c['rule']!r}, mode={c['mode']!r}, eta={c['eta']}, lam={c['lam']}, "
             f"gamma={c['gamma']}, shape={c['n_inputs']}-{c['n_hidden']}-{c['n_actions']}, "
-            f"architecture={c['architecture']!r}, updates={self.updates})"
+            f"architecture={c['architecture']!r}, output={c['output']!r}, bias={c['bias']}, "
+            f"updates={self.updates})"
         )
+
+
+def _named(field: str, value: Any, allowed: tuple[str, ...]) -> str:
+    """A name field, lower-cased, or a ValueError listing the allowed names."""
+    v = value.lower() if isinstance(value, str) else value
+    if v not in allowed:
+        raise ValueError(f"{field} = {value!r}: expected one of {', '.join(allowed)}")
+    return str(v)
+
+
+def _number(field: str, value: float | None) -> float | None:
+    if value is None:
+        return None
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.number)):
+        raise ValueError(f"{field} = {value!r}: must be a number")
+    return float(value)
+
+
+def _policy(temperature: float | None, epsilon: float | None) -> tuple[float | None, float | None]:
+    """The (temperature, epsilon) pair of a call, as floats; the core checks ranges and that at
+    most one is given."""
+    return _number("temperature", temperature), _number("epsilon", epsilon)
 
 
 def _obs(obs: np.ndarray) -> np.ndarray:

@@ -433,40 +433,143 @@ def _world_base(world: str | WorldConfig | dict[str, Any] | None) -> WorldConfig
     raise ValueError(f"world = {world!r}: expected {_known_worlds()}, a dict or a WorldConfig")
 
 
-Rule = Literal["standard", "mcql", "qlambda"]
+Rule = Literal["standard", "mcql", "qlambda", "expected"]
 Mode = Literal["online", "replay"]
-Architecture = Literal["separate", "shared"]
+Architecture = Literal["separate", "shared", "linear"]
+Output = Literal["sigmoid", "linear"]
+StepSize = Literal["fixed", "obgd"]
+PrevQ = Literal["selection", "updated"]
+ReplayTargets = Literal["current", "frozen"]
+Exploration = Literal["boltzmann", "epsilon"]
+
+DEFAULT_KAPPA = 2.0
+"""κ of the ObGD step (as `onlineq_core::learn::config::DEFAULT_KAPPA`; Elsayed et al. 2024)."""
+
+
+def check_learner_options(
+    rule: str, mode: str, momentum: float, step_size: str, prev_q: str, replay_targets: str
+) -> None:
+    """The combinations the learner options are defined for (as the core's
+    `AgentConfig::validate_options`): an option that has no effect in the chosen mode must stay
+    at its default, and ObGD needs a single trace."""
+    online = mode == "online"
+    if momentum != 0.0 and online:
+        raise ValueError(
+            f"momentum = {momentum}: momentum applies to the replayed updates (mode = replay); "
+            "it must be 0 on-line"
+        )
+    if replay_targets != "current" and online:
+        raise ValueError(
+            f"replay_targets = {replay_targets!r}: applies to backward replay (mode = replay); "
+            "it must be 'current' on-line"
+        )
+    if prev_q != "selection" and not online:
+        raise ValueError(
+            f"prev_q = {prev_q!r}: applies to the on-line algorithms (mode = online); replay "
+            "recomputes Q_t (eq. 6), so it must be 'selection'"
+        )
+    if step_size == "obgd" and not online:
+        raise ValueError(
+            "step_size = 'obgd': bounds the on-line step of Fig. 1 (mode = online); replay takes "
+            "'fixed'"
+        )
+    if step_size == "obgd" and rule == "qlambda":
+        raise ValueError(
+            "step_size = 'obgd': defined for the single-trace rules (standard, mcql, expected); "
+            "Q(lambda)'s update has two error terms (eq. 12): use 'fixed'"
+        )
+
+
+def _linear(start: float, end: float, trials: int, trial: int) -> float:
+    """`start` moving linearly to `end` over `trials` trials, then `end` (§5.2's schedule)."""
+    if trials == 0 or trial >= trials:
+        return end
+    return start + (end - start) * trial / trials
 
 
 class TrainConfig(BaseModel):
     """One training run: N trials, each in a fresh room (§5.3). Defaults: the paper's."""
 
     model_config = _STRICT
-    rule: Rule = Field("mcql", description="update rule: standard (eq. 5), mcql (eq. 9), qlambda")
+    rule: Rule = Field(
+        "mcql",
+        description="update rule: standard (eq. 5), mcql (eq. 9), qlambda (eq. 12), expected "
+        "(Expected SARSA(lambda))",
+    )
     mode: Mode = Field("online", description="online (Fig. 1/2) or replay (Lin, eqs. 6-7)")
-    architecture: Architecture = Field("separate", description="one net per action, or shared")
+    architecture: Architecture = Field(
+        "separate", description="one net per action, one shared net, or linear (no hidden layer)"
+    )
     eta: float = Field(1.0, gt=0, le=1e6, description="learning rate eta")
     lam: float = Field(0.5, ge=0, le=1, description="TD parameter lambda")
     gamma: float = Field(0.99, ge=0, le=1, description="discount factor gamma")
     n_hidden: int = Field(3, ge=1, le=4096, description="hidden units per network")
     init_range: float = Field(0.1, ge=0, le=100, description="initial weights U(-r, r)")
+    output: Output = Field(
+        "sigmoid", description="output unit: sigmoid (the paper's, Q in (0, 1)) or linear"
+    )
+    bias: bool = Field(True, description="every unit has a bias weight")
+    momentum: float = Field(
+        0.0, ge=0, lt=1, description="momentum mu of the replayed updates (replay only, 6.2)"
+    )
+    step_size: StepSize = Field(
+        "fixed",
+        description="on-line step: fixed eta, or obgd (overshooting-bounded, Elsayed et al. "
+        "2024; standard/mcql/expected)",
+    )
+    kappa: float = Field(DEFAULT_KAPPA, gt=0, le=1e12, description="kappa of the obgd step")
+    prev_q: PrevQ = Field(
+        "selection",
+        description="Q_{t-1} in Fig. 1/2 step 4: as stored at selection, or updated (recomputed "
+        "with w_{t-1}); on-line only",
+    )
+    replay_targets: ReplayTargets = Field(
+        "current",
+        description="eq. 7's values from the replay's current weights, or frozen at the trial's "
+        "end; replay only",
+    )
     trials: int = Field(50_000, ge=1, le=100_000_000, description="number of trials (rooms)")
     seed: int = Field(0, ge=0, lt=2**64, description="run seed; every stream derives from it")
     t_start: float = Field(0.05, ge=0, description="Boltzmann temperature at trial 0 (eq. 15)")
     t_end: float = Field(0.01, ge=0, description="temperature after t_trials trials")
     t_trials: int = Field(20_000, ge=0, description="trials over which T falls linearly")
+    exploration: Exploration = Field(
+        "boltzmann",
+        description="boltzmann (eq. 15, the t_* schedule) or epsilon (epsilon-greedy, the "
+        "epsilon_* schedule)",
+    )
+    epsilon_start: float = Field(0.1, ge=0, le=1, description="epsilon at trial 0")
+    epsilon_end: float = Field(0.01, ge=0, le=1, description="epsilon after epsilon_trials")
+    epsilon_trials: int = Field(
+        20_000, ge=0, description="trials over which epsilon falls linearly"
+    )
     bootstrap_timeout: bool = Field(False, description="bootstrap from the last state on timeout")
     world: WorldConfig = Field(default_factory=WorldConfig)
 
-    @field_validator("rule", "mode", "architecture", mode="before")
+    @field_validator(
+        "rule",
+        "mode",
+        "architecture",
+        "output",
+        "step_size",
+        "prev_q",
+        "replay_targets",
+        "exploration",
+        mode="before",
+    )
     @classmethod
     def _lower(cls, v: Any) -> Any:
         return v.lower() if isinstance(v, str) else v
 
     @model_validator(mode="after")
     def _net_size(self) -> TrainConfig:
-        nets = 6 if self.architecture == "separate" else 1
-        n = nets * self.n_hidden * (self.world.n_inputs + 1) + 6 * (self.n_hidden + 1)
+        b = int(self.bias)
+        i = self.world.n_inputs
+        if self.architecture == "linear":
+            n = 6 * (i + b)
+        else:
+            nets = 6 if self.architecture == "separate" else 1
+            n = nets * self.n_hidden * (i + b) + 6 * (self.n_hidden + b)
         if n > MAX_PARAMS:
             raise ValueError(
                 f"n_hidden = {self.n_hidden}: network too large ({n} parameters with "
@@ -474,11 +577,28 @@ class TrainConfig(BaseModel):
             )
         return self
 
+    @model_validator(mode="after")
+    def _options(self) -> TrainConfig:
+        check_learner_options(
+            self.rule, self.mode, self.momentum, self.step_size, self.prev_q, self.replay_targets
+        )
+        return self
+
     def temperature(self, trial: int) -> float:
         """T of the schedule at `trial` (linear from t_start to t_end, then constant)."""
-        if self.t_trials == 0 or trial >= self.t_trials:
-            return self.t_end
-        return self.t_start + (self.t_end - self.t_start) * trial / self.t_trials
+        return _linear(self.t_start, self.t_end, self.t_trials, trial)
+
+    def epsilon(self, trial: int) -> float:
+        """ε of the schedule at `trial` (linear from epsilon_start to epsilon_end, then
+        constant)."""
+        return _linear(self.epsilon_start, self.epsilon_end, self.epsilon_trials, trial)
+
+    def exploration_value(self, trial: int) -> float:
+        """The exploration parameter of `trial`: T (boltzmann) or ε (epsilon); the per-trial
+        `temperature` column of a run's log holds this value."""
+        if self.exploration == "epsilon":
+            return self.epsilon(trial)
+        return self.temperature(trial)
 
     def to_core_json(self) -> str:
         """The JSON the Rust core parses (`onlineq_core::train::TrainConfig`)."""

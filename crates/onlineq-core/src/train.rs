@@ -1,5 +1,6 @@
 //! A whole training run (§5.3): N trials, each in a fresh room, with the temperature schedule of
-//! §5.2, plus evaluation without learning (Table 3) and trajectories (Fig. 7).
+//! §5.2 (or a linear ε schedule of ε-greedy exploration), plus evaluation without learning
+//! (Table 3) and trajectories (Fig. 7).
 //!
 //! One call of [`train`] is one crossing of the Python/Rust boundary: the per-step loop never leaves
 //! Rust.
@@ -10,9 +11,26 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::learn::{select_action, Agent, AgentConfig, Architecture, Mode, QNet, Rule};
+use crate::learn::{
+    select_action, Agent, AgentConfig, Architecture, Mode, Output, Policy, PrevQ, QNet,
+    ReplayTargets, Rule, StepSize,
+};
 use crate::rng::Rng;
 use crate::world::{Outcome, Pose, RoomSequence, World, WorldConfig, N_ACTIONS};
+
+/// How a training run explores: the Boltzmann schedule of §5.2 (`t_*` fields) or ε-greedy with
+/// its own linear schedule (`epsilon_*` fields).
+///
+/// # References
+/// §5.2, eq. 15 (Boltzmann); ε-greedy is beyond the paper.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Exploration {
+    /// Boltzmann selection (eq. 15) at T falling linearly from `t_start` to `t_end`.
+    Boltzmann,
+    /// ε-greedy selection at ε falling linearly from `epsilon_start` to `epsilon_end`.
+    Epsilon,
+}
 
 /// Configuration of one training run. Field names match the Python `onlineq.TrainConfig`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -34,6 +52,20 @@ pub struct TrainConfig {
     pub n_hidden: usize,
     /// Initial weights are U(−init_range, init_range).
     pub init_range: f64,
+    /// The output unit (sigmoid, the paper's, or linear).
+    pub output: Output,
+    /// Whether the units have biases.
+    pub bias: bool,
+    /// Momentum μ of the replayed updates (replay only).
+    pub momentum: f64,
+    /// Step size of the on-line single-trace rules: fixed η or ObGD.
+    pub step_size: StepSize,
+    /// κ of the ObGD step.
+    pub kappa: f64,
+    /// Which Q_{t−1} enters Fig. 1/2 step 4 (on-line only).
+    pub prev_q: PrevQ,
+    /// Which weights give eq. 7's values (replay only).
+    pub replay_targets: ReplayTargets,
     /// Number of trials, each in a fresh room.
     pub trials: u64,
     /// Run seed: rooms, weights and exploration derive from it (see [`crate::rng`]).
@@ -44,6 +76,14 @@ pub struct TrainConfig {
     pub t_end: f64,
     /// Trials over which T falls linearly from `t_start` to `t_end`.
     pub t_trials: u64,
+    /// Boltzmann (the `t_*` schedule) or ε-greedy (the `epsilon_*` schedule).
+    pub exploration: Exploration,
+    /// ε at trial 0 (ε-greedy exploration).
+    pub epsilon_start: f64,
+    /// ε from trial `epsilon_trials` on.
+    pub epsilon_end: f64,
+    /// Trials over which ε falls linearly from `epsilon_start` to `epsilon_end`.
+    pub epsilon_trials: u64,
     /// On timeout, bootstrap from the last state instead of ending with the payoff alone.
     pub bootstrap_timeout: bool,
     /// The robot world.
@@ -62,11 +102,22 @@ impl Default for TrainConfig {
             gamma: a.gamma,
             n_hidden: a.n_hidden,
             init_range: a.init_range,
+            output: a.output,
+            bias: a.bias,
+            momentum: a.momentum,
+            step_size: a.step_size,
+            kappa: a.kappa,
+            prev_q: a.prev_q,
+            replay_targets: a.replay_targets,
             trials: 50_000,
             seed: 0,
             t_start: 0.05,
             t_end: 0.01,
             t_trials: 20_000,
+            exploration: Exploration::Boltzmann,
+            epsilon_start: 0.1,
+            epsilon_end: 0.01,
+            epsilon_trials: 20_000,
             bootstrap_timeout: false,
             world: WorldConfig::default(),
         }
@@ -87,6 +138,13 @@ impl TrainConfig {
             n_hidden: self.n_hidden,
             n_actions: N_ACTIONS,
             init_range: self.init_range,
+            output: self.output,
+            bias: self.bias,
+            momentum: self.momentum,
+            step_size: self.step_size,
+            kappa: self.kappa,
+            prev_q: self.prev_q,
+            replay_targets: self.replay_targets,
         }
     }
 
@@ -102,17 +160,58 @@ impl TrainConfig {
                 return Err(Error::config(name, t, "must be a finite temperature >= 0"));
             }
         }
+        for (name, e) in [
+            ("epsilon_start", self.epsilon_start),
+            ("epsilon_end", self.epsilon_end),
+        ] {
+            if !(0.0..=1.0).contains(&e) {
+                return Err(Error::config(name, e, "must be in [0, 1]"));
+            }
+        }
         Ok(())
+    }
+
+    /// ε of `trial`: linear from `epsilon_start` to `epsilon_end` over the first
+    /// `epsilon_trials` trials, then constant (the shape of §5.2's temperature schedule).
+    pub fn epsilon(&self, trial: u64) -> f64 {
+        linear(
+            self.epsilon_start,
+            self.epsilon_end,
+            self.epsilon_trials,
+            trial,
+        )
+    }
+
+    /// The exploration parameter of `trial`: T (Boltzmann) or ε (ε-greedy).
+    pub fn exploration_value(&self, trial: u64) -> f64 {
+        match self.exploration {
+            Exploration::Boltzmann => self.temperature(trial),
+            Exploration::Epsilon => self.epsilon(trial),
+        }
+    }
+
+    /// The selection policy of `trial`.
+    pub fn policy(&self, trial: u64) -> Policy {
+        let v = self.exploration_value(trial);
+        match self.exploration {
+            Exploration::Boltzmann => Policy::Boltzmann(v),
+            Exploration::Epsilon => Policy::EpsilonGreedy(v),
+        }
     }
 
     /// Boltzmann temperature of `trial` (§5.2): linear from `t_start` to `t_end` over the first
     /// `t_trials` trials, then constant.
     pub fn temperature(&self, trial: u64) -> f64 {
-        if self.t_trials == 0 || trial >= self.t_trials {
-            self.t_end
-        } else {
-            self.t_start + (self.t_end - self.t_start) * trial as f64 / self.t_trials as f64
-        }
+        linear(self.t_start, self.t_end, self.t_trials, trial)
+    }
+}
+
+/// `start` falling (or rising) linearly to `end` over `trials` trials, then `end` (§5.2).
+fn linear(start: f64, end: f64, trials: u64, trial: u64) -> f64 {
+    if trials == 0 || trial >= trials {
+        end
+    } else {
+        start + (end - start) * trial as f64 / trials as f64
     }
 }
 
@@ -127,7 +226,7 @@ pub struct TrialLog {
     pub steps: Vec<u32>,
     /// Weight updates applied in the trial.
     pub updates: Vec<u32>,
-    /// Boltzmann temperature of the trial.
+    /// Exploration parameter of the trial: the temperature T (Boltzmann), or ε (ε-greedy).
     pub temperature: Vec<f64>,
 }
 
@@ -177,7 +276,8 @@ pub struct Trial {
     pub steps: u32,
 }
 
-/// Runs one learning trial of `agent` in `world` (already reset to a room), at temperature `t`.
+/// Runs one learning trial of `agent` in `world` (already reset to a room), selecting by `policy`
+/// (a temperature is the Boltzmann policy).
 ///
 /// The payoff is 0 on every step but the last (§5.2); the last transition goes to `Agent::end`,
 /// which bootstraps from the final state only for a timeout with `bootstrap_timeout`.
@@ -185,9 +285,10 @@ pub fn run_trial(
     agent: &mut Agent,
     world: &mut World,
     obs: &mut [f64],
-    t: f64,
+    policy: impl Into<Policy>,
     bootstrap_timeout: bool,
 ) -> Result<Trial> {
+    let t = policy.into();
     world.observe(obs);
     let mut action = agent.begin(obs, t, None)?;
     loop {
@@ -236,14 +337,14 @@ pub fn train(
         if trial > 0 {
             world.reset(rooms.next(&cfg.world)?);
         }
-        let t = cfg.temperature(trial);
+        let t = cfg.policy(trial);
         let before = agent.updates();
         let tr = run_trial(&mut agent, &mut world, &mut obs, t, cfg.bootstrap_timeout)?;
         log.payoff.push(tr.payoff);
         log.outcome.push(tr.outcome as u8);
         log.steps.push(tr.steps);
         log.updates.push((agent.updates() - before) as u32);
-        log.temperature.push(t);
+        log.temperature.push(cfg.exploration_value(trial));
         if !agent.net().params().iter().all(|w| w.is_finite()) {
             diverged_at = Some(trial);
             break;

@@ -740,6 +740,7 @@ fn train_config() -> impl Strategy<Value = TrainConfig> {
                 goal_payoff,
                 ..world
             },
+            ..TrainConfig::default()
         },
     )
 }

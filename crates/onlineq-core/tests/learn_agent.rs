@@ -77,11 +77,11 @@ fn bad_arguments_name_the_field_and_change_nothing() {
                 );
                 assert_eq!(field_of(&ag.end(r, None).unwrap_err()), "reward");
             }
-            let e = ag.end(0.5, Some((&short, 0.05))).unwrap_err();
+            let e = ag.end(0.5, Some((&short, 0.05.into()))).unwrap_err();
             assert_eq!(field_of(&e), "bootstrap.obs");
-            let e = ag.end(0.5, Some((&nan, 0.05))).unwrap_err();
+            let e = ag.end(0.5, Some((&nan, 0.05.into()))).unwrap_err();
             assert_eq!(field_of(&e), "bootstrap.obs[7]");
-            let e = ag.end(0.5, Some((&good, -1.0))).unwrap_err();
+            let e = ag.end(0.5, Some((&good, (-1.0).into()))).unwrap_err();
             assert_eq!(field_of(&e), "bootstrap.temperature");
             assert_eq!(field_of(&ag.begin(&nan, 0.05, None).unwrap_err()), "obs[7]");
             assert_eq!(
@@ -192,12 +192,12 @@ fn exploration_draws_once_per_selection_and_never_when_forced_or_greedy() {
         "one draw per Boltzmann selection"
     );
     // MCQ-L's bootstrapped end draws a' (one more draw); the others do not draw.
-    ag.end(0.5, Some((&x, 0.05))).unwrap();
+    ag.end(0.5, Some((&x, 0.05.into()))).unwrap();
     shadow.uniform();
     assert_eq!(ag.exploration_rng(), &shadow);
     let mut q = agent(Rule::Qlambda, Mode::Online, 6);
     q.begin(&x, 0.0, None).unwrap();
-    q.end(0.5, Some((&x, 0.05))).unwrap();
+    q.end(0.5, Some((&x, 0.05.into()))).unwrap();
     assert_eq!(q.exploration_rng(), &r0);
     // Save/restore of the stream.
     ag.set_exploration_rng(r0.clone());

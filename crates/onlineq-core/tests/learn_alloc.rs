@@ -9,7 +9,7 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use onlineq_core::learn::{Agent, AgentConfig, Architecture, Mode, Rule};
+use onlineq_core::learn::{Agent, AgentConfig, Architecture, Mode, Policy, Rule};
 use onlineq_core::rng::Rng;
 
 struct Counting;
@@ -73,7 +73,7 @@ fn begin_step_end_do_not_allocate() {
                     for x in &xs[1..] {
                         agent.step(0.0, x, 0.05, None).unwrap();
                     }
-                    let boot = (trial == 2).then_some((&xs[7][..], 0.05));
+                    let boot = (trial == 2).then_some((&xs[7][..], Policy::Boltzmann(0.05)));
                     agent.end(0.5, boot).unwrap();
                 }
                 let n = allocations() - before;

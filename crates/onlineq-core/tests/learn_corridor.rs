@@ -82,6 +82,7 @@ fn mcql_learns_the_on_policy_values_of_eq_10() {
             n_hidden: 8,
             n_actions: 2,
             init_range: 0.1,
+            ..AgentConfig::default()
         };
         let mut agent = Agent::new(cfg.clone(), 11).unwrap();
         let start = max_error(&q_table(&mut agent), &want);

@@ -20,6 +20,7 @@ fn config(rule: Rule, mode: Mode, arch: Architecture, lam: f64) -> AgentConfig {
         n_hidden: 3,
         n_actions: N_ACT,
         init_range: 0.5,
+        ..AgentConfig::default()
     }
 }
 

@@ -68,6 +68,7 @@ fn tiny_agent(rule: Rule, mode: Mode) -> Agent {
         n_hidden: 1,
         n_actions: 2,
         init_range: 0.1,
+        ..AgentConfig::default()
     };
     let mut agent = Agent::new(cfg, 1).unwrap();
     agent.set_params(&P0).unwrap();
@@ -203,7 +204,7 @@ fn bootstrap_replaces_the_terminal_zero() {
             let w: [f64; 8] = agent.net().params().try_into().unwrap();
             let x_last = -0.4;
             let v = max_q(&w, x_last);
-            agent.end(0.3, Some((&[x_last], 0.0))).unwrap();
+            agent.end(0.3, Some((&[x_last], 0.0.into()))).unwrap();
             plain.end(0.3 + GAMMA * v, None).unwrap();
             let what = format!("{rule} {mode}");
             assert_close(agent.net().params(), plain.net().params(), &what);
@@ -230,7 +231,9 @@ fn mcql_bootstrap_uses_a_boltzmann_drawn_action() {
             let mut shadow = agent.exploration_rng().clone();
             let a_next = select_action(&qx, temperature, &mut shadow, &mut [0.0; 2]);
             non_greedy += usize::from(a_next != greedy(&P0, x_last));
-            agent.end(0.3, Some((&[x_last], temperature))).unwrap();
+            agent
+                .end(0.3, Some((&[x_last], temperature.into())))
+                .unwrap();
             plain.end(0.3 + GAMMA * qx[a_next], None).unwrap();
             assert_close(
                 agent.net().params(),

@@ -1,7 +1,7 @@
 //! `Agent`: the step-level learner API (begin / step / end), for researchers' own loops.
 
 use numpy::{PyArray1, PyReadonlyArray1};
-use onlineq_core::learn::{self as l, AgentConfig};
+use onlineq_core::learn::{self as l, AgentConfig, Policy};
 use onlineq_core::rng::Rng;
 use onlineq_core::Error;
 use pyo3::prelude::*;
@@ -62,43 +62,60 @@ impl Agent {
         Ok(PyArray1::from_slice(py, &self.q))
     }
 
-    /// First state of a trial: selects and returns a_0 (Fig. 1/2 steps 1-6).
-    #[pyo3(signature = (obs, temperature = 0.0, action = None))]
+    /// First state of a trial: selects and returns a_0 (Fig. 1/2 steps 1-6), drawn at
+    /// `temperature` (Boltzmann) or `epsilon` (ε-greedy): at most one; neither only with `action`.
+    #[pyo3(signature = (obs, temperature = None, action = None, epsilon = None))]
     fn begin(
         &mut self,
         obs: PyReadonlyArray1<'_, f64>,
-        temperature: f64,
+        temperature: Option<f64>,
         action: Option<i64>,
+        epsilon: Option<f64>,
     ) -> PyResult<usize> {
         let a = action_arg(action)?;
         let x = obs.as_slice()?;
-        guard(|| self.inner.begin(x, temperature, a))
+        guard(|| {
+            let p = Policy::from_parts(temperature, epsilon)?;
+            self.inner.begin(x, p, a)
+        })
     }
 
     /// Non-terminal transition: payoff `reward`, next state `obs`; returns the next action.
-    #[pyo3(signature = (reward, obs, temperature = 0.0, action = None))]
+    #[pyo3(signature = (reward, obs, temperature = None, action = None, epsilon = None))]
     fn step(
         &mut self,
         reward: f64,
         obs: PyReadonlyArray1<'_, f64>,
-        temperature: f64,
+        temperature: Option<f64>,
         action: Option<i64>,
+        epsilon: Option<f64>,
     ) -> PyResult<usize> {
         let a = action_arg(action)?;
         let x = obs.as_slice()?;
-        guard(|| self.inner.step(reward, x, temperature, a))
+        guard(|| {
+            let p = Policy::from_parts(temperature, epsilon)?;
+            self.inner.step(reward, x, p, a)
+        })
     }
 
-    /// Terminal transition (replay mode learns here). `bootstrap_obs` bootstraps from that state.
-    #[pyo3(signature = (reward, bootstrap_obs = None, temperature = 0.0))]
+    /// Terminal transition (replay mode learns here). `bootstrap_obs` bootstraps from that state,
+    /// with the policy given by `temperature` or `epsilon`.
+    #[pyo3(signature = (reward, bootstrap_obs = None, temperature = None, epsilon = None))]
     fn end(
         &mut self,
         reward: f64,
         bootstrap_obs: Option<PyReadonlyArray1<'_, f64>>,
-        temperature: f64,
+        temperature: Option<f64>,
+        epsilon: Option<f64>,
     ) -> PyResult<()> {
         let x = bootstrap_obs.as_ref().map(|o| o.as_slice()).transpose()?;
-        guard(|| self.inner.end(reward, x.map(|x| (x, temperature))))
+        guard(|| {
+            let boot = match x {
+                Some(x) => Some((x, Policy::from_parts(temperature, epsilon)?)),
+                None => None,
+            };
+            self.inner.end(reward, boot)
+        })
     }
 
     /// All weights as one flat float64 array (layout: w_hidden, b_hidden, w_out, b_out).

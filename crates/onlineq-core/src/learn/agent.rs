@@ -1,18 +1,18 @@
-//! The step-level learning agent: validates every call, selects actions (Fig. 1/2 step 3, eq. 15)
-//! and drives the configured learner (on-line Fig. 1 / Fig. 2, or backward replay).
+//! The step-level learning agent: validates every call, selects actions (Fig. 1/2 step 3, eq. 15
+//! or ε-greedy) and drives the configured learner (on-line Fig. 1 / Fig. 2, or backward replay).
 
 use crate::error::{Error, Result};
 use crate::learn::config::{AgentConfig, Mode, Rule};
-use crate::learn::exploration::select_action;
+use crate::learn::exploration::Policy;
 use crate::learn::net::QNet;
-use crate::learn::online::{max_q, Fig1, Fig2, Selection};
+use crate::learn::online::{expected_q, max_q, Fig1, Fig2, Selection};
 use crate::learn::replay::Replay;
 use crate::rng::Rng;
 
 /// The learner behind an [`Agent`], chosen by rule and mode.
 #[derive(Clone, Debug, PartialEq)]
 enum Learner {
-    /// Fig. 1: standard Q-learning or MCQ-L on-line.
+    /// Fig. 1: standard Q-learning, MCQ-L or Expected SARSA(λ) on-line.
     Fig1(Fig1),
     /// Fig. 2: Q(λ) on-line.
     Fig2(Fig2),
@@ -27,6 +27,9 @@ enum Learner {
 /// exactly as it was. Calling [`Agent::begin`] while a trial is in progress abandons that trial
 /// (no terminal update, nothing replayed) and starts a new one.
 ///
+/// Each selection follows a [`Policy`]: `begin` and `step` take anything that converts into one
+/// (a temperature `f64` is the Boltzmann policy of eq. 15, as before).
+///
 /// # References
 /// Fig. 1, Fig. 2 (on-line), eqs. 6–7 (replay), eqs. 5, 9, 12 (rules), eq. 15 (exploration).
 #[derive(Clone, Debug, PartialEq)]
@@ -37,7 +40,7 @@ pub struct Agent {
     learner: Learner,
     /// Scratch: Q(x_t, ·).
     q: Vec<f64>,
-    /// Scratch: Boltzmann probabilities.
+    /// Scratch: the selection's probabilities (π(·|x_t) for the `expected` rule).
     probs: Vec<f64>,
     updates: u64,
     in_trial: bool,
@@ -52,11 +55,19 @@ impl Agent {
     /// §5.2 (networks, γ), eq. 15 (exploration); the initial weights are not given in the paper.
     pub fn new(cfg: AgentConfig, seed: u64) -> Result<Agent> {
         cfg.validate()?;
-        let mut net = QNet::new(cfg.architecture, cfg.n_inputs, cfg.n_hidden, cfg.n_actions);
+        let mut net = QNet::with_units(
+            cfg.architecture,
+            cfg.output,
+            cfg.bias,
+            cfg.n_inputs,
+            cfg.n_hidden,
+            cfg.n_actions,
+        );
         net.init_uniform(&mut Rng::stream(seed, "weights"), cfg.init_range);
         let learner = match (cfg.mode, cfg.rule) {
             (Mode::Replay, _) => Learner::Replay(Replay::new(&cfg, &net)),
             (Mode::Online, Rule::Qlambda) => Learner::Fig2(Fig2::new(&cfg, &net)),
+            // standard, mcql, expected
             (Mode::Online, _) => Learner::Fig1(Fig1::new(&cfg, &net)),
         };
         Ok(Agent {
@@ -115,23 +126,27 @@ impl Agent {
     }
 
     /// Starts a trial at state `obs` and returns the first action `a_0` (Fig. 1/2 steps 1–6 at
-    /// t = 0). `action = Some(a)` forces `a` (no random draw); otherwise `a_0` is drawn from the
-    /// Boltzmann distribution at `temperature` (greedy, without a draw, at T = 0). A trial still
-    /// in progress is abandoned.
+    /// t = 0). `action = Some(a)` forces `a` (no random draw); otherwise `a_0` is drawn from
+    /// `policy` (Boltzmann at a temperature, greedy without a draw at T = 0; or ε-greedy, greedy
+    /// without a draw at ε = 0). A trial still in progress is abandoned.
+    ///
+    /// [`Policy::Unknown`] is allowed only with a forced action, and not for the `expected` rule
+    /// (which needs the probabilities π the action was drawn with).
     ///
     /// # References
     /// Fig. 1 steps 1–6, Fig. 2 steps 1–6, eq. 15.
-    pub fn begin(&mut self, obs: &[f64], temperature: f64, action: Option<usize>) -> Result<usize> {
+    pub fn begin(
+        &mut self,
+        obs: &[f64],
+        policy: impl Into<Policy>,
+        action: Option<usize>,
+    ) -> Result<usize> {
+        let policy = policy.into();
         self.check_obs("obs", obs)?;
-        self.check_temperature("temperature", temperature)?;
         self.check_action(action)?;
-        let (a, greedy) = self.select(obs, temperature, action); // Fig. 1/2 step 3
-        let sel = Selection {
-            x: obs,
-            action: a,
-            q: &self.q,
-            greedy,
-        };
+        self.check_policy(policy, action)?;
+        let (a, greedy) = self.select(obs, policy, action); // Fig. 1/2 step 3
+        let sel = selection(self.cfg.rule, obs, a, &self.q, greedy, &self.probs);
         match &mut self.learner {
             Learner::Fig1(l) => l.begin(&self.net, &sel),
             Learner::Fig2(l) => l.begin(&self.net, &sel),
@@ -152,21 +167,17 @@ impl Agent {
         &mut self,
         reward: f64,
         obs: &[f64],
-        temperature: f64,
+        policy: impl Into<Policy>,
         action: Option<usize>,
     ) -> Result<usize> {
+        let policy = policy.into();
         self.check_in_trial("step")?;
         check_reward(reward)?;
         self.check_obs("obs", obs)?;
-        self.check_temperature("temperature", temperature)?;
         self.check_action(action)?;
-        let (a, greedy) = self.select(obs, temperature, action); // Fig. 1/2 step 3
-        let sel = Selection {
-            x: obs,
-            action: a,
-            q: &self.q,
-            greedy,
-        };
+        self.check_policy(policy, action)?;
+        let (a, greedy) = self.select(obs, policy, action); // Fig. 1/2 step 3
+        let sel = selection(self.cfg.rule, obs, a, &self.q, greedy, &self.probs);
         self.updates += match &mut self.learner {
             Learner::Fig1(l) => l.step(&mut self.net, reward, &sel),
             Learner::Fig2(l) => l.step(&mut self.net, reward, &sel),
@@ -177,23 +188,34 @@ impl Agent {
     }
 
     /// The terminal transition with the final payoff `reward`; ends the trial. The value of the
-    /// next state is 0 (terminal), unless `bootstrap = Some((obs, temperature))` (e.g. a timeout):
-    /// then it is `max_a Q(obs, a)` for standard and Q(λ), and `Q(obs, a')` with `a'` drawn at
-    /// `temperature` from the exploration stream for MCQ-L. On-line this is the last step-4
-    /// update; in replay mode the whole trial is replayed backwards now.
+    /// next state is 0 (terminal), unless `bootstrap = Some((obs, policy))` (e.g. a timeout):
+    /// then it is `max_a Q(obs, a)` for standard and Q(λ), `Q(obs, a')` with `a'` drawn from
+    /// `policy` (exploration stream) for MCQ-L, and `Σ_a π(a|obs) Q(obs, a)` with π of `policy`
+    /// (no draw) for expected. On-line this is the last step-4 update; in replay mode the whole
+    /// trial is replayed backwards now.
     ///
     /// # References
     /// Fig. 1 step 4, Fig. 2 step 4 (terminal), eqs. 6–7 (replay), eqs. 9, 12.
-    pub fn end(&mut self, reward: f64, bootstrap: Option<(&[f64], f64)>) -> Result<()> {
+    pub fn end(&mut self, reward: f64, bootstrap: Option<(&[f64], Policy)>) -> Result<()> {
         self.check_in_trial("end")?;
         check_reward(reward)?;
-        if let Some((x, t)) = bootstrap {
+        if let Some((x, p)) = bootstrap {
             self.check_obs("bootstrap.obs", x)?;
-            self.check_temperature("bootstrap.temperature", t)?;
+            p.validate("bootstrap.")?;
+            if p == Policy::Unknown && matches!(self.cfg.rule, Rule::Mcql | Rule::Expected) {
+                return Err(Error::argument(
+                    "bootstrap.temperature, bootstrap.epsilon",
+                    "none",
+                    &format!(
+                        "rule '{}' bootstraps from the policy (a draw, or π): give a temperature or an epsilon",
+                        self.cfg.rule
+                    ),
+                ));
+            }
         }
         let v_next = match bootstrap {
             None => 0.0, // terminal state: Q = 0
-            Some((x, t)) => self.bootstrap_value(x, t),
+            Some((x, p)) => self.bootstrap_value(x, p),
         };
         self.updates += match &mut self.learner {
             Learner::Fig1(l) => l.end(&mut self.net, reward, v_next),
@@ -278,29 +300,61 @@ impl Agent {
     }
 
     /// Fig. 1/2 step 3: computes Q(obs, ·) into `self.q` with the current weights and selects
-    /// the action (forced, or by eq. 15); returns it and whether it is greedy.
-    fn select(&mut self, obs: &[f64], temperature: f64, action: Option<usize>) -> (usize, bool) {
+    /// the action (forced, or drawn from `policy`); returns it and whether it is greedy. For the
+    /// `expected` rule, π(·|obs) of `policy` is left in `self.probs`.
+    fn select(&mut self, obs: &[f64], policy: Policy, action: Option<usize>) -> (usize, bool) {
         self.net.forward(obs, &mut self.q);
         let a = match action {
             Some(a) => a,
-            None => select_action(&self.q, temperature, &mut self.exploration, &mut self.probs),
+            None => policy.select(&self.q, &mut self.exploration, &mut self.probs),
         };
+        if self.cfg.rule == Rule::Expected {
+            policy.probabilities(&self.q, &mut self.probs);
+        }
         // Greedy = achieves max_a Q(x_t, a) at selection time; with ties every maximiser is
         // greedy (the TD errors of eq. 8 add up along any of them).
         (a, self.q[a] >= max_q(&self.q))
     }
 
-    /// V(x) for a bootstrapped end: max_a Q(x, a) (standard, Q(λ)) or Q(x, a') with a' drawn by
-    /// eq. 15 (MCQ-L).
-    fn bootstrap_value(&mut self, x: &[f64], temperature: f64) -> f64 {
+    /// V(x) for a bootstrapped end: max_a Q(x, a) (standard, Q(λ)), Q(x, a') with a' drawn from
+    /// `policy` (MCQ-L), or Σ_a π(a|x) Q(x, a) (expected).
+    fn bootstrap_value(&mut self, x: &[f64], policy: Policy) -> f64 {
         self.net.forward(x, &mut self.q);
         match self.cfg.rule {
             Rule::Mcql => {
-                let a = select_action(&self.q, temperature, &mut self.exploration, &mut self.probs);
+                let a = policy.select(&self.q, &mut self.exploration, &mut self.probs);
                 self.q[a]
+            }
+            Rule::Expected => {
+                policy.probabilities(&self.q, &mut self.probs);
+                expected_q(&self.probs, &self.q)
             }
             Rule::Standard | Rule::Qlambda => max_q(&self.q),
         }
+    }
+
+    /// The policy of a selection: its parameter in range, and known unless the action is forced
+    /// and the rule does not need π.
+    fn check_policy(&self, policy: Policy, action: Option<usize>) -> Result<()> {
+        policy.validate("")?;
+        if policy != Policy::Unknown {
+            return Ok(());
+        }
+        if action.is_none() {
+            return Err(Error::argument(
+                "temperature, epsilon",
+                "none",
+                "give a temperature (Boltzmann, eq. 15) or an epsilon (ε-greedy) to draw the action from, or force the action",
+            ));
+        }
+        if self.cfg.rule == Rule::Expected {
+            return Err(Error::argument(
+                "temperature, epsilon",
+                "none",
+                "rule 'expected' needs the probabilities π(·|x_t) of the policy a forced action stands for: give a temperature or an epsilon",
+            ));
+        }
+        Ok(())
     }
 
     fn check_in_trial(&self, call: &str) -> Result<()> {
@@ -332,18 +386,6 @@ impl Agent {
         }
     }
 
-    fn check_temperature(&self, field: &str, t: f64) -> Result<()> {
-        if t >= 0.0 {
-            Ok(())
-        } else {
-            Err(Error::argument(
-                field,
-                t,
-                "must be >= 0 and not NaN (0 = greedy)",
-            ))
-        }
-    }
-
     fn check_action(&self, action: Option<usize>) -> Result<()> {
         match action {
             Some(a) if a >= self.cfg.n_actions => Err(Error::argument(
@@ -353,6 +395,25 @@ impl Agent {
             )),
             _ => Ok(()),
         }
+    }
+}
+
+/// The [`Selection`] made by [`Agent::select`] (field borrows, so the learner can be borrowed
+/// mutably beside it).
+fn selection<'a>(
+    rule: Rule,
+    x: &'a [f64],
+    action: usize,
+    q: &'a [f64],
+    greedy: bool,
+    probs: &'a [f64],
+) -> Selection<'a> {
+    Selection {
+        x,
+        action,
+        q,
+        greedy,
+        pi: (rule == Rule::Expected).then_some(probs),
     }
 }
 

@@ -1,4 +1,5 @@
-//! The learner's typed configuration: update rule, mode, network architecture and parameters.
+//! The learner's typed configuration: update rule, mode, network architecture, output unit and
+//! parameters, and the options beyond the paper (momentum, ObGD steps, `prev_q`, replay targets).
 
 use std::fmt;
 use std::str::FromStr;
@@ -12,7 +13,8 @@ use crate::learn::net;
 ///
 /// # References
 /// §3.1 eq. 5 (`Standard`, with λ cut on non-greedy actions), §3.2 eq. 9 (`Mcql`, MCQ-L / SARSA),
-/// §3.3 eq. 12 (`Qlambda`, Peng & Williams' Q(λ)).
+/// §3.3 eq. 12 (`Qlambda`, Peng & Williams' Q(λ)); eq. 10 and Sutton & Barto (2018) §12.9
+/// (`Expected`, Expected SARSA(λ), Rummery's "summation Q-learning").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Rule {
@@ -23,6 +25,9 @@ pub enum Rule {
     Mcql,
     /// Q(λ): one-step Q-learning error on `∇Q_t` plus greedy-difference error on the traces.
     Qlambda,
+    /// Expected SARSA(λ): target `Σ_a π(a|x_{t+1}) Q(x_{t+1}, a)` with π the probabilities with
+    /// which `a_{t+1}` was drawn; the trace is never cut.
+    Expected,
 }
 
 /// When the weights are updated: at every step, or backwards at the end of each trial.
@@ -42,7 +47,7 @@ pub enum Mode {
 ///
 /// # References
 /// §3 (one network per action, following Lin 1992, or one network with |A| outputs) and §5.2
-/// (6 networks of 26-3-1 in the experiments).
+/// (6 networks of 26-3-1 in the experiments); `Linear` is beyond the paper (no hidden layer).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Architecture {
@@ -50,12 +55,71 @@ pub enum Architecture {
     Separate,
     /// One network whose hidden layer is shared by |A| outputs.
     Shared,
+    /// No hidden layer: `Q(x, a) = f(w_a · x + b_a)` (`n_hidden` is ignored). With one-hot inputs,
+    /// no bias and a linear output this is exactly a table.
+    Linear,
+}
+
+/// The output unit of every network: the paper's sigmoid, or the identity.
+///
+/// # References
+/// eq. 16 and §5.2 (sigmoid outputs, Q in (0, 1)); `Linear` is beyond the paper (Q in ℝ, as
+/// returns of −1 per step need).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Output {
+    /// `Q = f(σ)`, f(σ) = 1/(1 + e^(−σ)) (the paper's; the default).
+    Sigmoid,
+    /// `Q = σ`.
+    Linear,
+}
+
+/// The step size of an on-line update (Fig. 1 step 4).
+///
+/// # References
+/// Fig. 1 step 4 (`Fixed`: η); Elsayed, Vasan & Mahmood (2024), "Streaming deep reinforcement
+/// learning finally works", Algorithm 1 (`Obgd`, the overshooting-bounded step).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum StepSize {
+    /// α = η at every update (the paper's; the default).
+    Fixed,
+    /// α = min(η, 1 / (κ · max(|δ|, 1) · ‖e‖₁)) for the trace e the update multiplies.
+    Obgd,
+}
+
+/// Which `Q_{t−1}` is subtracted in Fig. 1 step 4 (and `Q_{t−1}`, `max_a Q_{t−1}` in Fig. 2 step 4).
+///
+/// # References
+/// Fig. 1 step 4, Fig. 2 step 4, §4 ("the last Q-function value Q_t ... stored").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PrevQ {
+    /// The value stored when `a_{t−1}` was selected, computed with w_{t−2} (as printed; the
+    /// default).
+    Selection,
+    /// The same `Q(x_{t−1}, a_{t−1})` recomputed with w_{t−1}, after the update of step t − 1.
+    Updated,
+}
+
+/// Which weights the values inside eq. 7 come from during backward replay.
+///
+/// # References
+/// §3.1 eqs. 6–7 (open: the replay's current weights, or the trial's).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ReplayTargets {
+    /// `V_{t+1}` with the weights as the replay has already updated them (the default).
+    Current,
+    /// `V_{t+1}` with the weights the trial ended with, before any replayed update.
+    Frozen,
 }
 
 /// The configuration of a learning agent.
 ///
-/// Defaults: on-line MCQ-L, separate 26-3-1 networks for 6 actions, η = 1, λ = 0.5, γ = 0.99,
-/// initial weights uniform in (−0.1, 0.1).
+/// Defaults: on-line MCQ-L, separate 26-3-1 networks for 6 actions with sigmoid units and biases,
+/// η = 1, λ = 0.5, γ = 0.99, initial weights uniform in (−0.1, 0.1); no momentum, fixed steps,
+/// `prev_q` = selection, replay targets = current (the paper's algorithms as printed).
 ///
 /// # References
 /// §5.2 (26 inputs, 3 hidden units, 6 actions, γ = 0.99), Fig. 8 (η = 1.0, λ = 0.5), eqs. 5, 9, 12.
@@ -82,6 +146,20 @@ pub struct AgentConfig {
     pub n_actions: usize,
     /// Initial weights are drawn uniformly from (−init_range, init_range); finite, >= 0.
     pub init_range: f64,
+    /// The output unit (eq. 16's sigmoid, or linear).
+    pub output: Output,
+    /// Whether every unit has a bias weight (eq. 17's `o_j = 1` input).
+    pub bias: bool,
+    /// Momentum μ in [0, 1) of the replayed updates (§6.2); replay only, 0 = eq. 6 as printed.
+    pub momentum: f64,
+    /// Step size of the on-line single-trace rules (Fig. 1 step 4): η, or ObGD's bound.
+    pub step_size: StepSize,
+    /// κ > 0 of the ObGD step (used with `step_size = obgd`).
+    pub kappa: f64,
+    /// Which `Q_{t−1}` enters Fig. 1/2 step 4 (on-line only).
+    pub prev_q: PrevQ,
+    /// Which weights give the values inside eq. 7 (replay only).
+    pub replay_targets: ReplayTargets,
 }
 
 impl Default for AgentConfig {
@@ -97,9 +175,20 @@ impl Default for AgentConfig {
             n_hidden: 3,
             n_actions: 6,
             init_range: 0.1,
+            output: Output::Sigmoid,
+            bias: true,
+            momentum: 0.0,
+            step_size: StepSize::Fixed,
+            kappa: DEFAULT_KAPPA,
+            prev_q: PrevQ::Selection,
+            replay_targets: ReplayTargets::Current,
         }
     }
 }
+
+/// The default κ of the ObGD step: 2, the value of Elsayed, Vasan & Mahmood (2024) for their
+/// stream Q(λ) and stream AC.
+pub const DEFAULT_KAPPA: f64 = 2.0;
 
 /// Largest number of network parameters a config may ask for (1 GiB of f64 per vector).
 const MAX_PARAMS: usize = 1 << 27;
@@ -129,8 +218,10 @@ impl AgentConfig {
                 "must be finite and >= 0",
             ));
         }
+        self.validate_options()?;
         match net::checked_n_params(
             self.architecture,
+            self.bias,
             self.n_inputs,
             self.n_hidden,
             self.n_actions,
@@ -142,6 +233,66 @@ impl AgentConfig {
                 &format!("network too large: the number of parameters must be <= {MAX_PARAMS}"),
             )),
         }
+    }
+}
+
+impl AgentConfig {
+    /// The options beyond the paper: ranges, and the combinations they are defined for. An
+    /// option that has no effect in the chosen mode is an error unless it is at its default.
+    fn validate_options(&self) -> Result<()> {
+        if !(0.0..1.0).contains(&self.momentum) {
+            return Err(Error::config(
+                "agent.momentum",
+                self.momentum,
+                "must be in [0, 1)",
+            ));
+        }
+        if !(self.kappa.is_finite() && self.kappa > 0.0) {
+            return Err(Error::config(
+                "agent.kappa",
+                self.kappa,
+                "must be finite and > 0",
+            ));
+        }
+        let online = self.mode == Mode::Online;
+        if self.momentum != 0.0 && online {
+            return Err(Error::config(
+                "agent.momentum",
+                self.momentum,
+                "momentum applies to the replayed updates (mode = replay); it must be 0 on-line",
+            ));
+        }
+        if self.replay_targets != ReplayTargets::Current && online {
+            return Err(Error::config(
+                "agent.replay_targets",
+                self.replay_targets,
+                "replay_targets applies to backward replay (mode = replay); it must be 'current' on-line",
+            ));
+        }
+        if self.prev_q != PrevQ::Selection && !online {
+            return Err(Error::config(
+                "agent.prev_q",
+                self.prev_q,
+                "prev_q applies to the on-line algorithms (mode = online); replay recomputes Q_t (eq. 6), so it must be 'selection'",
+            ));
+        }
+        if self.step_size == StepSize::Obgd {
+            if !online {
+                return Err(Error::config(
+                    "agent.step_size",
+                    self.step_size,
+                    "obgd bounds the on-line step of Fig. 1 (mode = online); replay takes 'fixed'",
+                ));
+            }
+            if self.rule == Rule::Qlambda {
+                return Err(Error::config(
+                    "agent.step_size",
+                    self.step_size,
+                    "obgd is defined for the single-trace rules (standard, mcql, expected); Q(λ)'s update has two error terms (eq. 12): use 'fixed'",
+                ));
+            }
+        }
+        Ok(())
     }
 }
 
@@ -179,15 +330,24 @@ fn parse_named<T: Copy>(field: &str, what: &str, s: &str, names: &[(&str, T)]) -
     ))
 }
 
-const RULES: [(&str, Rule); 3] = [
+const RULES: [(&str, Rule); 4] = [
     ("standard", Rule::Standard),
     ("mcql", Rule::Mcql),
     ("qlambda", Rule::Qlambda),
+    ("expected", Rule::Expected),
 ];
 const MODES: [(&str, Mode); 2] = [("online", Mode::Online), ("replay", Mode::Replay)];
-const ARCHITECTURES: [(&str, Architecture); 2] = [
+const ARCHITECTURES: [(&str, Architecture); 3] = [
     ("separate", Architecture::Separate),
     ("shared", Architecture::Shared),
+    ("linear", Architecture::Linear),
+];
+const OUTPUTS: [(&str, Output); 2] = [("sigmoid", Output::Sigmoid), ("linear", Output::Linear)];
+const STEP_SIZES: [(&str, StepSize); 2] = [("fixed", StepSize::Fixed), ("obgd", StepSize::Obgd)];
+const PREV_QS: [(&str, PrevQ); 2] = [("selection", PrevQ::Selection), ("updated", PrevQ::Updated)];
+const REPLAY_TARGETS: [(&str, ReplayTargets); 2] = [
+    ("current", ReplayTargets::Current),
+    ("frozen", ReplayTargets::Frozen),
 ];
 
 fn name_of<T: PartialEq + Copy>(v: T, names: &[(&'static str, T)]) -> &'static str {
@@ -197,44 +357,41 @@ fn name_of<T: PartialEq + Copy>(v: T, names: &[(&'static str, T)]) -> &'static s
         .map_or("?", |&(n, _)| n)
 }
 
-impl FromStr for Rule {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        parse_named("agent.rule", "rule", s, &RULES)
-    }
+/// `FromStr` (case-insensitive, naming the field on error) and `Display` from a name table.
+macro_rules! named_enum {
+    ($t:ty, $table:expr, $field:literal, $what:literal) => {
+        impl FromStr for $t {
+            type Err = Error;
+            fn from_str(s: &str) -> Result<Self> {
+                parse_named($field, $what, s, &$table)
+            }
+        }
+
+        impl fmt::Display for $t {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str(name_of(*self, &$table))
+            }
+        }
+    };
 }
 
-impl FromStr for Mode {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        parse_named("agent.mode", "mode", s, &MODES)
-    }
-}
-
-impl FromStr for Architecture {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        parse_named("agent.architecture", "architecture", s, &ARCHITECTURES)
-    }
-}
-
-impl fmt::Display for Rule {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(name_of(*self, &RULES))
-    }
-}
-
-impl fmt::Display for Mode {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(name_of(*self, &MODES))
-    }
-}
-
-impl fmt::Display for Architecture {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(name_of(*self, &ARCHITECTURES))
-    }
-}
+named_enum!(Rule, RULES, "agent.rule", "rule");
+named_enum!(Mode, MODES, "agent.mode", "mode");
+named_enum!(
+    Architecture,
+    ARCHITECTURES,
+    "agent.architecture",
+    "architecture"
+);
+named_enum!(Output, OUTPUTS, "agent.output", "output");
+named_enum!(StepSize, STEP_SIZES, "agent.step_size", "step_size");
+named_enum!(PrevQ, PREV_QS, "agent.prev_q", "prev_q");
+named_enum!(
+    ReplayTargets,
+    REPLAY_TARGETS,
+    "agent.replay_targets",
+    "replay_targets"
+);
 
 #[cfg(test)]
 mod tests {
@@ -348,13 +505,164 @@ mod tests {
         }
         let msg = "foo".parse::<Rule>().unwrap_err().to_string();
         assert!(
-            msg.contains("unknown rule 'foo': expected one of standard, mcql, qlambda"),
+            msg.contains("unknown rule 'foo': expected one of standard, mcql, qlambda, expected"),
             "{msg}"
         );
         let msg = "x".parse::<Mode>().unwrap_err().to_string();
         assert!(msg.contains("expected one of online, replay"), "{msg}");
         let msg = "x".parse::<Architecture>().unwrap_err().to_string();
-        assert!(msg.contains("expected one of separate, shared"), "{msg}");
+        assert!(
+            msg.contains("expected one of separate, shared, linear"),
+            "{msg}"
+        );
+        for (n, v) in OUTPUTS {
+            assert_eq!(n.parse::<Output>().unwrap(), v);
+            assert_eq!(v.to_string(), n);
+        }
+        for (n, v) in STEP_SIZES {
+            assert_eq!(n.parse::<StepSize>().unwrap(), v);
+            assert_eq!(v.to_string(), n);
+        }
+        for (n, v) in PREV_QS {
+            assert_eq!(n.parse::<PrevQ>().unwrap(), v);
+            assert_eq!(v.to_string(), n);
+        }
+        for (n, v) in REPLAY_TARGETS {
+            assert_eq!(n.parse::<ReplayTargets>().unwrap(), v);
+            assert_eq!(v.to_string(), n);
+        }
+        assert_eq!("EXPECTED".parse::<Rule>().unwrap(), Rule::Expected);
+        for (bad, field) in [
+            ("x".parse::<Output>().unwrap_err(), "agent.output"),
+            ("x".parse::<StepSize>().unwrap_err(), "agent.step_size"),
+            ("x".parse::<PrevQ>().unwrap_err(), "agent.prev_q"),
+            (
+                "x".parse::<ReplayTargets>().unwrap_err(),
+                "agent.replay_targets",
+            ),
+        ] {
+            assert!(
+                matches!(&bad, Error::Config { field: f, .. } if f == field),
+                "{bad}"
+            );
+        }
+    }
+
+    #[test]
+    fn options_beyond_the_paper_are_checked_and_tied_to_their_mode() {
+        let online = AgentConfig::default();
+        let replay = AgentConfig {
+            mode: Mode::Replay,
+            ..AgentConfig::default()
+        };
+        let cases: Vec<(&str, AgentConfig)> = vec![
+            (
+                "agent.momentum",
+                AgentConfig {
+                    momentum: 1.0,
+                    ..replay.clone()
+                },
+            ),
+            (
+                "agent.momentum",
+                AgentConfig {
+                    momentum: -0.1,
+                    ..replay.clone()
+                },
+            ),
+            (
+                "agent.momentum",
+                AgentConfig {
+                    momentum: f64::NAN,
+                    ..replay.clone()
+                },
+            ),
+            (
+                "agent.momentum",
+                AgentConfig {
+                    momentum: 0.5,
+                    ..online.clone()
+                },
+            ),
+            (
+                "agent.kappa",
+                AgentConfig {
+                    kappa: 0.0,
+                    ..online.clone()
+                },
+            ),
+            (
+                "agent.kappa",
+                AgentConfig {
+                    kappa: -2.0,
+                    ..online.clone()
+                },
+            ),
+            (
+                "agent.kappa",
+                AgentConfig {
+                    kappa: f64::INFINITY,
+                    ..online.clone()
+                },
+            ),
+            (
+                "agent.step_size",
+                AgentConfig {
+                    step_size: StepSize::Obgd,
+                    ..replay.clone()
+                },
+            ),
+            (
+                "agent.step_size",
+                AgentConfig {
+                    step_size: StepSize::Obgd,
+                    rule: Rule::Qlambda,
+                    ..online.clone()
+                },
+            ),
+            (
+                "agent.replay_targets",
+                AgentConfig {
+                    replay_targets: ReplayTargets::Frozen,
+                    ..online.clone()
+                },
+            ),
+            (
+                "agent.prev_q",
+                AgentConfig {
+                    prev_q: PrevQ::Updated,
+                    ..replay.clone()
+                },
+            ),
+        ];
+        for (field, c) in cases {
+            match c.validate() {
+                Err(Error::Config { field: f, .. }) => assert_eq!(f, field, "{c:?}"),
+                other => panic!("{field}: expected a config error, got {other:?}"),
+            }
+        }
+        for ok in [
+            AgentConfig {
+                momentum: 0.9,
+                replay_targets: ReplayTargets::Frozen,
+                ..replay.clone()
+            },
+            AgentConfig {
+                step_size: StepSize::Obgd,
+                prev_q: PrevQ::Updated,
+                rule: Rule::Expected,
+                ..online.clone()
+            },
+            AgentConfig {
+                architecture: Architecture::Linear,
+                output: Output::Linear,
+                bias: false,
+                init_range: 0.0,
+                ..online.clone()
+            },
+        ] {
+            ok.validate().unwrap();
+        }
     }
 
     #[test]

@@ -1,6 +1,130 @@
-//! Action selection: the Boltzmann distribution of eq. 15 and the greedy action.
+//! Action selection: the Boltzmann distribution of eq. 15, ε-greedy selection, and the greedy
+//! action; [`Policy`] names the rule a selection follows.
 
+use crate::error::{Error, Result};
 use crate::rng::Rng;
+
+/// How an action is selected at one step (Fig. 1/2 step 3).
+///
+/// # References
+/// eq. 15 (`Boltzmann`); ε-greedy (`EpsilonGreedy`) is beyond the paper (Watkins 1989; Sutton &
+/// Barto 2018 §2.2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Policy {
+    /// The Boltzmann distribution of eq. 15 at temperature T ≥ 0 (T = 0: greedy).
+    Boltzmann(f64),
+    /// With probability ε a uniformly random action, otherwise the greedy one ([`greedy_action`]).
+    EpsilonGreedy(f64),
+    /// No policy was given: allowed only when the action is forced and the rule does not need
+    /// the probabilities π (every rule but `expected`); nothing can be drawn from it.
+    Unknown,
+}
+
+impl From<f64> for Policy {
+    /// A temperature is the Boltzmann policy at that temperature (today's calls).
+    fn from(temperature: f64) -> Policy {
+        Policy::Boltzmann(temperature)
+    }
+}
+
+impl Policy {
+    /// The policy of a call that takes `temperature` or `epsilon` (at most one): Boltzmann,
+    /// ε-greedy, or [`Policy::Unknown`] if neither is given.
+    ///
+    /// # Errors
+    /// Both given ([`Error::Argument`] naming `temperature, epsilon`).
+    pub fn from_parts(temperature: Option<f64>, epsilon: Option<f64>) -> Result<Policy> {
+        match (temperature, epsilon) {
+            (Some(t), None) => Ok(Policy::Boltzmann(t)),
+            (None, Some(e)) => Ok(Policy::EpsilonGreedy(e)),
+            (None, None) => Ok(Policy::Unknown),
+            (Some(t), Some(e)) => Err(Error::argument(
+                "temperature, epsilon",
+                format!("{t}, {e}"),
+                "give exactly one: temperature (Boltzmann, eq. 15) or epsilon (ε-greedy)",
+            )),
+        }
+    }
+
+    /// Checks the parameter: T ≥ 0 and not NaN (`{prefix}temperature`), ε in [0, 1]
+    /// (`{prefix}epsilon`).
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        match *self {
+            Policy::Boltzmann(t) if t.is_nan() || t < 0.0 => Err(Error::argument(
+                &format!("{prefix}temperature"),
+                t,
+                "must be >= 0 and not NaN (0 = greedy)",
+            )),
+            Policy::EpsilonGreedy(e) if !(0.0..=1.0).contains(&e) => Err(Error::argument(
+                &format!("{prefix}epsilon"),
+                e,
+                "must be in [0, 1] (0 = greedy)",
+            )),
+            _ => Ok(()),
+        }
+    }
+
+    /// Draws an action for Q row `q`, from `rng`; `scratch` (length |A|) may be overwritten.
+    /// Draws: Boltzmann as [`select_action`]; ε-greedy as [`select_epsilon_greedy`].
+    ///
+    /// # Panics
+    /// For [`Policy::Unknown`] (the agent rejects it first), or as [`select_action`].
+    pub fn select(&self, q: &[f64], rng: &mut Rng, scratch: &mut [f64]) -> usize {
+        match *self {
+            Policy::Boltzmann(t) => select_action(q, t, rng, scratch),
+            Policy::EpsilonGreedy(e) => select_epsilon_greedy(q, e, rng),
+            Policy::Unknown => panic!("Policy::select: no policy to draw from"),
+        }
+    }
+
+    /// Writes π(a | x) for every action: eq. 15 ([`boltzmann_probabilities`]) or
+    /// [`epsilon_greedy_probabilities`]; the probabilities with which [`Policy::select`] draws.
+    ///
+    /// # Panics
+    /// For [`Policy::Unknown`], or if `out.len() != q.len()`.
+    pub fn probabilities(&self, q: &[f64], out: &mut [f64]) {
+        match *self {
+            Policy::Boltzmann(t) => boltzmann_probabilities(q, t, out),
+            Policy::EpsilonGreedy(e) => epsilon_greedy_probabilities(q, e, out),
+            Policy::Unknown => panic!("Policy::probabilities: no policy"),
+        }
+    }
+}
+
+/// ε-greedy probabilities: `π(a) = ε/|A|` for every action, plus `1 − ε` on [`greedy_action`]
+/// (ties go to the lowest index, the action [`select_epsilon_greedy`] takes).
+///
+/// # Panics
+/// If `q` is empty or `out.len() != q.len()`.
+pub fn epsilon_greedy_probabilities(q: &[f64], epsilon: f64, out: &mut [f64]) {
+    assert_eq!(
+        q.len(),
+        out.len(),
+        "epsilon_greedy_probabilities: length mismatch"
+    );
+    out.fill(epsilon / q.len() as f64);
+    out[greedy_action(q)] += 1.0 - epsilon;
+}
+
+/// ε-greedy selection. `ε == 0` returns [`greedy_action`] without drawing; otherwise exactly one
+/// `rng.uniform()` draw `u`: if `u < ε` the action is `⌊|A| · (u / ε)⌋` (capped at |A| − 1; given
+/// `u < ε`, `u / ε` is uniform in [0, 1), so every action has probability ε/|A|), else the greedy
+/// action.
+///
+/// # Panics
+/// If `q` is empty.
+pub fn select_epsilon_greedy(q: &[f64], epsilon: f64, rng: &mut Rng) -> usize {
+    if epsilon == 0.0 {
+        return greedy_action(q);
+    }
+    let u = rng.uniform();
+    if u < epsilon {
+        let n = q.len();
+        (((u / epsilon) * n as f64) as usize).min(n - 1)
+    } else {
+        greedy_action(q)
+    }
+}
 
 /// The greedy action: the first index of the largest Q value (ties go to the lowest index; NaN
 /// values are never chosen unless every value is NaN, then 0).
@@ -151,6 +275,61 @@ mod tests {
             assert_eq!(Some(a), expect);
         }
         assert_eq!(rng, shadow);
+    }
+
+    #[test]
+    fn epsilon_greedy_draws_once_and_matches_its_probabilities() {
+        let q = [0.2, 0.7, 0.7, 0.1];
+        let mut p = [0.0; 4];
+        epsilon_greedy_probabilities(&q, 0.2, &mut p);
+        assert_eq!(p, [0.05, 0.05 + (1.0 - 0.2), 0.05, 0.05]);
+        let mut rng = Rng::from_seed(3);
+        let before = rng.clone();
+        assert_eq!(select_epsilon_greedy(&q, 0.0, &mut rng), 1);
+        assert_eq!(rng, before, "ε = 0 draws nothing");
+        let n = 200_000;
+        let mut counts = [0usize; 4];
+        let mut shadow = Rng::from_seed(3);
+        for _ in 0..n {
+            counts[select_epsilon_greedy(&q, 0.2, &mut rng)] += 1;
+            shadow.uniform();
+        }
+        assert_eq!(rng, shadow, "one draw per selection");
+        for a in 0..4 {
+            let f = counts[a] as f64 / n as f64;
+            let sd = (p[a] * (1.0 - p[a]) / n as f64).sqrt();
+            assert!((f - p[a]).abs() < 5.0 * sd, "a={a} f={f} p={}", p[a]);
+        }
+        // ε = 1: uniform, and u just below 1 still gives a valid action.
+        let mut counts = [0usize; 4];
+        for _ in 0..40_000 {
+            counts[select_epsilon_greedy(&q, 1.0, &mut rng)] += 1;
+        }
+        assert!(counts.iter().all(|&c| c > 9_000), "{counts:?}");
+    }
+
+    #[test]
+    fn policies_from_parts_and_their_checks() {
+        assert_eq!(
+            Policy::from_parts(Some(0.1), None).unwrap(),
+            Policy::Boltzmann(0.1)
+        );
+        assert_eq!(
+            Policy::from_parts(None, Some(0.3)).unwrap(),
+            Policy::EpsilonGreedy(0.3)
+        );
+        assert_eq!(Policy::from_parts(None, None).unwrap(), Policy::Unknown);
+        let e = Policy::from_parts(Some(0.1), Some(0.1)).unwrap_err();
+        assert!(e.to_string().contains("temperature, epsilon"), "{e}");
+        for bad in [-0.01, 1.01, f64::NAN] {
+            let e = Policy::EpsilonGreedy(bad).validate("").unwrap_err();
+            assert!(e.to_string().contains("epsilon"), "{e}");
+        }
+        let e = Policy::Boltzmann(-1.0).validate("bootstrap.").unwrap_err();
+        assert!(e.to_string().contains("bootstrap.temperature"), "{e}");
+        Policy::EpsilonGreedy(1.0).validate("").unwrap();
+        Policy::Unknown.validate("").unwrap();
+        assert_eq!(Policy::from(0.05), Policy::Boltzmann(0.05));
     }
 
     #[test]

@@ -1,19 +1,22 @@
-//! The Q-function networks: sigmoid multi-layer perceptrons with one hidden layer, their forward
-//! pass and the back-propagated output gradient ∇_w Q_t of Appendix A.
+//! The Q-function networks: sigmoid multi-layer perceptrons with one hidden layer (or none), their
+//! forward pass and the back-propagated output gradient ∇_w Q_t of Appendix A.
 //!
 //! All parameters live in one flat vector, in the order `w_hidden, b_hidden, w_out, b_out`, each
 //! row-major:
 //!
-//! | block      | `Separate` shape | `Shared` shape |
-//! |------------|------------------|----------------|
-//! | `w_hidden` | (A, H, I)        | (H, I)         |
-//! | `b_hidden` | (A, H)           | (H)            |
-//! | `w_out`    | (A, H)           | (A, H)         |
-//! | `b_out`    | (A)              | (A)            |
+//! | block      | `Separate` shape | `Shared` shape | `Linear` shape |
+//! |------------|------------------|----------------|----------------|
+//! | `w_hidden` | (A, H, I)        | (H, I)         | —              |
+//! | `b_hidden` | (A, H)           | (H)            | —              |
+//! | `w_out`    | (A, H)           | (A, H)         | (A, I)         |
+//! | `b_out`    | (A)              | (A)            | (A)            |
+//!
+//! Without biases (`bias = false`) the `b_hidden` and `b_out` blocks are absent (length 0). The
+//! hidden units are always sigmoids; the output unit is a sigmoid or the identity ([`Output`]).
 
 use crate::error::{Error, Result};
 use crate::fastmath::sigmoid_in_place;
-use crate::learn::config::Architecture;
+use crate::learn::config::{Architecture, Output};
 use crate::rng::Rng;
 
 /// The logistic sigmoid f(s) = 1 / (1 + e^(−s)) used by every unit
@@ -159,47 +162,63 @@ fn row_block<const R: usize>(w: &[f64], b: &[f64], x: &[f64], o: &mut [f64]) {
 /// Number of parameters of a network, or `None` if it overflows `usize`.
 ///
 /// # References
-/// Appendix A (eqs. 16–17: one weight per connection, biases on hidden and output units).
+/// Appendix A (eqs. 16–17: one weight per connection, biases on hidden and output units unless
+/// `bias` is false); `Linear` has no hidden layer (`n_hidden` is ignored).
 pub fn checked_n_params(
     arch: Architecture,
+    bias: bool,
     n_inputs: usize,
     n_hidden: usize,
     n_actions: usize,
 ) -> Option<usize> {
+    let b = usize::from(bias);
+    if arch == Architecture::Linear {
+        return n_actions.checked_mul(n_inputs.checked_add(b)?);
+    }
     let nets = match arch {
-        Architecture::Separate => n_actions,
         Architecture::Shared => 1,
+        _ => n_actions,
     };
     let hidden = nets
         .checked_mul(n_hidden)?
-        .checked_mul(n_inputs.checked_add(1)?)?;
-    let out = n_actions.checked_mul(n_hidden.checked_add(1)?)?;
+        .checked_mul(n_inputs.checked_add(b)?)?;
+    let out = n_actions.checked_mul(n_hidden.checked_add(b)?)?;
     hidden.checked_add(out)
 }
 
-/// The Q-function approximator: `A` single-output networks (`Separate`) or one network with `A`
-/// outputs (`Shared`), sigmoid hidden and output units with biases, all weights in one flat vector.
+/// The Q-function approximator: `A` single-output networks (`Separate`), one network with `A`
+/// outputs (`Shared`), or `A` linear units on the inputs (`Linear`); sigmoid hidden units, a
+/// sigmoid or linear output unit, biases or none, all weights in one flat vector.
 ///
-/// `Q_a(x) = f(b_out[a] + Σ_h w_out[a,h] · f(b_hidden[·,h] + Σ_i w_hidden[·,h,i] x_i))`, where `·`
-/// is `a` for `Separate` and absent for `Shared`.
+/// `Q_a(x) = f_o(b_out[a] + Σ_h w_out[a,h] · f(b_hidden[·,h] + Σ_i w_hidden[·,h,i] x_i))`, where
+/// `·` is `a` for `Separate` and absent for `Shared`; `Q_a(x) = f_o(b_out[a] + Σ_i w_out[a,i] x_i)`
+/// for `Linear`. `f_o` is f (sigmoid) or the identity; absent biases are 0.
 ///
 /// # References
 /// §3 (one network per action or one with |A| outputs), eqs. 16–17, Appendix A.
 #[derive(Clone, Debug, PartialEq)]
 pub struct QNet {
     arch: Architecture,
+    output: Output,
+    bias: bool,
     n_inputs: usize,
+    /// Hidden units per hidden layer (0 for `Linear`).
     n_hidden: usize,
     n_actions: usize,
     /// Offsets of `b_hidden`, `w_out` and `b_out` in `params` (`w_hidden` starts at 0).
     off_bh: usize,
     off_wo: usize,
     off_bo: usize,
+    /// The paper's kind of network (hidden layer, biases, sigmoid output, at most
+    /// [`FAST_HIDDEN`] hidden units): [`QNet::forward`] takes the batched, dispatched path.
+    batched: bool,
+    /// Zeros standing in for absent biases (empty when `bias`).
+    zeros: Vec<f64>,
     params: Vec<f64>,
 }
 
 impl QNet {
-    /// A network with all parameters zero.
+    /// A network of the paper's kind (sigmoid output, biases) with all parameters zero.
     ///
     /// # Panics
     /// If the number of parameters overflows `usize` ([`crate::learn::AgentConfig::validate`]
@@ -208,24 +227,61 @@ impl QNet {
     /// # References
     /// §3, eqs. 16–17.
     pub fn new(arch: Architecture, n_inputs: usize, n_hidden: usize, n_actions: usize) -> QNet {
-        let n = checked_n_params(arch, n_inputs, n_hidden, n_actions)
+        QNet::with_units(arch, Output::Sigmoid, true, n_inputs, n_hidden, n_actions)
+    }
+
+    /// A network with the given output unit and biases (or none), all parameters zero.
+    ///
+    /// # Panics
+    /// As [`QNet::new`].
+    ///
+    /// # References
+    /// §3, eqs. 16–17; `Output::Linear`, `bias = false` and `Linear` are beyond the paper.
+    pub fn with_units(
+        arch: Architecture,
+        output: Output,
+        bias: bool,
+        n_inputs: usize,
+        n_hidden: usize,
+        n_actions: usize,
+    ) -> QNet {
+        let n = checked_n_params(arch, bias, n_inputs, n_hidden, n_actions)
             .expect("network size overflows usize");
-        let nets = match arch {
-            Architecture::Separate => n_actions,
-            Architecture::Shared => 1,
+        let (nets, h) = match arch {
+            Architecture::Separate => (n_actions, n_hidden),
+            Architecture::Shared => (1, n_hidden),
+            Architecture::Linear => (0, 0),
         };
-        let off_bh = nets * n_hidden * n_inputs;
-        let off_wo = off_bh + nets * n_hidden;
-        let off_bo = off_wo + n_actions * n_hidden;
-        debug_assert_eq!(off_bo + n_actions, n);
+        let b = usize::from(bias);
+        let row = if arch == Architecture::Linear {
+            n_inputs
+        } else {
+            h
+        };
+        let off_bh = nets * h * n_inputs;
+        let off_wo = off_bh + b * nets * h;
+        let off_bo = off_wo + n_actions * row;
+        debug_assert_eq!(off_bo + b * n_actions, n);
+        let zeros = if bias {
+            Vec::new()
+        } else {
+            vec![0.0; (nets * h).max(n_actions)]
+        };
         QNet {
             arch,
+            output,
+            bias,
             n_inputs,
-            n_hidden,
+            n_hidden: h,
             n_actions,
             off_bh,
             off_wo,
             off_bo,
+            batched: arch != Architecture::Linear
+                && bias
+                && output == Output::Sigmoid
+                && nets * h <= FAST_HIDDEN,
+            zeros,
             params: vec![0.0; n],
         }
     }
@@ -246,7 +302,7 @@ impl QNet {
         self.n_inputs
     }
 
-    /// Number of hidden units H per hidden layer.
+    /// Number of hidden units H per hidden layer (0 for `Linear`).
     ///
     /// # References
     /// §5.2 (3 hidden nodes).
@@ -260,6 +316,22 @@ impl QNet {
     /// §5.2 (6 actions).
     pub fn n_actions(&self) -> usize {
         self.n_actions
+    }
+
+    /// The output unit.
+    ///
+    /// # References
+    /// eq. 16.
+    pub fn output(&self) -> Output {
+        self.output
+    }
+
+    /// Whether the units have biases.
+    ///
+    /// # References
+    /// eq. 17.
+    pub fn bias(&self) -> bool {
+        self.bias
     }
 
     /// Total number of parameters (length of [`QNet::params`]).
@@ -312,12 +384,12 @@ impl QNet {
         }
     }
 
-    /// Index of the hidden layer that computes `Q_a`.
+    /// Index of the hidden layer that computes `Q_a` (0 for `Linear`, which has none).
     #[inline]
     fn hidden_of(&self, action: usize) -> usize {
         match self.arch {
             Architecture::Separate => action,
-            Architecture::Shared => 0,
+            Architecture::Shared | Architecture::Linear => 0,
         }
     }
 
@@ -326,7 +398,54 @@ impl QNet {
     fn hidden_unit(&self, k: usize, h: usize, x: &[f64]) -> f64 {
         let row = (k * self.n_hidden + h) * self.n_inputs;
         let w = &self.params[row..row + self.n_inputs];
-        sigmoid(self.params[self.off_bh + k * self.n_hidden + h] + dot(w, x))
+        let b = if self.bias {
+            self.params[self.off_bh + k * self.n_hidden + h]
+        } else {
+            0.0
+        };
+        sigmoid(b + dot(w, x))
+    }
+
+    /// The bias of output `a` (0 without biases).
+    #[inline(always)]
+    fn out_bias(&self, a: usize) -> f64 {
+        if self.bias {
+            self.params[self.off_bo + a]
+        } else {
+            0.0
+        }
+    }
+
+    /// The output unit on its net input σ: `(Q, f_o'(σ))`, f_o the sigmoid (f' = f(1 − f)) or the
+    /// identity (f' = 1).
+    #[inline(always)]
+    fn out(&self, s: f64) -> (f64, f64) {
+        match self.output {
+            Output::Sigmoid => {
+                let q = sigmoid(s);
+                (q, q * (1.0 - q))
+            }
+            Output::Linear => (s, 1.0),
+        }
+    }
+
+    /// The output biases, or zeros without biases.
+    fn out_biases(&self) -> &[f64] {
+        if self.bias {
+            &self.params[self.off_bo..self.off_bo + self.n_actions]
+        } else {
+            &self.zeros[..self.n_actions]
+        }
+    }
+
+    /// The hidden biases of hidden layer `k`, or zeros without biases.
+    fn hidden_biases(&self, k: usize) -> &[f64] {
+        let h = self.n_hidden;
+        if self.bias {
+            &self.params[self.off_bh + k * h..self.off_bh + (k + 1) * h]
+        } else {
+            &self.zeros[..h]
+        }
     }
 
     /// Writes `Q(x, a)` for every action into `q` (the forward pass).
@@ -339,33 +458,41 @@ impl QNet {
     pub fn forward(&self, x: &[f64], q: &mut [f64]) {
         assert_eq!(x.len(), self.n_inputs, "forward: x has the wrong length");
         assert_eq!(q.len(), self.n_actions, "forward: q has the wrong length");
-        if self.off_bh / self.n_inputs.max(1) <= FAST_HIDDEN {
+        if self.batched {
             self.forward_batched(x, q);
             return;
         }
-        let (h_n, wo, bo) = (self.n_hidden, self.off_wo, self.off_bo);
+        let h_n = self.n_hidden;
         match self.arch {
+            Architecture::Linear => {
+                // σ_a = b_a + w_a · x for every action (eq. 17 at the output units).
+                let w = &self.params[self.off_wo..self.off_bo];
+                pre_activations(w, self.out_biases(), x, q);
+                for qa in q.iter_mut() {
+                    *qa = self.out(*qa).0;
+                }
+            }
             Architecture::Separate => {
                 for (a, qa) in q.iter_mut().enumerate() {
-                    let mut s = self.params[bo + a];
+                    let mut s = self.out_bias(a);
                     for h in 0..h_n {
-                        s += self.params[wo + a * h_n + h] * self.hidden_unit(a, h, x);
+                        s += self.params[self.off_wo + a * h_n + h] * self.hidden_unit(a, h, x);
                     }
-                    *qa = sigmoid(s);
+                    *qa = self.out(s).0;
                 }
             }
             Architecture::Shared => {
                 for (a, qa) in q.iter_mut().enumerate() {
-                    *qa = self.params[bo + a];
+                    *qa = self.out_bias(a);
                 }
                 for h in 0..h_n {
                     let o = self.hidden_unit(0, h, x);
                     for (a, qa) in q.iter_mut().enumerate() {
-                        *qa += self.params[wo + a * h_n + h] * o;
+                        *qa += self.params[self.off_wo + a * h_n + h] * o;
                     }
                 }
                 for qa in q.iter_mut() {
-                    *qa = sigmoid(*qa);
+                    *qa = self.out(*qa).0;
                 }
             }
         }
@@ -396,39 +523,64 @@ impl QNet {
     pub fn value(&self, x: &[f64], action: usize) -> f64 {
         assert_eq!(x.len(), self.n_inputs, "value: x has the wrong length");
         assert!(action < self.n_actions, "value: action out of range");
+        if self.arch == Architecture::Linear {
+            let row = self.off_wo + action * self.n_inputs;
+            let w = &self.params[row..row + self.n_inputs];
+            return self.out(self.out_bias(action) + dot(w, x)).0;
+        }
         let k = self.hidden_of(action);
         let (h_n, wo) = (self.n_hidden, self.off_wo);
-        let mut s = self.params[self.off_bo + action];
+        let mut s = self.out_bias(action);
         for h in 0..h_n {
             s += self.params[wo + action * h_n + h] * self.hidden_unit(k, h, x);
         }
-        sigmoid(s)
+        self.out(s).0
     }
 
     /// The parameters `Q_action` depends on, as four ascending, disjoint index ranges: its
-    /// hidden weights, hidden biases, output weights and output bias. For `Separate` that is
-    /// network `action` alone (eq. 14: every other gradient is zero); for `Shared`, the whole
-    /// hidden layer plus row `action` of the output layer.
+    /// hidden weights, hidden biases, output weights and output bias (empty where absent). For
+    /// `Separate` that is network `action` alone (eq. 14: every other gradient is zero); for
+    /// `Shared`, the whole hidden layer plus row `action` of the output layer; for `Linear`, row
+    /// `action` of the output layer.
     ///
     /// # References
     /// §4 (∇_w Q_t only for the selected action), eq. 14, Appendix A.
     #[inline]
     pub fn support(&self, action: usize) -> [std::ops::Range<usize>; 4] {
         let (i_n, h_n) = (self.n_inputs, self.n_hidden);
+        let b = usize::from(self.bias);
         let k = self.hidden_of(action);
         let wh = k * h_n * i_n;
-        let bh = self.off_bh + k * h_n;
-        let wo = self.off_wo + action * h_n;
-        let bo = self.off_bo + action;
-        [wh..wh + h_n * i_n, bh..bh + h_n, wo..wo + h_n, bo..bo + 1]
+        let bh = self.off_bh + b * k * h_n;
+        let row = self.row_len();
+        let wo = self.off_wo + action * row;
+        let bo = self.off_bo + b * action;
+        [
+            wh..wh + h_n * i_n,
+            bh..bh + b * h_n,
+            wo..wo + row,
+            bo..bo + b,
+        ]
     }
 
-    /// Length of a compact gradient: the total length of [`QNet::support`] (H·I + 2H + 1).
+    /// Length of a row of `w_out`: H, or I for `Linear`.
+    #[inline]
+    fn row_len(&self) -> usize {
+        if self.arch == Architecture::Linear {
+            self.n_inputs
+        } else {
+            self.n_hidden
+        }
+    }
+
+    /// Length of a compact gradient: the total length of [`QNet::support`] (H·I + 2H + 1 for the
+    /// paper's nets, I + 1 for `Linear`, less the biases without them).
     ///
     /// # References
     /// Appendix A.
     pub fn support_len(&self) -> usize {
-        self.n_hidden * self.n_inputs + 2 * self.n_hidden + 1
+        let b = usize::from(self.bias);
+        self.n_hidden * self.n_inputs + b * self.n_hidden + self.row_len() + b
     }
 
     /// Returns `Q(x, action)` and writes ∇_w Q(x, action) restricted to
@@ -448,33 +600,56 @@ impl QNet {
             self.support_len(),
             "gradient: g has the wrong length"
         );
+        if self.arch == Architecture::Linear {
+            return self.linear_value_and_gradient(x, action, g);
+        }
         let (i_n, h_n) = (self.n_inputs, self.n_hidden);
+        let b = usize::from(self.bias);
         let k = self.hidden_of(action);
         let wo_row = self.off_wo + action * h_n;
-        // compact layout: [w_hidden (H·I) | b_hidden (H) | w_out (H) | b_out (1)]
+        // compact layout: [w_hidden (H·I) | b_hidden (H) | w_out (H) | b_out (1)], biases absent
+        // without them
         let (gw, rest) = g.split_at_mut(h_n * i_n);
-        let (gbh, rest) = rest.split_at_mut(h_n);
+        let (gbh, rest) = rest.split_at_mut(b * h_n);
         let (gwo, gbo) = rest.split_at_mut(h_n);
         // Forward pass for Q_action (eqs. 16–17); o_h is parked in its dQ/dw_out slot.
         let rows = k * h_n * i_n..(k + 1) * h_n * i_n;
-        let biases = self.off_bh + k * h_n..self.off_bh + (k + 1) * h_n;
-        pre_activations(&self.params[rows], &self.params[biases], x, gwo);
+        pre_activations(&self.params[rows], self.hidden_biases(k), x, gwo);
         sigmoid_in_place(gwo);
-        let mut s_o = self.params[self.off_bo + action];
+        let mut s_o = self.out_bias(action);
         for h in 0..h_n {
             s_o += self.params[wo_row + h] * gwo[h];
         }
-        let q = sigmoid(s_o);
-        let d_o = q * (1.0 - q); // f'(σ_o) = f(σ_o)(1 − f(σ_o))
-        gbo[0] = d_o; // eq. 18 with o_j = 1 (bias)
+        let (q, d_o) = self.out(s_o); // f'(σ_o) = f(σ_o)(1 − f(σ_o)), or 1 for a linear output
+        if let Some(gb) = gbo.first_mut() {
+            *gb = d_o; // eq. 18 with o_j = 1 (bias)
+        }
         for h in 0..h_n {
             let o = gwo[h];
             gwo[h] = d_o * o; // eq. 18: f'(σ_i) o_j
             let d_h = d_o * self.params[wo_row + h] * o * (1.0 - o); // eq. 19
-            gbh[h] = d_h; // eq. 19 with o_k = 1 (bias)
+            if let Some(gb) = gbh.get_mut(h) {
+                *gb = d_h; // eq. 19 with o_k = 1 (bias)
+            }
             for (gi, xi) in gw[h * i_n..(h + 1) * i_n].iter_mut().zip(x) {
                 *gi = d_h * xi; // eq. 19: · o_k
             }
+        }
+        q
+    }
+
+    /// [`QNet::value_and_gradient_compact`] for `Linear`: `∂Q/∂w_out[a,i] = f_o'(σ) x_i`,
+    /// `∂Q/∂b_out[a] = f_o'(σ)` (eq. 18 with the inputs as the layer below).
+    fn linear_value_and_gradient(&self, x: &[f64], action: usize, g: &mut [f64]) -> f64 {
+        let i_n = self.n_inputs;
+        let row = self.off_wo + action * i_n;
+        let (q, d_o) = self.out(self.out_bias(action) + dot(&self.params[row..row + i_n], x));
+        let (gw, gb) = g.split_at_mut(i_n);
+        for (gi, xi) in gw.iter_mut().zip(x) {
+            *gi = d_o * xi; // eq. 18: f'(σ_i) o_j, o_j = x_j
+        }
+        if let Some(gb) = gb.first_mut() {
+            *gb = d_o; // eq. 18 with o_j = 1 (bias)
         }
         q
     }

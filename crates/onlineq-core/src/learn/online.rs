@@ -1,18 +1,19 @@
-//! On-line updating with eligibility traces: Fig. 1 (standard Q-learning and MCQ-L) and Fig. 2
-//! (Q(λ)), followed step by step.
+//! On-line updating with eligibility traces: Fig. 1 (standard Q-learning, MCQ-L and Expected
+//! SARSA(λ)) and Fig. 2 (Q(λ)), followed step by step.
 //!
 //! The caller ([`crate::learn::Agent`]) performs Fig. 1/2 step 3: it computes `Q(x_t, ·)` with the
 //! current weights `w_{t−1}`, selects `a_t` and hands both over as a [`Selection`]. Steps 1, 4, 5
 //! and 6 happen here. Only the weights, the eligibilities, the last Q (and max Q) and, for Q(λ),
 //! `∇Q_{t−1}` are kept; nothing grows with the trial length (§4).
 
-use crate::learn::config::{AgentConfig, Rule};
+use crate::learn::config::{AgentConfig, PrevQ, Rule, StepSize};
 use crate::learn::exploration::greedy_action;
 use crate::learn::net::QNet;
 use crate::learn::traces;
 
 /// One action selection (Fig. 1/2 step 3): the state, the action chosen, `Q(x_t, ·)` computed
-/// with the weights at selection time, and whether the action was greedy.
+/// with the weights at selection time, whether the action was greedy, and the probabilities it
+/// was drawn with (when the rule needs them).
 ///
 /// # References
 /// Fig. 1 step 3, Fig. 2 step 3, eq. 15.
@@ -26,6 +27,8 @@ pub(crate) struct Selection<'a> {
     pub q: &'a [f64],
     /// `Q(x_t, a_t) == max_a Q(x_t, ·)`: the action is greedy.
     pub greedy: bool,
+    /// π(· | x_t), the probabilities `a_t` was drawn with: `Some` for the `expected` rule only.
+    pub pi: Option<&'a [f64]>,
 }
 
 /// `max_a Q(x, a)` of a row of Q values.
@@ -37,12 +40,46 @@ pub(crate) fn max_q(q: &[f64]) -> f64 {
     q[greedy_action(q)]
 }
 
-/// The on-line learner of Fig. 1 for standard Q-learning (eq. 5, λ cut on non-greedy actions)
-/// and MCQ-L (eq. 9).
+/// `V = Σ_a π(a) Q(a)`, summed in action order: the expected value of Expected SARSA.
+///
+/// # References
+/// eq. 10; Sutton & Barto (2018) §6.6, §12.9.
+#[inline]
+pub(crate) fn expected_q(pi: &[f64], q: &[f64]) -> f64 {
+    pi.iter().zip(q).map(|(p, v)| p * v).sum()
+}
+
+/// The value `V_t` of the state of a selection that a single-trace rule bootstraps from: `max_a Q`
+/// (standard), `Q(x_t, a_t)` (MCQ-L), or `Σ_a π(a|x_t) Q(x_t, a)` (expected).
+///
+/// # Panics
+/// For Q(λ), or for `expected` without `sel.pi`.
+#[inline]
+fn state_value(rule: Rule, sel: &Selection) -> f64 {
+    match rule {
+        Rule::Standard => max_q(sel.q),  // eq. 5: max_a Q(x_t, a)
+        Rule::Mcql => sel.q[sel.action], // eq. 9: Q_t of the action selected
+        Rule::Expected => expected_q(sel.pi.expect("expected: π of the selection"), sel.q),
+        Rule::Qlambda => unreachable!("Q(λ) runs Fig. 2"),
+    }
+}
+
+/// The ObGD step α = min(η, 1 / (κ · max(|δ|, 1) · ‖e‖₁)) (η when ‖e‖₁ = 0).
+///
+/// # References
+/// Elsayed, Vasan & Mahmood (2024), Algorithm 1 (ObGD).
+#[inline]
+pub(crate) fn obgd_step(eta: f64, kappa: f64, delta: f64, e_l1: f64) -> f64 {
+    eta.min(1.0 / (kappa * delta.abs().max(1.0) * e_l1))
+}
+
+/// The on-line learner of Fig. 1 for standard Q-learning (eq. 5, λ cut on non-greedy actions),
+/// MCQ-L (eq. 9) and Expected SARSA(λ).
 ///
 /// The gradient ∇Q_t is kept compact: only the entries on [`QNet::support`] of `a_t` (the
 /// selected action's network, eq. 14), so one step makes a single pass over all the weights
-/// (step 4 fused with the decay of step 6) and touches the selected network once more.
+/// (step 4 fused with the decay of step 6) and touches the selected network once more. With
+/// ObGD steps that pass also sums `‖e_t‖₁` for the next step's bound.
 ///
 /// # References
 /// Fig. 1, eqs. 5, 9, 13, 14.
@@ -53,11 +90,17 @@ pub(crate) struct Fig1 {
     gamma: f64,
     /// γλ of eq. 13.
     decay: f64,
+    step_size: StepSize,
+    kappa: f64,
+    prev_q: PrevQ,
     /// Eligibilities e_t (one per weight, Appendix A).
     e: Vec<f64>,
+    /// ‖e_t‖₁ (kept up to date with ObGD steps only).
+    e_l1: f64,
     /// Scratch for the compact ∇Q_t.
     g: Vec<f64>,
-    /// Q_{t−1} = Q(x_{t−1}, a_{t−1}) as computed at its selection.
+    /// Q_{t−1} = Q(x_{t−1}, a_{t−1}) as computed at its selection (w_{t−2}) or, with
+    /// `prev_q = updated`, recomputed with w_{t−1}.
     q_prev: f64,
 }
 
@@ -70,7 +113,11 @@ impl Fig1 {
             eta: cfg.eta,
             gamma: cfg.gamma,
             decay: cfg.gamma * cfg.lam,
+            step_size: cfg.step_size,
+            kappa: cfg.kappa,
+            prev_q: cfg.prev_q,
             e: vec![0.0; net.n_params()],
+            e_l1: 0.0,
             g: vec![0.0; net.support_len()],
             q_prev: 0.0,
         }
@@ -92,33 +139,71 @@ impl Fig1 {
     }
 
     /// Fig. 1 step 5 (`g = ∇Q_t` with the current, already updated weights) and the gradient
-    /// half of step 6: `e_t = g + γλ e_{t−1}`, where `e` already holds `γλ e_{t−1}`.
-    fn add_gradient(&mut self, net: &QNet, sel: &Selection) {
-        net.value_and_gradient_compact(sel.x, sel.action, &mut self.g); // Fig. 1 step 5
-        traces::add_compact(&mut self.e, &net.support(sel.action), &self.g); // step 6, eq. 13
+    /// half of step 6: `e_t = g + γλ e_{t−1}`, where `e` already holds `γλ e_{t−1}`. Returns
+    /// `Q(x_t, a_t)` with the current weights and, with ObGD, Σ|e_t| over the support.
+    fn add_gradient(&mut self, net: &QNet, sel: &Selection) -> (f64, f64) {
+        let q = net.value_and_gradient_compact(sel.x, sel.action, &mut self.g); // Fig. 1 step 5
+        let support = net.support(sel.action);
+        let l1 = match self.step_size {
+            StepSize::Fixed => {
+                traces::add_compact(&mut self.e, &support, &self.g); // step 6, eq. 13
+                0.0
+            }
+            StepSize::Obgd => traces::add_compact_l1(&mut self.e, &support, &self.g),
+        };
+        (q, l1)
+    }
+
+    /// The Q_{t} to keep for the next step 4: selection-time (as printed) or recomputed with the
+    /// weights just used for ∇Q_t (`prev_q = updated`).
+    fn keep_q(&mut self, sel: &Selection, q_now: f64) {
+        self.q_prev = match self.prev_q {
+            PrevQ::Selection => sel.q[sel.action],
+            PrevQ::Updated => q_now,
+        };
     }
 
     /// The first state of a trial (t = 0): Fig. 1 steps 1, 2, 5, 6 (step 4 is skipped at t = 0).
     pub(crate) fn begin(&mut self, net: &QNet, sel: &Selection) {
         self.e.fill(0.0); // Fig. 1 step 1: e_0 = 0
-        self.add_gradient(net, sel); // Fig. 1 steps 5–6: e_0 = ∇Q_0 + γλ·0
-        self.q_prev = sel.q[sel.action];
+        let (_, l1) = self.add_gradient(net, sel); // Fig. 1 steps 5–6: e_0 = ∇Q_0 + γλ·0
+        self.e_l1 = l1;
+        self.q_prev = sel.q[sel.action]; // w_{−1} is the selection's weights: no update yet
+    }
+
+    /// The step size of this update: η, or the ObGD bound for δ and ‖e_{t−1}‖₁.
+    #[inline]
+    fn alpha(&self, delta: f64) -> f64 {
+        match self.step_size {
+            StepSize::Fixed => self.eta,
+            StepSize::Obgd => obgd_step(self.eta, self.kappa, delta, self.e_l1),
+        }
     }
 
     /// A non-terminal transition `(r_{t−1}, x_t, a_t)`: Fig. 1 steps 4, 5, 6. Returns the number
     /// of weight updates applied (1).
     pub(crate) fn step(&mut self, net: &mut QNet, reward: f64, sel: &Selection) -> u64 {
-        let v = match self.rule {
-            Rule::Standard => max_q(sel.q), // eq. 5: max_a Q(x_t, a)
-            _ => sel.q[sel.action],         // eq. 9: Q_t of the action selected
-        };
-        // Fig. 1 step 4, w_t = w_{t−1} + η (r_{t−1} + γ V_t − Q_{t−1}) e_{t−1}, fused with the
+        let v = state_value(self.rule, sel);
+        // Fig. 1 step 4, w_t = w_{t−1} + α (r_{t−1} + γ V_t − Q_{t−1}) e_{t−1}, fused with the
         // decay half of step 6 (e ← γλ e_{t−1}, or 0 for a cut): one pass over the weights.
         let delta = reward + self.gamma * v - self.q_prev;
         let decay = self.decay_for(sel);
-        traces::update_then_decay(net.params_mut(), &mut self.e, self.eta * delta, decay);
-        self.add_gradient(net, sel); // Fig. 1 steps 5–6, with w_t
-        self.q_prev = sel.q[sel.action];
+        let c = self.alpha(delta) * delta;
+        let (q_now, l1) = match self.step_size {
+            StepSize::Fixed => {
+                traces::update_then_decay(net.params_mut(), &mut self.e, c, decay);
+                self.add_gradient(net, sel) // Fig. 1 steps 5–6, with w_t
+            }
+            StepSize::Obgd => {
+                let support = net.support(sel.action);
+                let off =
+                    traces::update_then_decay_l1(net.params_mut(), &mut self.e, c, decay, &support);
+                let (q, on) = self.add_gradient(net, sel);
+                (q, off + on) // ‖e_t‖₁
+            }
+        };
+        self.e_l1 = l1;
+        self.keep_q(sel, q_now);
         1
     }
 
@@ -126,7 +211,7 @@ impl Fig1 {
     /// state, or a bootstrap value). Returns the number of weight updates applied (1).
     pub(crate) fn end(&mut self, net: &mut QNet, reward: f64, v_next: f64) -> u64 {
         let delta = reward + self.gamma * v_next - self.q_prev;
-        traces::add_scaled(net.params_mut(), self.eta * delta, &self.e); // Fig. 1 step 4
+        traces::add_scaled(net.params_mut(), self.alpha(delta) * delta, &self.e); // step 4
         1
     }
 }
@@ -144,6 +229,7 @@ pub(crate) struct Fig2 {
     gamma: f64,
     /// γλ.
     decay: f64,
+    prev_q: PrevQ,
     /// Eligibilities e_t = Σ_{k<t} (γλ)^{t−k} ∇Q_k (eq. 11).
     e: Vec<f64>,
     /// ∇Q_{t−1} on its support, stored between steps (§4: "the network output gradients ... are
@@ -151,10 +237,12 @@ pub(crate) struct Fig2 {
     g_prev: Vec<f64>,
     /// Where `g_prev` sits in the flat weight vector.
     supp_prev: traces::Support,
-    /// Q_{t−1} as computed at its selection.
+    /// Q_{t−1} as computed at its selection (or with w_{t−1}, `prev_q = updated`).
     q_prev: f64,
-    /// max_a Q(x_{t−1}, a) as computed at selection of a_{t−1}.
+    /// max_a Q(x_{t−1}, a) as computed at selection of a_{t−1} (or with w_{t−1}).
     m_prev: f64,
+    /// Scratch for Q(x_{t−1}, ·) with w_{t−1} (`prev_q = updated`).
+    q_row: Vec<f64>,
 }
 
 impl Fig2 {
@@ -164,11 +252,13 @@ impl Fig2 {
             eta: cfg.eta,
             gamma: cfg.gamma,
             decay: cfg.gamma * cfg.lam,
+            prev_q: cfg.prev_q,
             e: vec![0.0; net.n_params()],
             g_prev: vec![0.0; net.support_len()],
             supp_prev: net.support(0),
             q_prev: 0.0,
             m_prev: 0.0,
+            q_row: vec![0.0; net.n_actions()],
         }
     }
 
@@ -177,10 +267,11 @@ impl Fig2 {
         &self.e
     }
 
-    /// Fig. 2 step 6: `∇Q_t` with the current weights, kept for the next step.
-    fn store_gradient(&mut self, net: &QNet, sel: &Selection) {
-        net.value_and_gradient_compact(sel.x, sel.action, &mut self.g_prev);
+    /// Fig. 2 step 6: `∇Q_t` with the current weights, kept for the next step; returns `Q_t`
+    /// with the current weights.
+    fn store_gradient(&mut self, net: &QNet, sel: &Selection) -> f64 {
         self.supp_prev = net.support(sel.action);
+        net.value_and_gradient_compact(sel.x, sel.action, &mut self.g_prev)
     }
 
     /// The first state of a trial (t = 0): Fig. 2 steps 1, 2, 5, 6.
@@ -195,9 +286,19 @@ impl Fig2 {
     pub(crate) fn step(&mut self, net: &mut QNet, reward: f64, sel: &Selection) -> u64 {
         let m = max_q(sel.q); // max_a Q(x_t, a) with w_{t−1}
         self.update(net, reward, m); // Fig. 2 steps 4 and 5 (one pass)
-        self.store_gradient(net, sel); // Fig. 2 step 6, with w_t
-        self.q_prev = sel.q[sel.action];
-        self.m_prev = m;
+        let q_now = self.store_gradient(net, sel); // Fig. 2 step 6, with w_t
+        match self.prev_q {
+            PrevQ::Selection => {
+                self.q_prev = sel.q[sel.action];
+                self.m_prev = m;
+            }
+            PrevQ::Updated => {
+                // Q_t and max_a Q(x_t, ·) recomputed with w_t, for the next step 4.
+                net.forward(sel.x, &mut self.q_row);
+                self.q_prev = q_now;
+                self.m_prev = max_q(&self.q_row);
+            }
+        }
         1
     }
 

@@ -4,10 +4,13 @@
 //! Nothing is learnt during the trial. The buffers are reused across trials (cleared, never
 //! freed); they are preallocated for [`INITIAL_STEPS`] steps and grow only when a trial is
 //! longer than every trial before it.
+//!
+//! Beyond the paper: momentum on the replayed updates (§6.2's proposal), eq. 7's values from the
+//! weights the trial ended with (`replay_targets = frozen`), and Expected SARSA's target.
 
-use crate::learn::config::{AgentConfig, Rule};
+use crate::learn::config::{AgentConfig, ReplayTargets, Rule};
 use crate::learn::net::QNet;
-use crate::learn::online::{max_q, Selection};
+use crate::learn::online::{expected_q, max_q, Selection};
 use crate::learn::traces;
 
 /// Number of steps the replay buffers hold before they first need to grow (the robot's trials
@@ -17,7 +20,8 @@ pub(crate) const INITIAL_STEPS: usize = 256;
 /// The backward-replay learner.
 ///
 /// # References
-/// §3.1 eqs. 6–7; §3.1 (λ zeroed after non-greedy actions for standard Q-learning).
+/// §3.1 eqs. 6–7; §3.1 (λ zeroed after non-greedy actions for standard Q-learning); §6.2
+/// (momentum).
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct Replay {
     rule: Rule,
@@ -25,6 +29,11 @@ pub(crate) struct Replay {
     gamma: f64,
     lam: f64,
     n_inputs: usize,
+    n_actions: usize,
+    targets: ReplayTargets,
+    /// μ of the momentum, and the velocity v (empty when μ = 0: eq. 6 as printed).
+    momentum: f64,
+    velocity: Vec<f64>,
     /// States x_0 … x_{T−1}, one row of `n_inputs` each.
     xs: Vec<f64>,
     /// Actions a_0 … a_{T−1}.
@@ -33,6 +42,10 @@ pub(crate) struct Replay {
     rewards: Vec<f64>,
     /// Whether a_t was greedy at its selection.
     greedy: Vec<bool>,
+    /// π(· | x_t) a_t was drawn with, one row of `n_actions` each (`expected` only).
+    pis: Vec<f64>,
+    /// V(x_t) with the trial's final weights (`replay_targets = frozen`), t = 0 … T−1.
+    frozen: Vec<f64>,
     /// Scratch for ∇Q_t.
     g: Vec<f64>,
     /// Scratch for Q(x_{t+1}, ·).
@@ -42,16 +55,32 @@ pub(crate) struct Replay {
 impl Replay {
     /// A learner for a network of `n_params` weights.
     pub(crate) fn new(cfg: &AgentConfig, net: &QNet) -> Replay {
+        let expected = cfg.rule == Rule::Expected;
+        let frozen = cfg.replay_targets == ReplayTargets::Frozen;
         Replay {
             rule: cfg.rule,
             eta: cfg.eta,
             gamma: cfg.gamma,
             lam: cfg.lam,
             n_inputs: cfg.n_inputs,
+            n_actions: cfg.n_actions,
+            targets: cfg.replay_targets,
+            momentum: cfg.momentum,
+            velocity: if cfg.momentum > 0.0 {
+                vec![0.0; net.n_params()]
+            } else {
+                Vec::new()
+            },
             xs: Vec::with_capacity(INITIAL_STEPS * cfg.n_inputs),
             actions: Vec::with_capacity(INITIAL_STEPS),
             rewards: Vec::with_capacity(INITIAL_STEPS),
             greedy: Vec::with_capacity(INITIAL_STEPS),
+            pis: Vec::with_capacity(if expected {
+                INITIAL_STEPS * cfg.n_actions
+            } else {
+                0
+            }),
+            frozen: Vec::with_capacity(if frozen { INITIAL_STEPS } else { 0 }),
             g: vec![0.0; net.support_len()],
             q: vec![0.0; cfg.n_actions],
         }
@@ -66,6 +95,10 @@ impl Replay {
         self.xs.extend_from_slice(sel.x);
         self.actions.push(sel.action);
         self.greedy.push(sel.greedy);
+        if self.rule == Rule::Expected {
+            self.pis
+                .extend_from_slice(sel.pi.expect("expected: π of the selection"));
+        }
     }
 
     /// The first state of a trial: forget the previous trial and store (x_0, a_0).
@@ -74,6 +107,7 @@ impl Replay {
         self.actions.clear();
         self.rewards.clear();
         self.greedy.clear();
+        self.pis.clear();
         self.record(sel);
     }
 
@@ -84,53 +118,80 @@ impl Replay {
         0
     }
 
+    /// `V(x_t)` of stored step `t` with the current weights of `net`: `Q(x_t, a_t)` (MCQ-L, eq.
+    /// 9), `Σ_a π_t(a) Q(x_t, a)` with the stored π (expected), `max_a Q(x_t, a)` (standard,
+    /// Q(λ), eq. 7).
+    fn value_of(&mut self, net: &QNet, t: usize) -> f64 {
+        let (n_in, n_a) = (self.n_inputs, self.n_actions);
+        let x = &self.xs[t * n_in..(t + 1) * n_in];
+        match self.rule {
+            Rule::Mcql => net.value(x, self.actions[t]), // eq. 9's Q_{t+1}
+            Rule::Expected => {
+                net.forward(x, &mut self.q);
+                expected_q(&self.pis[t * n_a..(t + 1) * n_a], &self.q)
+            }
+            Rule::Standard | Rule::Qlambda => {
+                net.forward(x, &mut self.q);
+                max_q(&self.q) // eq. 7: max_a Q_{t+1}
+            }
+        }
+    }
+
     /// The terminal transition: store the final payoff r_{T−1} and replay the trial backwards.
     /// `v_next` is the value of the state after the last pair (0 at a terminal state, or a
     /// bootstrap value). Returns the number of weight updates applied (one per pair).
     pub(crate) fn end(&mut self, net: &mut QNet, reward: f64, v_next: f64) -> u64 {
         self.rewards.push(reward);
-        let Replay {
-            rule,
-            eta,
-            gamma,
-            lam,
-            n_inputs,
-            xs,
-            actions,
-            rewards,
-            greedy,
-            g,
-            q,
-        } = self;
-        let (rule, eta, gamma, lam, n_in) = (*rule, *eta, *gamma, *lam, *n_inputs);
-        let n = actions.len();
+        let n = self.actions.len();
+        if self.targets == ReplayTargets::Frozen {
+            // Every value inside eq. 7 from the weights the trial ended with.
+            self.frozen.clear();
+            self.frozen.push(0.0); // V(x_0) never enters eq. 7
+            for t in 1..n {
+                let v = self.value_of(net, t);
+                self.frozen.push(v);
+            }
+        }
+        self.velocity.fill(0.0); // momentum: v = 0 at the start of each trial's replay
+        let (gamma, lam, n_in) = (self.gamma, self.lam, self.n_inputs);
         // eq. 7 at t = T − 1: Q'_{T−1} = r_{T−1} + γ V(x_T), V(x_T) = 0 at a terminal state.
-        let mut target = rewards[n - 1] + gamma * v_next;
+        let mut target = self.rewards[n - 1] + gamma * v_next;
         for t in (0..n).rev() {
             if t + 1 < n {
-                // eq. 7: V_{t+1} with the current weights (already updated by pair t + 1).
-                let x1 = &xs[(t + 1) * n_in..(t + 2) * n_in];
-                let v1 = match rule {
-                    Rule::Mcql => net.value(x1, actions[t + 1]), // eq. 9's Q_{t+1}
-                    Rule::Standard | Rule::Qlambda => {
-                        net.forward(x1, q);
-                        max_q(q) // eq. 7: max_a Q_{t+1}
-                    }
+                // eq. 7: V_{t+1} with the current weights (already updated by pair t + 1), or
+                // with the trial's final weights (frozen).
+                let v1 = match self.targets {
+                    ReplayTargets::Current => self.value_of(net, t + 1),
+                    ReplayTargets::Frozen => self.frozen[t + 1],
                 };
-                let lam_t = if rule == Rule::Standard && !greedy[t + 1] {
+                let lam_t = if self.rule == Rule::Standard && !self.greedy[t + 1] {
                     0.0 // §3.1: λ = 0 after a non-greedy action
                 } else {
                     lam
                 };
                 // eq. 7: Q'_t = r_t + γ[(1 − λ_t) V_{t+1} + λ_t Q'_{t+1}]
-                target = rewards[t] + gamma * ((1.0 - lam_t) * v1 + lam_t * target);
+                target = self.rewards[t] + gamma * ((1.0 - lam_t) * v1 + lam_t * target);
             }
-            let x = &xs[t * n_in..(t + 1) * n_in];
+            let x = &self.xs[t * n_in..(t + 1) * n_in];
             // Q_t and ∇Q_t (on its support: the action's network) with the current weights
-            let q_t = net.value_and_gradient_compact(x, actions[t], g);
-            let support = net.support(actions[t]);
-            traces::add_scaled_compact(net.params_mut(), &support, eta * (target - q_t), g);
+            let q_t = net.value_and_gradient_compact(x, self.actions[t], &mut self.g);
+            let support = net.support(self.actions[t]);
+            let c = self.eta * (target - q_t);
+            if self.velocity.is_empty() {
+                traces::add_scaled_compact(net.params_mut(), &support, c, &self.g);
             // eq. 6
+            } else {
+                // eq. 6 with momentum: v ← μ v + η (Q'_t − Q_t) ∇Q_t, w ← w + v (§6.2)
+                let mu = self.momentum;
+                traces::momentum_update(
+                    net.params_mut(),
+                    &mut self.velocity,
+                    mu,
+                    c,
+                    &support,
+                    &self.g,
+                );
+            }
         }
         n as u64
     }

@@ -45,6 +45,95 @@ pub fn add_compact(e: &mut [f64], support: &Support, g: &[f64]) {
     }
 }
 
+/// [`update_then_decay`] that also returns `Σ_{i ∉ support} |e_i|` after the decay: with
+/// [`add_compact_l1`] on the same support, `‖e_t‖₁` without a pass of its own (ObGD).
+///
+/// # References
+/// Fig. 1 steps 4 and 6; Elsayed, Vasan & Mahmood (2024), Algorithm 1 (‖z‖₁).
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))]
+pub fn update_then_decay_l1(
+    w: &mut [f64],
+    e: &mut [f64],
+    c: f64,
+    decay: f64,
+    support: &Support,
+) -> f64 {
+    debug_assert_eq!(w.len(), e.len());
+    let mut l1 = 0.0;
+    let mut start = 0;
+    for r in support.iter().chain(std::iter::once(&(w.len()..w.len()))) {
+        for (wi, ei) in w[start..r.start]
+            .iter_mut()
+            .zip(e[start..r.start].iter_mut())
+        {
+            *wi += c * *ei;
+            *ei *= decay;
+            l1 += ei.abs();
+        }
+        for (wi, ei) in w[r.clone()].iter_mut().zip(e[r.clone()].iter_mut()) {
+            *wi += c * *ei;
+            *ei *= decay;
+        }
+        start = r.end;
+    }
+    l1
+}
+
+/// [`add_compact`] that returns `Σ_{i ∈ support} |e_i|` after the addition.
+#[inline]
+pub fn add_compact_l1(e: &mut [f64], support: &Support, g: &[f64]) -> f64 {
+    let mut l1 = 0.0;
+    let mut k = 0;
+    for r in support {
+        for (ei, gi) in e[r.clone()].iter_mut().zip(&g[k..k + r.len()]) {
+            *ei += gi;
+            l1 += ei.abs();
+        }
+        k += r.len();
+    }
+    l1
+}
+
+/// One replayed update with classical momentum, in one pass: `v ← μ v + c g` (g compact on
+/// `support`, 0 elsewhere), then `w ← w + v`.
+///
+/// # References
+/// §6.2 ("providing a momentum term for the updates performed during backward replay"), eq. 6.
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))]
+pub fn momentum_update(
+    w: &mut [f64],
+    v: &mut [f64],
+    mu: f64,
+    c: f64,
+    support: &Support,
+    g: &[f64],
+) {
+    debug_assert_eq!(w.len(), v.len());
+    let mut start = 0;
+    let mut k = 0;
+    for r in support {
+        for (wi, vi) in w[start..r.start]
+            .iter_mut()
+            .zip(v[start..r.start].iter_mut())
+        {
+            *vi *= mu;
+            *wi += *vi;
+        }
+        let gr = &g[k..k + r.len()];
+        for ((wi, vi), gi) in w[r.clone()].iter_mut().zip(v[r.clone()].iter_mut()).zip(gr) {
+            *vi = mu * *vi + c * gi;
+            *wi += *vi;
+        }
+        k += r.len();
+        start = r.end;
+    }
+    let n = w.len();
+    for (wi, vi) in w[start..n].iter_mut().zip(v[start..n].iter_mut()) {
+        *vi *= mu;
+        *wi += *vi;
+    }
+}
+
 /// `w[support] ← w[support] + c·g` for a compact gradient `g` (eq. 6, one replayed pair).
 #[inline]
 pub fn add_scaled_compact(w: &mut [f64], support: &Support, c: f64, g: &[f64]) {
@@ -156,6 +245,23 @@ mod tests {
             add_scaled(&mut w, c, &e0);
             for i in 0..n {
                 assert_eq!(w[i], w0[i] + c * e0[i]);
+            }
+            // ObGD's Fig. 1 pass: the same bits as update_then_decay + add_compact, and ‖e‖₁.
+            let (mut w, mut e) = (w0.clone(), e0.clone());
+            let off = update_then_decay_l1(&mut w, &mut e, c, d, &support);
+            let on = add_compact_l1(&mut e, &support, &g);
+            let l1: f64 = (0..n).map(|i| (gf[i] + d * e0[i]).abs()).sum();
+            for i in 0..n {
+                assert_eq!(w[i], w0[i] + c * e0[i]);
+                assert_eq!(e[i], gf[i] + d * e0[i]);
+            }
+            assert!((off + on - l1).abs() <= 1e-14 * l1, "{} vs {l1}", off + on);
+            // momentum: v = μ v + c g; w += v
+            let (mut w, mut v) = (w0.clone(), e0.clone());
+            momentum_update(&mut w, &mut v, 0.7, c, &support, &g);
+            for i in 0..n {
+                assert_eq!(v[i], 0.7 * e0[i] + c * gf[i]);
+                assert_eq!(w[i], w0[i] + (0.7 * e0[i] + c * gf[i]));
             }
         }
     }
