@@ -102,9 +102,7 @@ def measure(world: dict[str, Any]) -> dict[str, Any]:
     return {
         "world": world,
         "train": [{"config": c, **_measure_train(c)} for c in _train_configs(world)],
-        "steps": [
-            {"rule": r, "mode": m, **_measure_steps(r, m)} for r in RULES for m in MODES
-        ],
+        "steps": [{"rule": r, "mode": m, **_measure_steps(r, m)} for r in RULES for m in MODES],
     }
 
 
@@ -133,7 +131,9 @@ def test_the_baseline_covers_what_it_claims():
     """The saved file has every entry this module measures, and a world pinned in full."""
     saved = _saved()
     assert len(saved["train"]) == len(_train_configs({}))
-    assert {(s["rule"], s["mode"]) for s in saved["steps"]} == {(r, m) for r in RULES for m in MODES}
+    assert {(s["rule"], s["mode"]) for s in saved["steps"]} == {
+        (r, m) for r in RULES for m in MODES
+    }
     assert {"room_size", "robot_radius", "move_distance", "obstacles", "coding"} <= set(
         saved["world"]
     )

@@ -1,9 +1,13 @@
-"""Boltzmann action selection (eq. 15) and the greedy test used by standard Q-learning (§3.1).
+"""Boltzmann action selection (eq. 15), ε-greedy selection, and the greedy test used by standard
+Q-learning (§3.1).
+
+A selection follows a *policy*, given as ``temperature=T`` (Boltzmann) or ``epsilon=ε`` (ε-greedy),
+never both. Draws: T = 0 or ε = 0 draw nothing (greedy); otherwise one ``uniform()`` per selection.
 
 References
 ----------
 Rummery & Niranjan (1994), §2.3, §5.2 eq. 15, §3.1 ("setting λ = 0 whenever non-greedy actions
-are performed").
+are performed"); Sutton & Barto (2018) §2.2 (ε-greedy).
 """
 
 from __future__ import annotations
@@ -51,3 +55,53 @@ def is_greedy(q: np.ndarray, a: int) -> bool:
     greedy: the trace of standard Q-learning is then kept, §3.1.)
     """
     return bool(q[a] == np.max(q))
+
+
+def epsilon_greedy_probabilities(q: np.ndarray, epsilon: float) -> np.ndarray:
+    """π(a|x) = ε/|A| for every action, plus 1 − ε on the greedy action (the first argmax)."""
+    q = np.asarray(q, dtype=float)
+    p = np.full(len(q), epsilon / len(q))
+    p[int(np.argmax(q))] += 1.0 - epsilon
+    return p
+
+
+def select_epsilon_greedy(q: np.ndarray, epsilon: float, uniform: Uniform) -> int:
+    """ε-greedy: at ε = 0 the first argmax, nothing drawn; otherwise one u = uniform(): if u < ε
+    the action ⌊|A| · (u/ε)⌋ (u/ε is uniform in [0, 1) given u < ε), else the first argmax.
+    """
+    if epsilon == 0.0:
+        return int(np.argmax(q))
+    u = float(uniform())
+    if u < epsilon:
+        return min(int((u / epsilon) * len(q)), len(q) - 1)
+    return int(np.argmax(q))
+
+
+def check_policy(temperature: float | None, epsilon: float | None) -> None:
+    """At most one of the two; T ≥ 0; ε in [0, 1]."""
+    if temperature is not None and epsilon is not None:
+        raise ValueError("temperature, epsilon: give exactly one (Boltzmann or ε-greedy)")
+    if temperature is not None and not (float(temperature) >= 0.0):
+        raise ValueError(f"temperature = {temperature!r}: must be finite and >= 0")
+    if epsilon is not None and not 0.0 <= float(epsilon) <= 1.0:
+        raise ValueError(f"epsilon = {epsilon!r}: must be in [0, 1]")
+
+
+def policy_probabilities(
+    q: np.ndarray, temperature: float | None, epsilon: float | None
+) -> np.ndarray:
+    """π(·|x) of the policy: eq. 15 at T, or ε-greedy at ε."""
+    if epsilon is not None:
+        return epsilon_greedy_probabilities(q, epsilon)
+    assert temperature is not None, "no policy"
+    return boltzmann_probabilities(q, temperature)
+
+
+def select(
+    q: np.ndarray, temperature: float | None, epsilon: float | None, uniform: Uniform
+) -> int:
+    """Draw an action from the policy (eq. 15 at T, or ε-greedy at ε)."""
+    if epsilon is not None:
+        return select_epsilon_greedy(q, epsilon, uniform)
+    assert temperature is not None, "no policy"
+    return select_action(q, temperature, uniform)
