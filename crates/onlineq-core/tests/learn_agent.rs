@@ -254,3 +254,85 @@ fn replay_buffer_holds_exactly_the_current_trial() {
     }
     assert_eq!(ag.updates(), 50 + 3 + 300 + 10);
 }
+
+#[test]
+fn policies_are_checked_before_anything_changes() {
+    use onlineq_core::learn::Policy;
+    let mut rng = Rng::from_seed(8);
+    for rule in [Rule::Standard, Rule::Mcql, Rule::Qlambda, Rule::Expected] {
+        for mode in MODES {
+            let mut ag = agent(rule, mode, 4);
+            ag.begin(&obs(&mut rng), Policy::EpsilonGreedy(0.2), None)
+                .unwrap();
+            ag.step(0.0, &obs(&mut rng), 0.05, None).unwrap();
+            let before = ag.clone();
+            let x = obs(&mut rng);
+            for bad in [-0.1, 1.5, f64::NAN] {
+                let e = ag
+                    .step(0.0, &x, Policy::EpsilonGreedy(bad), None)
+                    .unwrap_err();
+                assert_eq!(field_of(&e), "epsilon");
+                assert!(e.to_string().contains("[0, 1]"), "{e}");
+                let e = ag
+                    .begin(&x, Policy::EpsilonGreedy(bad), Some(1))
+                    .unwrap_err();
+                assert_eq!(field_of(&e), "epsilon");
+                let e = ag
+                    .end(0.5, Some((&x, Policy::EpsilonGreedy(bad))))
+                    .unwrap_err();
+                assert_eq!(field_of(&e), "bootstrap.epsilon");
+            }
+            // neither temperature nor epsilon: only with a forced action, never for expected
+            let e = ag.step(0.0, &x, Policy::Unknown, None).unwrap_err();
+            assert_eq!(field_of(&e), "temperature, epsilon");
+            let forced = ag.clone().step(0.0, &x, Policy::Unknown, Some(2));
+            assert_eq!(forced.is_err(), rule == Rule::Expected, "{rule}");
+            if let Err(e) = forced {
+                assert!(e.to_string().contains("expected"), "{e}");
+            }
+            let boot = ag.clone().end(0.5, Some((&x, Policy::Unknown)));
+            let needs_policy = matches!(rule, Rule::Mcql | Rule::Expected);
+            assert_eq!(boot.is_err(), needs_policy, "{rule} bootstrap");
+            assert_eq!(ag, before, "{rule} {mode}: unchanged");
+        }
+    }
+}
+
+#[test]
+fn epsilon_greedy_draws_once_per_selection_and_expected_never_draws_to_bootstrap() {
+    use onlineq_core::learn::{select_epsilon_greedy, Policy};
+    let mut rng = Rng::from_seed(9);
+    let mut ag = agent(Rule::Expected, Mode::Online, 6);
+    let r0 = ag.exploration_rng().clone();
+    let mut shadow = r0.clone();
+    let x = obs(&mut rng);
+    ag.begin(&x, Policy::EpsilonGreedy(0.0), None).unwrap();
+    ag.step(0.0, &x, Policy::EpsilonGreedy(0.5), Some(3))
+        .unwrap();
+    assert_eq!(ag.exploration_rng(), &r0, "ε = 0 and forced draw nothing");
+    let mut q = [0.0; 6];
+    let mut drawn = Vec::new();
+    for _ in 0..50 {
+        let x = obs(&mut rng);
+        ag.q_values(&x, &mut q).unwrap();
+        let want = select_epsilon_greedy(&q, 0.5, &mut shadow);
+        drawn.push(ag.step(0.0, &x, Policy::EpsilonGreedy(0.5), None).unwrap());
+        assert_eq!(drawn.last(), Some(&want));
+        assert_eq!(
+            ag.exploration_rng(),
+            &shadow,
+            "one draw per ε-greedy selection"
+        );
+    }
+    assert!(drawn.iter().any(|&a| a != drawn[0]), "exploration happened");
+    // Expected SARSA bootstraps with the expectation: no draw.
+    ag.end(0.5, Some((&x, Policy::EpsilonGreedy(0.5)))).unwrap();
+    assert_eq!(ag.exploration_rng(), &shadow);
+    // MCQ-L draws a' (one draw) under ε-greedy too.
+    let mut m = agent(Rule::Mcql, Mode::Online, 6);
+    m.begin(&x, 0.0, None).unwrap();
+    let mut s = m.exploration_rng().clone();
+    m.end(0.5, Some((&x, Policy::EpsilonGreedy(0.5)))).unwrap();
+    s.uniform();
+    assert_eq!(m.exploration_rng(), &s);
+}

@@ -83,3 +83,71 @@ fn begin_step_end_do_not_allocate() {
         }
     }
 }
+
+#[test]
+fn the_options_beyond_the_paper_do_not_allocate_either() {
+    use onlineq_core::learn::{Output, PrevQ, ReplayTargets, StepSize};
+    let mut rng = Rng::from_seed(2);
+    let xs: Vec<Vec<f64>> = (0..200)
+        .map(|_| (0..26).map(|_| rng.uniform()).collect())
+        .collect();
+    let base = AgentConfig::default();
+    let online = [
+        AgentConfig {
+            rule: Rule::Expected,
+            ..base.clone()
+        },
+        AgentConfig {
+            step_size: StepSize::Obgd,
+            rule: Rule::Standard,
+            ..base.clone()
+        },
+        AgentConfig {
+            prev_q: PrevQ::Updated,
+            rule: Rule::Qlambda,
+            ..base.clone()
+        },
+        AgentConfig {
+            architecture: Architecture::Linear,
+            output: Output::Linear,
+            bias: false,
+            eta: 0.01,
+            ..base.clone()
+        },
+    ];
+    let replay = AgentConfig {
+        mode: Mode::Replay,
+        ..base.clone()
+    };
+    let replays = [
+        AgentConfig {
+            rule: Rule::Expected,
+            ..replay.clone()
+        },
+        AgentConfig {
+            momentum: 0.5,
+            ..replay.clone()
+        },
+        AgentConfig {
+            replay_targets: ReplayTargets::Frozen,
+            ..replay.clone()
+        },
+    ];
+    for cfg in online.into_iter().chain(replays) {
+        let what = format!("{cfg:?}");
+        let mut agent = Agent::new(cfg, 3).unwrap();
+        let before = allocations();
+        for trial in 0..3 {
+            let p = Policy::EpsilonGreedy(0.1);
+            agent.begin(&xs[0], p, None).unwrap();
+            for x in &xs[1..] {
+                agent.step(0.0, x, p, None).unwrap();
+            }
+            agent
+                .end(0.5, (trial == 2).then_some((&xs[7][..], p)))
+                .unwrap();
+        }
+        let n = allocations() - before;
+        assert_eq!(n, 0, "{what}: {n} allocations");
+    }
+}

@@ -1,15 +1,25 @@
 //! The batched, dispatched forward pass gives exactly the bits of the unit-by-unit path
-//! (`QNet::value`), for the paper's shape (26 inputs: the fixed-length loop) and others.
+//! (`QNet::value`) and of the gradient pass, for the paper's shape (26 inputs: the fixed-length
+//! loop) and others, and for every architecture, output unit and bias setting.
 
-use onlineq_core::learn::{Architecture, QNet};
+use onlineq_core::learn::{Architecture, Output, QNet};
 use onlineq_core::rng::Rng;
 
 #[test]
 fn forward_equals_value_bit_for_bit() {
     let mut rng = Rng::from_seed(9);
     for (i, h, a) in [(26, 3, 6), (26, 5, 4), (7, 3, 6), (30, 2, 3)] {
-        for arch in [Architecture::Separate, Architecture::Shared] {
-            let mut net = QNet::new(arch, i, h, a);
+        let kinds = [
+            (Architecture::Separate, Output::Sigmoid, true),
+            (Architecture::Shared, Output::Sigmoid, true),
+            (Architecture::Separate, Output::Linear, false),
+            (Architecture::Shared, Output::Linear, true),
+            (Architecture::Shared, Output::Sigmoid, false),
+            (Architecture::Linear, Output::Sigmoid, true),
+            (Architecture::Linear, Output::Linear, false),
+        ];
+        for (arch, output, bias) in kinds {
+            let mut net = QNet::with_units(arch, output, bias, i, h, a);
             net.init_uniform(&mut rng, 2.0);
             let mut q = vec![0.0; a];
             for _ in 0..200 {

@@ -1,8 +1,11 @@
-//! Identities between the rules: §6.3 (all three rules coincide under purely greedy actions, on-line
-//! and in replay), MCQ-L with λ = 0 is one-step SARSA, and standard Q-learning's trace equals the
-//! eq. 5 sum restarted at every non-greedy action.
+//! Identities between the rules: §6.3 (all the rules coincide under purely greedy actions, on-line
+//! and in replay; Expected SARSA too when its π is greedy, T = 0 or ε = 0), MCQ-L with λ = 0 is
+//! one-step SARSA, and standard Q-learning's trace equals the eq. 5 sum restarted at every
+//! non-greedy action.
 
-use onlineq_core::learn::{greedy_action, Agent, AgentConfig, Architecture, Mode, QNet, Rule};
+use onlineq_core::learn::{
+    greedy_action, Agent, AgentConfig, Architecture, Mode, Policy, QNet, Rule,
+};
 use onlineq_core::rng::Rng;
 
 const N_IN: usize = 4;
@@ -52,16 +55,21 @@ fn greedy_of(agent: &mut Agent, x: &[f64]) -> usize {
 /// Runs `agents` side by side through the script, forcing the greedy action of the first agent
 /// at every step, and checks that it is greedy for all of them.
 fn run_greedy(agents: &mut [Agent], s: &Script) {
+    run_greedy_with(agents, s, Policy::Boltzmann(0.05));
+}
+
+/// [`run_greedy`] with the selections' policy `policy` (the expected rule's π).
+fn run_greedy_with(agents: &mut [Agent], s: &Script, policy: Policy) {
     for (obs, rewards) in &s.trials {
         let a = greedy_of(&mut agents[0], &obs[0]);
         for ag in agents.iter_mut() {
-            ag.begin(&obs[0], 0.05, Some(a)).unwrap();
+            ag.begin(&obs[0], policy, Some(a)).unwrap();
             assert!(ag.last_greedy());
         }
         for t in 1..obs.len() {
             let a = greedy_of(&mut agents[0], &obs[t]);
             for ag in agents.iter_mut() {
-                ag.step(rewards[t - 1], &obs[t], 0.05, Some(a)).unwrap();
+                ag.step(rewards[t - 1], &obs[t], policy, Some(a)).unwrap();
                 assert!(ag.last_greedy(), "premise: a_t greedy for every rule");
             }
         }
@@ -115,6 +123,40 @@ fn section_6_3_rules_coincide_under_greedy_actions_in_replay() {
         let d = max_rel_diff(p[0], p[1]);
         assert!(d < 1e-12, "{arch}: mcql vs standard rel diff {d}");
     }
+}
+
+#[test]
+fn section_6_3_extends_to_expected_sarsa_when_pi_is_greedy() {
+    // T = 0 or ε = 0: π is one-hot on the greedy action, so V_t = Σ π Q = max_a Q = Q_t exactly.
+    let rules = [Rule::Mcql, Rule::Standard, Rule::Expected];
+    for mode in [Mode::Online, Mode::Replay] {
+        for policy in [Policy::Boltzmann(0.0), Policy::EpsilonGreedy(0.0)] {
+            for arch in [Architecture::Separate, Architecture::Shared] {
+                let s = script(5, 6, 12);
+                let mut agents: Vec<Agent> = rules
+                    .iter()
+                    .map(|&r| Agent::new(config(r, mode, arch, 0.7), 9).unwrap())
+                    .collect();
+                run_greedy_with(&mut agents, &s, policy);
+                let p: Vec<&[f64]> = agents.iter().map(|a| a.net().params()).collect();
+                // Σ π Q with one-hot π is Q of the action taken: bit-identical to MCQ-L.
+                assert_eq!(p[0], p[2], "{mode} {policy:?} {arch}: mcql vs expected");
+                if mode == Mode::Online {
+                    // (in replay, max_a Q with the replay's weights may leave the stored greedy
+                    // action; the premise of the replay identity above)
+                    assert_eq!(p[1], p[2], "{policy:?} {arch}: standard vs expected");
+                }
+            }
+        }
+    }
+    // ... and with a soft π the expectation differs from the greedy value (the check can fail).
+    let s = script(5, 6, 12);
+    let mut soft: Vec<Agent> = [Rule::Mcql, Rule::Expected]
+        .iter()
+        .map(|&r| Agent::new(config(r, Mode::Online, Architecture::Separate, 0.7), 9).unwrap())
+        .collect();
+    run_greedy_with(&mut soft, &s, Policy::EpsilonGreedy(0.3));
+    assert!(max_rel_diff(soft[0].net().params(), soft[1].net().params()) > 1e-6);
 }
 
 #[test]

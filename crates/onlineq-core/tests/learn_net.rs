@@ -2,7 +2,7 @@
 //! back-propagated gradient (Appendix A eqs. 18–19) against central finite differences
 //! (relative tolerance 1e-6).
 
-use onlineq_core::learn::{Architecture, QNet};
+use onlineq_core::learn::{Architecture, Output, QNet};
 use onlineq_core::rng::Rng;
 
 fn sig(s: f64) -> f64 {
@@ -62,14 +62,81 @@ fn forward_matches_the_closed_form_of_eqs_16_17() {
     }
 }
 
+/// Every kind of network: the three architectures × both output units × with and without biases.
+fn kinds() -> Vec<(Architecture, Output, bool)> {
+    let mut out = Vec::new();
+    for arch in [
+        Architecture::Separate,
+        Architecture::Shared,
+        Architecture::Linear,
+    ] {
+        for output in [Output::Sigmoid, Output::Linear] {
+            for bias in [true, false] {
+                out.push((arch, output, bias));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn linear_networks_match_their_closed_form() {
+    // Q_a(x) = f_o(b_out[a] + Σ_i w_out[a,i] x_i), layout w_out (A, I) then b_out (A).
+    let mut rng = Rng::from_seed(4);
+    let (i_n, a_n) = (5, 3);
+    for (output, bias) in [
+        (Output::Sigmoid, true),
+        (Output::Linear, true),
+        (Output::Linear, false),
+    ] {
+        let mut net = QNet::with_units(Architecture::Linear, output, bias, i_n, 7, a_n);
+        assert_eq!(net.n_params(), a_n * (i_n + usize::from(bias)));
+        net.init_uniform(&mut rng, 2.0);
+        let x: Vec<f64> = (0..i_n).map(|_| rng.range(-1.0, 1.0)).collect();
+        let mut q = vec![0.0; a_n];
+        net.forward(&x, &mut q);
+        let p = net.params();
+        for a in 0..a_n {
+            let mut s = if bias { p[a_n * i_n + a] } else { 0.0 };
+            for i in 0..i_n {
+                s += p[a * i_n + i] * x[i];
+            }
+            let want = if output == Output::Sigmoid { sig(s) } else { s };
+            assert!((q[a] - want).abs() < 1e-14, "{output} bias={bias} a={a}");
+        }
+    }
+}
+
+#[test]
+fn one_hot_inputs_on_a_bias_free_linear_net_read_a_table() {
+    // With one-hot x = e_s, Q(x, a) = w_out[a, s]: the network is exactly a lookup table.
+    let mut rng = Rng::from_seed(6);
+    let (i_n, a_n) = (4, 3);
+    let mut net = QNet::with_units(Architecture::Linear, Output::Linear, false, i_n, 1, a_n);
+    net.init_uniform(&mut rng, 3.0);
+    let mut q = vec![0.0; a_n];
+    let mut g = vec![0.0; net.support_len()];
+    for s in 0..i_n {
+        let mut x = vec![0.0; i_n];
+        x[s] = 1.0;
+        net.forward(&x, &mut q);
+        for a in 0..a_n {
+            assert_eq!(q[a], net.params()[a * i_n + s]);
+            net.value_and_gradient_compact(&x, a, &mut g);
+            assert_eq!(g, x, "∇Q is the indicator of the table entry");
+        }
+    }
+}
+
 #[test]
 fn gradient_matches_central_finite_differences() {
     let h = 1e-3;
     let mut rng = Rng::from_seed(17);
-    for arch in [Architecture::Separate, Architecture::Shared] {
+    for (arch, output, bias) in kinds() {
         for &dims in &[(1, 1, 2), (4, 3, 3), (26, 3, 6)] {
-            for _rep in 0..5 {
-                let net = random_net(arch, dims, &mut rng);
+            for _rep in 0..3 {
+                let mut net = QNet::with_units(arch, output, bias, dims.0, dims.1, dims.2);
+                net.init_uniform(&mut rng, 2.0);
                 let x: Vec<f64> = (0..dims.0).map(|_| rng.range(-1.5, 1.5)).collect();
                 let mut g = vec![0.0; net.n_params()];
                 for a in 0..dims.2 {
@@ -88,23 +155,27 @@ fn gradient_matches_central_finite_differences() {
                         probe.params_mut()[j] = p0;
                         if v.iter().all(|&vi| vi == v[0]) {
                             // Q_a does not depend on this parameter at all (eq. 14).
-                            assert_eq!(g[j], 0.0, "{arch} {dims:?} a={a} j={j}");
+                            assert_eq!(g[j], 0.0, "{arch} {output} {dims:?} a={a} j={j}");
                         } else {
                             nonzero += 1;
                             let tol = 1e-6 * g[j].abs().max(fd.abs()) + 1e-12;
                             assert!(
                                 (g[j] - fd).abs() <= tol,
-                                "{arch} {dims:?} a={a} j={j}: analytic {} vs fd {fd}",
+                                "{arch} {output} {dims:?} a={a} j={j}: analytic {} vs fd {fd}",
                                 g[j]
                             );
                         }
                     }
-                    // Q_a depends on one hidden layer (I+1)·H, its H output weights and bias.
-                    assert_eq!(
-                        nonzero,
-                        (dims.0 + 1) * dims.1 + dims.1 + 1,
-                        "{arch} {dims:?}"
-                    );
+                    // Q_a depends on one hidden layer (I+b)·H, its H output weights and bias b;
+                    // a linear net's Q_a on its row of I weights and its bias.
+                    let b = usize::from(bias);
+                    let want = if arch == Architecture::Linear {
+                        dims.0 + b
+                    } else {
+                        (dims.0 + b) * dims.1 + dims.1 + b
+                    };
+                    assert_eq!(nonzero, want, "{arch} {output} bias={bias} {dims:?}");
+                    assert_eq!(net.support_len(), want);
                 }
             }
         }

@@ -1,96 +1,12 @@
 //! Single transitions of every rule worked out by hand from the equations, on a 1-input,
-//! 1-hidden, 2-action net (separate networks) whose Q and ∇Q are written out in closed form here.
-//!
-//! Flat layout (see `QNet`): p[a] = w_hidden[a,0,0], p[2+a] = b_hidden[a,0], p[4+a] = w_out[a,0],
-//! p[6+a] = b_out[a].
+//! 1-hidden, 2-action net (separate networks) whose Q and ∇Q are written out in closed form
+//! (`common/mod.rs`).
 
-use onlineq_core::learn::{Agent, AgentConfig, Architecture, Mode, Rule};
+use onlineq_core::learn::{Mode, Rule};
 
-const ETA: f64 = 0.7;
-const LAM: f64 = 0.6;
-const GAMMA: f64 = 0.9;
-const P0: [f64; 8] = [0.8, -1.3, 0.2, 0.4, 1.5, -0.9, -0.3, 0.6];
+mod common;
 
-fn sig(s: f64) -> f64 {
-    1.0 / (1.0 + (-s).exp())
-}
-
-/// Q(x, a) of the tiny net (eqs. 16–17).
-fn q(p: &[f64; 8], x: f64, a: usize) -> f64 {
-    sig(p[6 + a] + p[4 + a] * sig(p[2 + a] + p[a] * x))
-}
-
-fn max_q(p: &[f64; 8], x: f64) -> f64 {
-    q(p, x, 0).max(q(p, x, 1))
-}
-
-fn greedy(p: &[f64; 8], x: f64) -> usize {
-    usize::from(q(p, x, 1) > q(p, x, 0))
-}
-
-/// ∇_w Q(x, a) by eqs. 18–19.
-fn grad(p: &[f64; 8], x: f64, a: usize) -> [f64; 8] {
-    let o = sig(p[2 + a] + p[a] * x);
-    let qa = sig(p[6 + a] + p[4 + a] * o);
-    let d = qa * (1.0 - qa);
-    let dh = d * p[4 + a] * o * (1.0 - o);
-    let mut g = [0.0; 8];
-    g[a] = dh * x;
-    g[2 + a] = dh;
-    g[4 + a] = d * o;
-    g[6 + a] = d;
-    g
-}
-
-fn axpy(w: &mut [f64; 8], c: f64, e: &[f64; 8]) {
-    for j in 0..8 {
-        w[j] += c * e[j];
-    }
-}
-
-fn scaled_sum(a: f64, x: &[f64; 8], b: f64, y: &[f64; 8]) -> [f64; 8] {
-    let mut out = [0.0; 8];
-    for j in 0..8 {
-        out[j] = a * x[j] + b * y[j];
-    }
-    out
-}
-
-fn tiny_agent(rule: Rule, mode: Mode) -> Agent {
-    let cfg = AgentConfig {
-        rule,
-        mode,
-        architecture: Architecture::Separate,
-        eta: ETA,
-        lam: LAM,
-        gamma: GAMMA,
-        n_inputs: 1,
-        n_hidden: 1,
-        n_actions: 2,
-        init_range: 0.1,
-        ..AgentConfig::default()
-    };
-    let mut agent = Agent::new(cfg, 1).unwrap();
-    agent.set_params(&P0).unwrap();
-    agent
-}
-
-fn assert_close(got: &[f64], want: &[f64], what: &str) {
-    assert_eq!(got.len(), want.len(), "{what}: length");
-    for j in 0..got.len() {
-        assert!(
-            (got[j] - want[j]).abs() <= 1e-13,
-            "{what}[{j}]: got {} want {}",
-            got[j],
-            want[j]
-        );
-    }
-}
-
-// A scripted trial: states, forced actions, payoffs (r_t follows x_t; the last is the final payoff).
-const XS: [f64; 3] = [0.5, -1.0, 1.7];
-const AS: [usize; 3] = [0, 1, 0];
-const RS: [f64; 3] = [0.2, -0.1, 0.9];
+use common::*;
 
 #[test]
 fn script_has_greedy_and_non_greedy_actions() {
