@@ -132,3 +132,123 @@ def test_bad_agent_files_are_refused(tmp_path):
     assert onlineq.Agent.load(other_arch).weights["w_hidden"].shape == (6, 5, 26)
     with pytest.raises(ValueError, match="shape"):
         onlineq.Agent(seed=1).set_weights(onlineq.Agent.load(other_arch).weights)
+
+
+def test_names_are_case_insensitive():
+    a = onlineq.Agent(rule="MCQL", mode="Online", architecture="SEPARATE", seed=1)
+    b = onlineq.Agent(rule="mcql", mode="online", architecture="separate", seed=1)
+    assert a.config == b.config
+    c = onlineq.Agent(rule="Expected", output="LINEAR", step_size="ObGD", prev_q="Updated")
+    assert (c.config["rule"], c.config["output"], c.config["step_size"]) == (
+        "expected",
+        "linear",
+        "obgd",
+    )
+
+
+@pytest.mark.parametrize(
+    ("kw", "field"),
+    [
+        ({"rule": "sarsa"}, "rule"),
+        ({"output": "tanh"}, "output"),
+        ({"step_size": "adam"}, "step_size"),
+        ({"prev_q": "latest"}, "prev_q"),
+        ({"mode": "replay", "replay_targets": "stale"}, "replay_targets"),
+        ({"architecture": "deep"}, "architecture"),
+        ({"mode": "replay", "momentum": 1.0}, "momentum"),
+        ({"mode": "replay", "momentum": -0.1}, "momentum"),
+        ({"momentum": 0.5}, "momentum"),  # on-line
+        ({"kappa": 0.0}, "kappa"),
+        ({"kappa": -1.0}, "kappa"),
+        ({"step_size": "obgd", "rule": "qlambda"}, "step_size"),
+        ({"step_size": "obgd", "mode": "replay"}, "step_size"),
+        ({"replay_targets": "frozen"}, "replay_targets"),  # on-line
+        ({"prev_q": "updated", "mode": "replay"}, "prev_q"),
+        ({"bias": "yes"}, "bias"),
+        ({"init_range": -0.1}, "init_range"),
+    ],
+)
+def test_bad_learner_options_name_the_field(kw, field):
+    with pytest.raises(ValueError, match=field):
+        onlineq.Agent(**kw)
+    # TrainConfig gives the same error for the same field
+    if field != "init_range":
+        with pytest.raises(ValueError, match=field):
+            onlineq.TrainConfig(**kw)
+
+
+@pytest.mark.parametrize("rule", ["standard", "mcql", "qlambda", "expected"])
+def test_bad_policies_raise_and_leave_the_agent_unchanged(rule):
+    ag = onlineq.Agent(rule=rule, seed=2)
+    ag.begin(obs(0), epsilon=0.2)
+    ag.step(0.0, obs(1), temperature=0.1)
+    before = snapshot(ag)
+    cases = [
+        (lambda: ag.step(0.0, obs(2), epsilon=1.5), "epsilon"),
+        (lambda: ag.step(0.0, obs(2), epsilon=-0.01), "epsilon"),
+        (lambda: ag.step(0.0, obs(2), epsilon=float("nan")), "epsilon"),
+        (lambda: ag.step(0.0, obs(2), temperature=0.1, epsilon=0.1), "temperature, epsilon"),
+        (lambda: ag.step(0.0, obs(2)), "temperature, epsilon"),  # neither, not forced
+        (lambda: ag.begin(obs(2), 0.1, epsilon=0.2), "temperature, epsilon"),
+        (lambda: ag.end(0.5, obs(2), epsilon=2.0), "epsilon"),
+        (lambda: ag.step(0.0, obs(2), epsilon="0.1"), "epsilon"),
+    ]
+    if rule == "expected":  # π needs a policy, even for a forced action
+        cases.append((lambda: ag.step(0.0, obs(2), action=1), "expected"))
+    if rule in ("mcql", "expected"):  # their bootstrap needs the policy
+        cases.append((lambda: ag.end(0.5, obs(2)), "bootstrap.temperature"))
+    for call, field in cases:
+        with pytest.raises(ValueError, match=field):
+            call()
+        assert same(before, snapshot(ag)), field
+    # a forced action needs no policy for the rules that do not use π
+    if rule != "expected":
+        assert ag.step(0.0, obs(3), action=4) == 4
+
+
+def test_positional_temperature_calls_still_work():
+    a, b = onlineq.Agent(seed=4), onlineq.Agent(seed=4)
+    a.begin(obs(0), 0.3)
+    b.begin(obs(0), temperature=0.3)
+    assert [a.step(0.0, obs(k), 0.3) for k in range(1, 9)] == [
+        b.step(0.0, obs(k), temperature=0.3) for k in range(1, 9)
+    ]
+    a.end(0.5, obs(9), 0.3)
+    b.end(0.5, bootstrap_obs=obs(9), temperature=0.3)
+    for k, w in a.weights.items():
+        np.testing.assert_array_equal(w, b.weights[k])
+
+
+@pytest.mark.parametrize(
+    ("kw", "shapes"),
+    [
+        ({"architecture": "linear"}, {"w_out": (6, 26), "b_out": (6,)}),
+        ({"architecture": "linear", "bias": False}, {"w_out": (6, 26)}),
+        ({"bias": False}, {"w_hidden": (6, 3, 26), "w_out": (6, 3)}),
+        (
+            {"architecture": "shared", "bias": False, "n_hidden": 4},
+            {"w_hidden": (4, 26), "w_out": (6, 4)},
+        ),
+    ],
+)
+def test_weight_layouts_of_the_other_networks(kw, shapes, tmp_path):
+    ag = onlineq.Agent(seed=1, **kw)
+    assert {k: v.shape for k, v in ag.weights.items()} == shapes
+    doubled = {k: 2 * v for k, v in ag.weights.items()}
+    ag.set_weights(doubled)
+    for k in shapes:
+        np.testing.assert_array_equal(ag.weights[k], doubled[k])
+    with pytest.raises(ValueError, match="unknown keys"):
+        ag.set_weights({**doubled, "b_extra": np.zeros(6)})
+    back = onlineq.Agent.load(ag.save(tmp_path / "a.npz"))
+    assert back.config == ag.config
+
+
+def test_zero_init_range_and_a_linear_output_give_q_zero_then_unbounded_values():
+    ag = onlineq.Agent(architecture="linear", output="linear", bias=False, init_range=0.0, eta=1.0)
+    x = np.zeros(26)
+    x[3] = 1.0
+    np.testing.assert_array_equal(ag.q_values(x), np.zeros(6))
+    ag.begin(x, action=2)
+    ag.end(-5.0)  # a one-hot table entry moves by η (r − Q) = −5: below the sigmoid's range
+    assert ag.q_values(x)[2] == -5.0
