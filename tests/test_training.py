@@ -140,3 +140,80 @@ def test_rust_panic_is_a_python_exception():
         _core._panic("boom")
     # the interpreter is still alive and the extension still works
     assert onlineq.train(onlineq.TrainConfig(trials=2, world={"max_steps": 5})).trials == 2
+
+
+def test_epsilon_exploration_follows_its_schedule(tiny_train):
+    cfg = tiny_train(exploration="epsilon", epsilon_start=0.5, epsilon_end=0.05, epsilon_trials=20)
+    res = onlineq.train(cfg)
+    # the log's exploration column holds ε under ε-greedy exploration
+    np.testing.assert_allclose(res.temperature, [cfg.epsilon(k) for k in range(30)])
+    assert res.temperature[0] == 0.5 and res.temperature[-1] == 0.05
+    assert cfg.exploration_value(3) == cfg.epsilon(3) != cfg.temperature(3)
+    # and it is not the Boltzmann run of the same seed
+    boltz = onlineq.train(tiny_train())
+    assert not np.array_equal(res.steps, boltz.steps)
+
+
+@pytest.mark.parametrize(
+    "kw",
+    [
+        {"rule": "expected"},
+        {"rule": "expected", "mode": "replay", "momentum": 0.5, "replay_targets": "frozen"},
+        {"rule": "standard", "step_size": "obgd", "kappa": 1.5, "exploration": "epsilon"},
+        {"rule": "qlambda", "prev_q": "updated", "bootstrap_timeout": True},
+        {"architecture": "linear", "output": "linear", "bias": False, "init_range": 0.0},
+    ],
+)
+def test_training_runs_with_the_options_beyond_the_paper(tiny_train, kw):
+    a = onlineq.train(tiny_train(**kw))
+    b = onlineq.train(tiny_train(**kw))
+    np.testing.assert_array_equal(res_bits(a), res_bits(b))
+    np.testing.assert_array_equal(a.updates, a.steps)
+    assert all(np.all(np.isfinite(w)) for w in a.weights.values())
+    assert a.agent.config == {
+        **a.agent.config,
+        **{k: v for k, v in kw.items() if k in a.agent.config},
+    }
+    default = onlineq.train(tiny_train())
+    assert not np.array_equal(res_bits(a), res_bits(default)), "the option changed nothing"
+
+
+def res_bits(res):
+    return np.concatenate([res.payoff, *(w.ravel() for w in res.weights.values())])
+
+
+@pytest.mark.parametrize(
+    ("kw", "field"),
+    [
+        ({"exploration": "softmax"}, "exploration"),
+        ({"epsilon_start": 1.5}, "epsilon_start"),
+        ({"epsilon_end": -0.1}, "epsilon_end"),
+        ({"epsilon_trials": -1}, "epsilon_trials"),
+        ({"kappa": 0.0}, "kappa"),
+        ({"momentum": 1.0, "mode": "replay"}, "momentum"),
+        ({"output": "relu"}, "output"),
+        ({"bias": "no"}, "bias"),
+    ],
+)
+def test_bad_option_values_are_rejected_with_the_field_named(kw, field):
+    with pytest.raises(ValueError, match=field):
+        onlineq.TrainConfig(**kw)
+
+
+def test_option_names_are_normalised():
+    cfg = onlineq.TrainConfig(rule="Expected", exploration="EPSILON", step_size="OBGD")
+    assert (cfg.rule, cfg.exploration, cfg.step_size) == ("expected", "epsilon", "obgd")
+
+
+def test_rust_validates_the_options_too():
+    from onlineq import _core
+
+    for text, field in [
+        ('{"epsilon_start": 2.0, "trials": 1}', "epsilon_start"),
+        ('{"momentum": 0.5, "trials": 1}', "agent.momentum"),
+        ('{"step_size": "obgd", "rule": "qlambda", "trials": 1}', "agent.step_size"),
+        ('{"kappa": -1.0, "trials": 1}', "agent.kappa"),
+        ('{"mode": "replay", "prev_q": "updated", "trials": 1}', "agent.prev_q"),
+    ]:
+        with pytest.raises(ValueError, match=field):
+            _core.train(text)

@@ -38,7 +38,7 @@ class TrainResult:
     updates: np.ndarray
     """Weight updates applied in each trial (uint32)."""
     temperature: np.ndarray
-    """Boltzmann temperature of each trial (float64)."""
+    """Exploration parameter of each trial (float64): T (Boltzmann), or ε (ε-greedy)."""
     agent: Agent
     wall_time: float
     """Seconds spent in `train`."""

@@ -1,11 +1,14 @@
 //! Benchmarks of the learners on the paper's network size (6 separate nets of 26-3-1, §5.2):
 //! forward pass, gradient (Appendix A), one on-line step per rule (Figs. 1–2) and one replayed
-//! pair (eqs. 6–7, a 100-step trial replayed, reported per pair).
+//! pair (eqs. 6–7, a 100-step trial replayed, reported per pair); and the options beyond the
+//! paper (`options/...`: Expected SARSA, ObGD, ε-greedy, prev_q, momentum, frozen targets).
 
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
-use onlineq_core::learn::{Agent, AgentConfig, Architecture, Mode, QNet, Rule};
+use onlineq_core::learn::{
+    Agent, AgentConfig, Architecture, Mode, Policy, PrevQ, QNet, ReplayTargets, Rule, StepSize,
+};
 use onlineq_core::rng::Rng;
 
 const N_OBS: usize = 64;
@@ -92,5 +95,109 @@ fn bench_replay_pair(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_net, bench_online_step, bench_replay_pair);
+fn bench_options(c: &mut Criterion) {
+    const STEPS: usize = 100;
+    let obs = observations(26);
+    let base = AgentConfig::default();
+    let online = [
+        (
+            "expected",
+            AgentConfig {
+                rule: Rule::Expected,
+                ..base.clone()
+            },
+        ),
+        (
+            "obgd-standard",
+            AgentConfig {
+                rule: Rule::Standard,
+                step_size: StepSize::Obgd,
+                ..base.clone()
+            },
+        ),
+        (
+            "prev-q-updated-qlambda",
+            AgentConfig {
+                rule: Rule::Qlambda,
+                prev_q: PrevQ::Updated,
+                ..base.clone()
+            },
+        ),
+    ];
+    for (name, cfg) in online {
+        let mut a = Agent::new(cfg, 7).expect("valid config");
+        a.begin(&obs[0], 0.05, None).expect("begin");
+        let mut k = 0;
+        c.bench_function(&format!("options/online-step/{name}"), |b| {
+            b.iter(|| {
+                k = (k + 1) % N_OBS;
+                black_box(a.step(0.0, black_box(&obs[k]), 0.05, None).expect("step"))
+            })
+        });
+    }
+    let mut a = agent(Rule::Mcql, Mode::Online);
+    let eps = Policy::EpsilonGreedy(0.1);
+    a.begin(&obs[0], eps, None).expect("begin");
+    let mut k = 0;
+    c.bench_function("options/online-step/mcql-epsilon", |b| {
+        b.iter(|| {
+            k = (k + 1) % N_OBS;
+            black_box(a.step(0.0, black_box(&obs[k]), eps, None).expect("step"))
+        })
+    });
+    let replay = AgentConfig {
+        mode: Mode::Replay,
+        ..base
+    };
+    let mut group = c.benchmark_group("options/replay");
+    group.throughput(Throughput::Elements(STEPS as u64));
+    for (name, cfg) in [
+        (
+            "momentum",
+            AgentConfig {
+                momentum: 0.5,
+                ..replay.clone()
+            },
+        ),
+        (
+            "frozen",
+            AgentConfig {
+                replay_targets: ReplayTargets::Frozen,
+                ..replay.clone()
+            },
+        ),
+        (
+            "expected",
+            AgentConfig {
+                rule: Rule::Expected,
+                ..replay.clone()
+            },
+        ),
+    ] {
+        let mut filled = Agent::new(cfg, 7).expect("valid config");
+        filled.begin(&obs[0], 0.05, None).expect("begin");
+        for t in 1..STEPS {
+            filled.step(0.0, &obs[t % N_OBS], 0.05, None).expect("step");
+        }
+        group.bench_function(format!("pair/{name}"), |b| {
+            b.iter_batched(
+                || filled.clone(),
+                |mut a| {
+                    a.end(black_box(0.7), None).expect("end");
+                    a
+                },
+                BatchSize::SmallInput,
+            )
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    bench_net,
+    bench_online_step,
+    bench_replay_pair,
+    bench_options
+);
 criterion_main!(benches);

@@ -7,7 +7,7 @@
 //! |---------------|------------------------------------------------------------|
 //! | `"rooms"`     | the training rooms, start poses and goals (room k uses [`derive_index`]) |
 //! | `"weights"`   | the initial network weights                                |
-//! | `"exploration"` | the Boltzmann action choices (eq. 15)                    |
+//! | `"exploration"` | the action choices (Boltzmann, eq. 15, or ε-greedy)     |
 //! | `"test-rooms"`| the rooms of an evaluation (never the training rooms)      |
 //!
 //! The algorithms are fixed here (not taken from a crate) so that the same seed gives the same bits on
