@@ -335,26 +335,35 @@ impl Agent {
 
     /// The policy of a selection: its parameter in range, and known unless the action is forced
     /// and the rule does not need π.
+    #[inline(always)]
     fn check_policy(&self, policy: Policy, action: Option<usize>) -> Result<()> {
-        policy.validate("")?;
-        if policy != Policy::Unknown {
-            return Ok(());
+        match policy {
+            Policy::Boltzmann(t) if t >= 0.0 => Ok(()),
+            Policy::EpsilonGreedy(e) if (0.0..=1.0).contains(&e) => Ok(()),
+            Policy::Unknown if action.is_some() && self.cfg.rule != Rule::Expected => Ok(()),
+            _ => Err(self.policy_error(policy, action)),
         }
-        if action.is_none() {
-            return Err(Error::argument(
+    }
+
+    /// The error of a policy [`Agent::check_policy`] refuses (kept out of the hot path).
+    #[cold]
+    #[inline(never)]
+    fn policy_error(&self, policy: Policy, action: Option<usize>) -> Error {
+        match (policy, action) {
+            (Policy::Unknown, None) => Error::argument(
                 "temperature, epsilon",
                 "none",
                 "give a temperature (Boltzmann, eq. 15) or an epsilon (ε-greedy) to draw the action from, or force the action",
-            ));
-        }
-        if self.cfg.rule == Rule::Expected {
-            return Err(Error::argument(
+            ),
+            (Policy::Unknown, Some(_)) => Error::argument(
                 "temperature, epsilon",
                 "none",
                 "rule 'expected' needs the probabilities π(·|x_t) of the policy a forced action stands for: give a temperature or an epsilon",
-            ));
+            ),
+            _ => policy
+                .validate("")
+                .expect_err("a policy out of range"),
         }
-        Ok(())
     }
 
     fn check_in_trial(&self, call: &str) -> Result<()> {

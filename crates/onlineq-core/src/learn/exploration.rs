@@ -48,19 +48,32 @@ impl Policy {
 
     /// Checks the parameter: T ≥ 0 and not NaN (`{prefix}temperature`), ε in [0, 1]
     /// (`{prefix}epsilon`).
+    #[inline]
     pub fn validate(&self, prefix: &str) -> Result<()> {
         match *self {
-            Policy::Boltzmann(t) if t.is_nan() || t < 0.0 => Err(Error::argument(
-                &format!("{prefix}temperature"),
-                t,
-                "must be >= 0 and not NaN (0 = greedy)",
-            )),
-            Policy::EpsilonGreedy(e) if !(0.0..=1.0).contains(&e) => Err(Error::argument(
+            Policy::Boltzmann(t) if t >= 0.0 => Ok(()),
+            Policy::EpsilonGreedy(e) if (0.0..=1.0).contains(&e) => Ok(()),
+            Policy::Unknown => Ok(()),
+            _ => Err(self.range_error(prefix)),
+        }
+    }
+
+    /// The error of an out-of-range parameter (kept out of the hot path).
+    #[cold]
+    #[inline(never)]
+    fn range_error(&self, prefix: &str) -> Error {
+        match *self {
+            Policy::EpsilonGreedy(e) => Error::argument(
                 &format!("{prefix}epsilon"),
                 e,
                 "must be in [0, 1] (0 = greedy)",
-            )),
-            _ => Ok(()),
+            ),
+            Policy::Boltzmann(t) => Error::argument(
+                &format!("{prefix}temperature"),
+                t,
+                "must be >= 0 and not NaN (0 = greedy)",
+            ),
+            Policy::Unknown => unreachable!("an unknown policy has no parameter"),
         }
     }
 
@@ -69,6 +82,7 @@ impl Policy {
     ///
     /// # Panics
     /// For [`Policy::Unknown`] (the agent rejects it first), or as [`select_action`].
+    #[inline]
     pub fn select(&self, q: &[f64], rng: &mut Rng, scratch: &mut [f64]) -> usize {
         match *self {
             Policy::Boltzmann(t) => select_action(q, t, rng, scratch),
@@ -156,6 +170,12 @@ pub fn greedy_action(q: &[f64]) -> usize {
 /// # References
 /// eq. 15.
 pub fn boltzmann_probabilities(q: &[f64], temperature: f64, out: &mut [f64]) {
+    boltzmann_into(q, temperature, out);
+}
+
+/// The body of [`boltzmann_probabilities`], inlined into [`select_action`].
+#[inline(always)]
+fn boltzmann_into(q: &[f64], temperature: f64, out: &mut [f64]) {
     assert_eq!(
         q.len(),
         out.len(),
@@ -195,7 +215,7 @@ pub fn select_action(q: &[f64], temperature: f64, rng: &mut Rng, scratch: &mut [
         assert_eq!(q.len(), scratch.len(), "select_action: length mismatch");
         return greedy_action(q);
     }
-    boltzmann_probabilities(q, temperature, scratch);
+    boltzmann_into(q, temperature, scratch);
     let u = rng.uniform();
     let mut cum = 0.0;
     let mut last_positive = None;

@@ -209,6 +209,9 @@ pub struct QNet {
     off_bh: usize,
     off_wo: usize,
     off_bo: usize,
+    /// Length of a row of `w_out` (H, or I for `Linear`) and of a compact gradient.
+    row: usize,
+    support_len: usize,
     /// The paper's kind of network (hidden layer, biases, sigmoid output, at most
     /// [`FAST_HIDDEN`] hidden units): [`QNet::forward`] takes the batched, dispatched path.
     batched: bool,
@@ -277,6 +280,8 @@ impl QNet {
             off_bh,
             off_wo,
             off_bo,
+            row,
+            support_len: h * n_inputs + b * h + row + b,
             batched: arch != Architecture::Linear
                 && bias
                 && output == Output::Sigmoid
@@ -396,14 +401,23 @@ impl QNet {
     /// Activation o_h = f(σ_h) of hidden unit `h` of hidden layer `k` (eqs. 16–17).
     #[inline(always)]
     fn hidden_unit(&self, k: usize, h: usize, x: &[f64]) -> f64 {
+        if self.bias {
+            self.unit::<true>(k, h, x)
+        } else {
+            self.unit::<false>(k, h, x)
+        }
+    }
+
+    /// [`QNet::hidden_unit`] with (`BIAS`) or without a bias.
+    #[inline(always)]
+    fn unit<const BIAS: bool>(&self, k: usize, h: usize, x: &[f64]) -> f64 {
         let row = (k * self.n_hidden + h) * self.n_inputs;
         let w = &self.params[row..row + self.n_inputs];
-        let b = if self.bias {
-            self.params[self.off_bh + k * self.n_hidden + h]
+        if BIAS {
+            sigmoid(self.params[self.off_bh + k * self.n_hidden + h] + dot(w, x))
         } else {
-            0.0
-        };
-        sigmoid(b + dot(w, x))
+            sigmoid(0.0 + dot(w, x))
+        }
     }
 
     /// The bias of output `a` (0 without biases).
@@ -435,16 +449,6 @@ impl QNet {
             &self.params[self.off_bo..self.off_bo + self.n_actions]
         } else {
             &self.zeros[..self.n_actions]
-        }
-    }
-
-    /// The hidden biases of hidden layer `k`, or zeros without biases.
-    fn hidden_biases(&self, k: usize) -> &[f64] {
-        let h = self.n_hidden;
-        if self.bias {
-            &self.params[self.off_bh + k * h..self.off_bh + (k + 1) * h]
-        } else {
-            &self.zeros[..h]
         }
     }
 
@@ -520,21 +524,64 @@ impl QNet {
     ///
     /// # References
     /// eqs. 16–17.
+    #[inline]
     pub fn value(&self, x: &[f64], action: usize) -> f64 {
         assert_eq!(x.len(), self.n_inputs, "value: x has the wrong length");
         assert!(action < self.n_actions, "value: action out of range");
-        if self.arch == Architecture::Linear {
-            let row = self.off_wo + action * self.n_inputs;
-            let w = &self.params[row..row + self.n_inputs];
-            return self.out(self.out_bias(action) + dot(w, x)).0;
+        match (self.arch, self.bias, self.output) {
+            (Architecture::Linear, _, _) => {
+                let row = self.off_wo + action * self.n_inputs;
+                let w = &self.params[row..row + self.n_inputs];
+                self.out(self.out_bias(action) + dot(w, x)).0
+            }
+            (_, true, Output::Sigmoid) => self.hidden_value::<true, true>(x, action),
+            (_, true, Output::Linear) => self.hidden_value::<true, false>(x, action),
+            (_, false, Output::Sigmoid) => self.hidden_value::<false, true>(x, action),
+            (_, false, Output::Linear) => self.hidden_value::<false, false>(x, action),
         }
+    }
+
+    /// [`QNet::value`] of a network with a hidden layer, with (`BIAS`) or without biases and a
+    /// sigmoid (`SIGMOID`) or linear output unit. Up to [`FAST_HIDDEN`] hidden units the hidden
+    /// layer goes through the dispatched [`pre_activations`] and one sigmoid loop, as in
+    /// [`QNet::value_and_gradient_compact`] (the same bits as unit by unit).
+    #[inline(always)]
+    fn hidden_value<const BIAS: bool, const SIGMOID: bool>(&self, x: &[f64], action: usize) -> f64 {
         let k = self.hidden_of(action);
-        let (h_n, wo) = (self.n_hidden, self.off_wo);
-        let mut s = self.out_bias(action);
-        for h in 0..h_n {
-            s += self.params[wo + action * h_n + h] * self.hidden_unit(k, h, x);
+        let (i_n, h_n, wo) = (self.n_inputs, self.n_hidden, self.off_wo);
+        let mut s = if BIAS {
+            self.params[self.off_bo + action]
+        } else {
+            0.0
+        };
+        if h_n <= FAST_HIDDEN {
+            let mut o = [0.0; FAST_HIDDEN];
+            let o = &mut o[..h_n];
+            let biases = if BIAS {
+                &self.params[self.off_bh + k * h_n..self.off_bh + (k + 1) * h_n]
+            } else {
+                &self.zeros[..h_n]
+            };
+            pre_activations(
+                &self.params[k * h_n * i_n..(k + 1) * h_n * i_n],
+                biases,
+                x,
+                o,
+            );
+            sigmoid_in_place(o);
+            for h in 0..h_n {
+                s += self.params[wo + action * h_n + h] * o[h];
+            }
+        } else {
+            for h in 0..h_n {
+                s += self.params[wo + action * h_n + h] * self.unit::<BIAS>(k, h, x);
+            }
         }
-        self.out(s).0
+        if SIGMOID {
+            sigmoid(s)
+        } else {
+            s
+        }
     }
 
     /// The parameters `Q_action` depends on, as four ascending, disjoint index ranges: its
@@ -548,29 +595,19 @@ impl QNet {
     #[inline]
     pub fn support(&self, action: usize) -> [std::ops::Range<usize>; 4] {
         let (i_n, h_n) = (self.n_inputs, self.n_hidden);
-        let b = usize::from(self.bias);
         let k = self.hidden_of(action);
         let wh = k * h_n * i_n;
-        let bh = self.off_bh + b * k * h_n;
-        let row = self.row_len();
-        let wo = self.off_wo + action * row;
-        let bo = self.off_bo + b * action;
+        let nb = usize::from(self.bias);
+        let bh_len = nb * h_n;
+        let bh = self.off_bh + k * bh_len;
+        let wo = self.off_wo + action * self.row;
+        let bo = self.off_bo + action * nb;
         [
             wh..wh + h_n * i_n,
-            bh..bh + b * h_n,
-            wo..wo + row,
-            bo..bo + b,
+            bh..bh + bh_len,
+            wo..wo + self.row,
+            bo..bo + nb,
         ]
-    }
-
-    /// Length of a row of `w_out`: H, or I for `Linear`.
-    #[inline]
-    fn row_len(&self) -> usize {
-        if self.arch == Architecture::Linear {
-            self.n_inputs
-        } else {
-            self.n_hidden
-        }
     }
 
     /// Length of a compact gradient: the total length of [`QNet::support`] (H·I + 2H + 1 for the
@@ -578,9 +615,9 @@ impl QNet {
     ///
     /// # References
     /// Appendix A.
+    #[inline]
     pub fn support_len(&self) -> usize {
-        let b = usize::from(self.bias);
-        self.n_hidden * self.n_inputs + b * self.n_hidden + self.row_len() + b
+        self.support_len
     }
 
     /// Returns `Q(x, action)` and writes ∇_w Q(x, action) restricted to
@@ -600,11 +637,36 @@ impl QNet {
             self.support_len(),
             "gradient: g has the wrong length"
         );
-        if self.arch == Architecture::Linear {
-            return self.linear_value_and_gradient(x, action, g);
+        // One instance per kind of unit, chosen here once per call: the paper's kind (biases,
+        // sigmoid output) runs code without a branch on either.
+        match (self.arch, self.bias, self.output) {
+            (Architecture::Linear, _, _) => self.linear_value_and_gradient(x, action, g),
+            (_, true, Output::Sigmoid) => {
+                self.hidden_value_and_gradient::<true, true>(x, action, g)
+            }
+            (_, true, Output::Linear) => {
+                self.hidden_value_and_gradient::<true, false>(x, action, g)
+            }
+            (_, false, Output::Sigmoid) => {
+                self.hidden_value_and_gradient::<false, true>(x, action, g)
+            }
+            (_, false, Output::Linear) => {
+                self.hidden_value_and_gradient::<false, false>(x, action, g)
+            }
         }
+    }
+
+    /// [`QNet::value_and_gradient_compact`] for the networks with a hidden layer, with (`BIAS`)
+    /// or without biases and a sigmoid (`SIGMOID`) or linear output unit.
+    #[inline(always)]
+    fn hidden_value_and_gradient<const BIAS: bool, const SIGMOID: bool>(
+        &self,
+        x: &[f64],
+        action: usize,
+        g: &mut [f64],
+    ) -> f64 {
         let (i_n, h_n) = (self.n_inputs, self.n_hidden);
-        let b = usize::from(self.bias);
+        let b = usize::from(BIAS);
         let k = self.hidden_of(action);
         let wo_row = self.off_wo + action * h_n;
         // compact layout: [w_hidden (H·I) | b_hidden (H) | w_out (H) | b_out (1)], biases absent
@@ -614,22 +676,36 @@ impl QNet {
         let (gwo, gbo) = rest.split_at_mut(h_n);
         // Forward pass for Q_action (eqs. 16–17); o_h is parked in its dQ/dw_out slot.
         let rows = k * h_n * i_n..(k + 1) * h_n * i_n;
-        pre_activations(&self.params[rows], self.hidden_biases(k), x, gwo);
+        let biases = if BIAS {
+            &self.params[self.off_bh + k * h_n..self.off_bh + (k + 1) * h_n]
+        } else {
+            &self.zeros[..h_n]
+        };
+        pre_activations(&self.params[rows], biases, x, gwo);
         sigmoid_in_place(gwo);
-        let mut s_o = self.out_bias(action);
+        let mut s_o = if BIAS {
+            self.params[self.off_bo + action]
+        } else {
+            0.0
+        };
         for h in 0..h_n {
             s_o += self.params[wo_row + h] * gwo[h];
         }
-        let (q, d_o) = self.out(s_o); // f'(σ_o) = f(σ_o)(1 − f(σ_o)), or 1 for a linear output
-        if let Some(gb) = gbo.first_mut() {
-            *gb = d_o; // eq. 18 with o_j = 1 (bias)
+        let (q, d_o) = if SIGMOID {
+            let q = sigmoid(s_o);
+            (q, q * (1.0 - q)) // f'(σ_o) = f(σ_o)(1 − f(σ_o))
+        } else {
+            (s_o, 1.0) // a linear output: f' = 1
+        };
+        if BIAS {
+            gbo[0] = d_o; // eq. 18 with o_j = 1 (bias)
         }
         for h in 0..h_n {
             let o = gwo[h];
             gwo[h] = d_o * o; // eq. 18: f'(σ_i) o_j
             let d_h = d_o * self.params[wo_row + h] * o * (1.0 - o); // eq. 19
-            if let Some(gb) = gbh.get_mut(h) {
-                *gb = d_h; // eq. 19 with o_k = 1 (bias)
+            if BIAS {
+                gbh[h] = d_h; // eq. 19 with o_k = 1 (bias)
             }
             for (gi, xi) in gw[h * i_n..(h + 1) * i_n].iter_mut().zip(x) {
                 *gi = d_h * xi; // eq. 19: · o_k

@@ -140,18 +140,19 @@ impl Fig1 {
 
     /// Fig. 1 step 5 (`g = ∇Q_t` with the current, already updated weights) and the gradient
     /// half of step 6: `e_t = g + γλ e_{t−1}`, where `e` already holds `γλ e_{t−1}`. Returns
-    /// `Q(x_t, a_t)` with the current weights and, with ObGD, Σ|e_t| over the support.
-    fn add_gradient(&mut self, net: &QNet, sel: &Selection) -> (f64, f64) {
+    /// `Q(x_t, a_t)` with the current weights.
+    #[inline]
+    fn add_gradient(&mut self, net: &QNet, sel: &Selection) -> f64 {
+        let q = net.value_and_gradient_compact(sel.x, sel.action, &mut self.g); // Fig. 1 step 5
+        traces::add_compact(&mut self.e, &net.support(sel.action), &self.g); // step 6, eq. 13
+        q
+    }
+
+    /// [`Fig1::add_gradient`] for ObGD: also returns Σ|e_t| over the support of ∇Q_t.
+    fn add_gradient_l1(&mut self, net: &QNet, sel: &Selection) -> (f64, f64) {
         let q = net.value_and_gradient_compact(sel.x, sel.action, &mut self.g); // Fig. 1 step 5
         let support = net.support(sel.action);
-        let l1 = match self.step_size {
-            StepSize::Fixed => {
-                traces::add_compact(&mut self.e, &support, &self.g); // step 6, eq. 13
-                0.0
-            }
-            StepSize::Obgd => traces::add_compact_l1(&mut self.e, &support, &self.g),
-        };
-        (q, l1)
+        (q, traces::add_compact_l1(&mut self.e, &support, &self.g)) // step 6, eq. 13
     }
 
     /// The Q_{t} to keep for the next step 4: selection-time (as printed) or recomputed with the
@@ -166,8 +167,13 @@ impl Fig1 {
     /// The first state of a trial (t = 0): Fig. 1 steps 1, 2, 5, 6 (step 4 is skipped at t = 0).
     pub(crate) fn begin(&mut self, net: &QNet, sel: &Selection) {
         self.e.fill(0.0); // Fig. 1 step 1: e_0 = 0
-        let (_, l1) = self.add_gradient(net, sel); // Fig. 1 steps 5–6: e_0 = ∇Q_0 + γλ·0
-        self.e_l1 = l1;
+                          // Fig. 1 steps 5–6: e_0 = ∇Q_0 + γλ·0
+        match self.step_size {
+            StepSize::Fixed => {
+                self.add_gradient(net, sel);
+            }
+            StepSize::Obgd => self.e_l1 = self.add_gradient_l1(net, sel).1,
+        }
         self.q_prev = sel.q[sel.action]; // w_{−1} is the selection's weights: no update yet
     }
 
@@ -189,7 +195,7 @@ impl Fig1 {
         let delta = reward + self.gamma * v - self.q_prev;
         let decay = self.decay_for(sel);
         let c = self.alpha(delta) * delta;
-        let (q_now, l1) = match self.step_size {
+        let q_now = match self.step_size {
             StepSize::Fixed => {
                 traces::update_then_decay(net.params_mut(), &mut self.e, c, decay);
                 self.add_gradient(net, sel) // Fig. 1 steps 5–6, with w_t
@@ -198,11 +204,11 @@ impl Fig1 {
                 let support = net.support(sel.action);
                 let off =
                     traces::update_then_decay_l1(net.params_mut(), &mut self.e, c, decay, &support);
-                let (q, on) = self.add_gradient(net, sel);
-                (q, off + on) // ‖e_t‖₁
+                let (q, on) = self.add_gradient_l1(net, sel);
+                self.e_l1 = off + on; // ‖e_t‖₁
+                q
             }
         };
-        self.e_l1 = l1;
         self.keep_q(sel, q_now);
         1
     }

@@ -91,6 +91,7 @@ impl Replay {
         self.actions.len()
     }
 
+    #[inline(always)]
     fn record(&mut self, sel: &Selection) {
         self.xs.extend_from_slice(sel.x);
         self.actions.push(sel.action);
@@ -118,81 +119,111 @@ impl Replay {
         0
     }
 
-    /// `V(x_t)` of stored step `t` with the current weights of `net`: `Q(x_t, a_t)` (MCQ-L, eq.
-    /// 9), `Σ_a π_t(a) Q(x_t, a)` with the stored π (expected), `max_a Q(x_t, a)` (standard,
-    /// Q(λ), eq. 7).
-    fn value_of(&mut self, net: &QNet, t: usize) -> f64 {
-        let (n_in, n_a) = (self.n_inputs, self.n_actions);
-        let x = &self.xs[t * n_in..(t + 1) * n_in];
-        match self.rule {
-            Rule::Mcql => net.value(x, self.actions[t]), // eq. 9's Q_{t+1}
-            Rule::Expected => {
-                net.forward(x, &mut self.q);
-                expected_q(&self.pis[t * n_a..(t + 1) * n_a], &self.q)
-            }
-            Rule::Standard | Rule::Qlambda => {
-                net.forward(x, &mut self.q);
-                max_q(&self.q) // eq. 7: max_a Q_{t+1}
-            }
-        }
-    }
-
     /// The terminal transition: store the final payoff r_{T−1} and replay the trial backwards.
     /// `v_next` is the value of the state after the last pair (0 at a terminal state, or a
     /// bootstrap value). Returns the number of weight updates applied (one per pair).
     pub(crate) fn end(&mut self, net: &mut QNet, reward: f64, v_next: f64) -> u64 {
         self.rewards.push(reward);
-        let n = self.actions.len();
-        if self.targets == ReplayTargets::Frozen {
+        self.velocity.fill(0.0); // momentum: v = 0 at the start of each trial's replay
+        let Replay {
+            rule,
+            eta,
+            gamma,
+            lam,
+            n_inputs,
+            n_actions,
+            targets,
+            momentum,
+            velocity,
+            xs,
+            actions,
+            rewards,
+            greedy,
+            pis,
+            frozen,
+            g,
+            q,
+        } = self;
+        let (rule, eta, gamma, lam, mu) = (*rule, *eta, *gamma, *lam, *momentum);
+        let (n_in, n_a) = (*n_inputs, *n_actions);
+        let n = actions.len();
+        let stored = |t: usize| StoredState {
+            x: &xs[t * n_in..(t + 1) * n_in],
+            action: actions[t],
+            pi: if rule == Rule::Expected {
+                &pis[t * n_a..(t + 1) * n_a]
+            } else {
+                &[]
+            },
+        };
+        let frozen_targets = *targets == ReplayTargets::Frozen;
+        if frozen_targets {
             // Every value inside eq. 7 from the weights the trial ended with.
-            self.frozen.clear();
-            self.frozen.push(0.0); // V(x_0) never enters eq. 7
+            frozen.clear();
+            frozen.push(0.0); // V(x_0) never enters eq. 7
             for t in 1..n {
-                let v = self.value_of(net, t);
-                self.frozen.push(v);
+                frozen.push(stored(t).value(rule, net, q));
             }
         }
-        self.velocity.fill(0.0); // momentum: v = 0 at the start of each trial's replay
-        let (gamma, lam, n_in) = (self.gamma, self.lam, self.n_inputs);
         // eq. 7 at t = T − 1: Q'_{T−1} = r_{T−1} + γ V(x_T), V(x_T) = 0 at a terminal state.
-        let mut target = self.rewards[n - 1] + gamma * v_next;
+        let mut target = rewards[n - 1] + gamma * v_next;
         for t in (0..n).rev() {
             if t + 1 < n {
                 // eq. 7: V_{t+1} with the current weights (already updated by pair t + 1), or
                 // with the trial's final weights (frozen).
-                let v1 = match self.targets {
-                    ReplayTargets::Current => self.value_of(net, t + 1),
-                    ReplayTargets::Frozen => self.frozen[t + 1],
+                let v1 = if frozen_targets {
+                    frozen[t + 1]
+                } else {
+                    stored(t + 1).value(rule, net, q)
                 };
-                let lam_t = if self.rule == Rule::Standard && !self.greedy[t + 1] {
+                let lam_t = if rule == Rule::Standard && !greedy[t + 1] {
                     0.0 // §3.1: λ = 0 after a non-greedy action
                 } else {
                     lam
                 };
                 // eq. 7: Q'_t = r_t + γ[(1 − λ_t) V_{t+1} + λ_t Q'_{t+1}]
-                target = self.rewards[t] + gamma * ((1.0 - lam_t) * v1 + lam_t * target);
+                target = rewards[t] + gamma * ((1.0 - lam_t) * v1 + lam_t * target);
             }
-            let x = &self.xs[t * n_in..(t + 1) * n_in];
+            let x = &xs[t * n_in..(t + 1) * n_in];
             // Q_t and ∇Q_t (on its support: the action's network) with the current weights
-            let q_t = net.value_and_gradient_compact(x, self.actions[t], &mut self.g);
-            let support = net.support(self.actions[t]);
-            let c = self.eta * (target - q_t);
-            if self.velocity.is_empty() {
-                traces::add_scaled_compact(net.params_mut(), &support, c, &self.g);
-            // eq. 6
+            let q_t = net.value_and_gradient_compact(x, actions[t], g);
+            let support = net.support(actions[t]);
+            let c = eta * (target - q_t);
+            if velocity.is_empty() {
+                traces::add_scaled_compact(net.params_mut(), &support, c, g); // eq. 6
             } else {
                 // eq. 6 with momentum: v ← μ v + η (Q'_t − Q_t) ∇Q_t, w ← w + v (§6.2)
-                let mu = self.momentum;
-                traces::momentum_update(
-                    net.params_mut(),
-                    &mut self.velocity,
-                    mu,
-                    c,
-                    &support,
-                    &self.g,
-                );
+                traces::momentum_update(net.params_mut(), velocity, mu, c, &support, g);
             }
         }
         n as u64
+    }
+}
+
+/// One stored step of the trial: its state, action and (expected) the π the action was drawn
+/// with.
+struct StoredState<'a> {
+    x: &'a [f64],
+    action: usize,
+    pi: &'a [f64],
+}
+
+impl StoredState<'_> {
+    /// `V(x_t)` with the current weights of `net`: `Q(x_t, a_t)` (MCQ-L, eq. 9),
+    /// `Σ_a π_t(a) Q(x_t, a)` with the stored π (expected), `max_a Q(x_t, a)` (standard, Q(λ),
+    /// eq. 7). `q` is scratch for `Q(x_t, ·)`.
+    #[inline(always)]
+    fn value(&self, rule: Rule, net: &QNet, q: &mut [f64]) -> f64 {
+        match rule {
+            Rule::Mcql => net.value(self.x, self.action), // eq. 9's Q_{t+1}
+            Rule::Expected => {
+                net.forward(self.x, q);
+                expected_q(self.pi, q)
+            }
+            Rule::Standard | Rule::Qlambda => {
+                net.forward(self.x, q);
+                max_q(q) // eq. 7: max_a Q_{t+1}
+            }
+        }
     }
 }

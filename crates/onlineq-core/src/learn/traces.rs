@@ -16,7 +16,8 @@ pub fn add_scaled(w: &mut [f64], c: f64, e: &[f64]) {
     }
 }
 
-/// Index ranges of a compact gradient inside the flat parameter vector ([`QNet::support`]).
+/// Index ranges of a compact gradient inside the flat parameter vector ([`QNet::support`]):
+/// ascending and disjoint; the last (the output bias) holds at most one index.
 ///
 /// [`QNet::support`]: crate::learn::QNet::support
 pub type Support = [std::ops::Range<usize>; 4];
@@ -37,11 +38,14 @@ pub fn update_then_decay(w: &mut [f64], e: &mut [f64], c: f64, decay: f64) {
 #[inline]
 pub fn add_compact(e: &mut [f64], support: &Support, g: &[f64]) {
     let mut k = 0;
-    for r in support {
+    for r in &support[..3] {
         for (ei, gi) in e[r.clone()].iter_mut().zip(&g[k..k + r.len()]) {
             *ei += gi; // = g + e: IEEE addition commutes exactly
         }
         k += r.len();
+    }
+    if !support[3].is_empty() {
+        e[support[3].start] += g[k]; // the output bias: one index
     }
 }
 
@@ -138,11 +142,14 @@ pub fn momentum_update(
 #[inline]
 pub fn add_scaled_compact(w: &mut [f64], support: &Support, c: f64, g: &[f64]) {
     let mut k = 0;
-    for r in support {
+    for r in &support[..3] {
         for (wi, gi) in w[r.clone()].iter_mut().zip(&g[k..k + r.len()]) {
             *wi += c * gi;
         }
         k += r.len();
+    }
+    if !support[3].is_empty() {
+        w[support[3].start] += c * g[k]; // the output bias: one index
     }
 }
 
