@@ -217,3 +217,18 @@ def test_rust_validates_the_options_too():
     ]:
         with pytest.raises(ValueError, match=field):
             _core.train(text)
+
+
+def test_python_learner_defaults_match_the_core():
+    """The option defaults of TrainConfig and Agent are the core's AgentConfig defaults."""
+    import json
+
+    from onlineq import _core
+
+    core = json.loads(_core.Agent("{}", 0).config_json())
+    train = onlineq.TrainConfig().model_dump()
+    agent = onlineq.Agent().config
+    for field in ("output", "bias", "momentum", "step_size", "kappa", "prev_q", "replay_targets"):
+        assert train[field] == core[field] == agent[field], field
+    for field in ("rule", "mode", "architecture", "eta", "lam", "gamma", "n_hidden", "init_range"):
+        assert train[field] == core[field], field

@@ -102,3 +102,62 @@ def test_greedy_selection_draws_nothing():
     assert ref.select_action(np.array([0.1, 0.4, 0.4]), 0.0, no_draw) == 1
     assert ref.is_greedy(np.array([0.1, 0.4, 0.4]), 2)
     assert not ref.is_greedy(np.array([0.1, 0.4, 0.4]), 0)
+
+
+def test_epsilon_greedy_probabilities_and_selection():
+    q = np.array([0.2, 0.7, 0.7, 0.1])  # ties go to the lowest index
+    assert list(ref.epsilon_greedy_probabilities(q, 0.2)) == pytest.approx([0.05, 0.85, 0.05, 0.05])
+    # one draw u: u < ε picks floor(|A| u / ε), else the greedy action
+    for u, a in [(0.0, 0), (0.049, 0), (0.06, 1), (0.11, 2), (0.19, 3), (0.2, 1), (0.99, 1)]:
+        assert ref.select_epsilon_greedy(q, 0.2, lambda u=u: u) == a, u
+
+    def no_draw():
+        raise AssertionError("ε = 0 must not draw")
+
+    assert ref.select_epsilon_greedy(q, 0.0, no_draw) == 1
+    # ε = 1 is uniform; u just below 1 still maps to the last action
+    assert ref.select_epsilon_greedy(q, 1.0, lambda: 1 - 2**-53) == 3
+
+
+def test_policy_probabilities_are_the_ones_the_selection_draws_from():
+    q = np.array([0.3, 0.1, 0.6])
+    rng = np.random.default_rng(0)
+    for policy in ({"temperature": 0.2}, {"epsilon": 0.4}):
+        t, e = policy.get("temperature"), policy.get("epsilon")
+        p = ref.policy_probabilities(q, t, e)
+        n = 40_000
+        counts = np.bincount(
+            [ref.exploration.select(q, t, e, rng.random) for _ in range(n)], minlength=3
+        )
+        sd = np.sqrt(p * (1 - p) / n)
+        assert np.all(np.abs(counts / n - p) < 5 * sd + 1e-12), policy
+
+
+@pytest.mark.parametrize("output", ["sigmoid", "linear"])
+@pytest.mark.parametrize("bias", [True, False])
+@pytest.mark.parametrize("architecture", ["separate", "shared", "linear"])
+def test_grad_matches_finite_differences_for_every_kind_of_net(architecture, bias, output):
+    gen = np.random.default_rng(8)
+    w = ref.init_weights(4, 3, 3, architecture, gen, scale=1.5, bias=bias)
+    assert ("b_out" in w) == bias and ("w_hidden" in w) == (architecture != "linear")
+    x = gen.uniform(0.0, 1.0, 4)
+    for a in range(3):
+        g = ref.grad(w, x, a, output)
+        for k in w:
+            numeric = np.zeros_like(w[k])
+            for idx in np.ndindex(w[k].shape):
+                plus, minus = net.copy_weights(w), net.copy_weights(w)
+                plus[k][idx] += 1e-6
+                minus[k][idx] -= 1e-6
+                numeric[idx] = (
+                    ref.q_value(plus, x, a, output) - ref.q_value(minus, x, a, output)
+                ) / 2e-6
+            np.testing.assert_allclose(g[k], numeric, rtol=1e-6, atol=1e-9, err_msg=k)
+
+
+def test_a_bias_free_linear_net_on_one_hot_inputs_is_a_table():
+    w = {"w_out": np.arange(12.0).reshape(3, 4)}
+    for s in range(4):
+        x = np.eye(4)[s]
+        assert list(ref.q_values(w, x, "linear")) == [w["w_out"][a, s] for a in range(3)]
+        np.testing.assert_array_equal(ref.grad(w, x, 2, "linear")["w_out"][2], x)
