@@ -89,39 +89,36 @@ def test_expected_sarsa(mode, architecture, lam, policy):
     assert max_diff(rust, mcql) > 1e-6
 
 
+def check_option(rule, mode, option, min_effect, **base):
+    """Rust equals the reference with `option` set, and `option` changed the result by more
+    than `min_effect` (the same run without it differs)."""
+    rust, ref = run_pair(rule, mode, **base, **option)
+    assert_same_weights(rust, ref)
+    plain, _ = run_pair(rule, mode, **base)
+    assert max_diff(rust, plain) > min_effect
+
+
 @pytest.mark.parametrize("targets", ["current", "frozen"])
 @pytest.mark.parametrize("rule", RULES)
 def test_replay_momentum(rule, targets):
-    rust, ref = run_pair(rule, "replay", momentum=0.6, replay_targets=targets)
-    assert_same_weights(rust, ref)
-    plain, _ = run_pair(rule, "replay", replay_targets=targets)
-    assert max_diff(rust, plain) > 1e-6
+    check_option(rule, "replay", {"momentum": 0.6}, 1e-6, replay_targets=targets)
 
 
 @pytest.mark.parametrize("rule", RULES)
 def test_replay_targets_frozen(rule):
-    rust, ref = run_pair(rule, "replay", eta=2.0, replay_targets="frozen")
-    assert_same_weights(rust, ref)
-    current, _ = run_pair(rule, "replay", eta=2.0)
-    assert max_diff(rust, current) > 1e-9
+    check_option(rule, "replay", {"replay_targets": "frozen"}, 1e-9, eta=2.0)
 
 
 @pytest.mark.parametrize("kappa", [1.0, 2.0])
 @pytest.mark.parametrize("rule", SINGLE_TRACE)
 def test_obgd_steps(rule, kappa):
     # η = 4 on 26 inputs: the bound binds (α < η) on most steps.
-    rust, ref = run_pair(rule, "online", eta=4.0, step_size="obgd", kappa=kappa)
-    assert_same_weights(rust, ref)
-    fixed, _ = run_pair(rule, "online", eta=4.0)
-    assert max_diff(rust, fixed) > 1e-6
+    check_option(rule, "online", {"step_size": "obgd", "kappa": kappa}, 1e-6, eta=4.0)
 
 
 @pytest.mark.parametrize("rule", RULES)
 def test_prev_q_updated(rule):
-    rust, ref = run_pair(rule, "online", eta=2.0, prev_q="updated")
-    assert_same_weights(rust, ref)
-    selection, _ = run_pair(rule, "online", eta=2.0)
-    assert max_diff(rust, selection) > 1e-9
+    check_option(rule, "online", {"prev_q": "updated"}, 1e-9, eta=2.0)
 
 
 @pytest.mark.parametrize("bias", [True, False])

@@ -70,33 +70,48 @@ fn bench_online_step(c: &mut Criterion) {
     }
 }
 
+/// Steps of the trial replayed by the replay benches.
+const STEPS: usize = 100;
+
 fn bench_replay_pair(c: &mut Criterion) {
-    const STEPS: usize = 100;
     let obs = observations(26);
     let mut group = c.benchmark_group("replay");
     group.throughput(Throughput::Elements(STEPS as u64));
     for rule in [Rule::Standard, Rule::Mcql, Rule::Qlambda] {
-        let mut filled = agent(rule, Mode::Replay);
-        filled.begin(&obs[0], 0.05, None).expect("begin");
-        for t in 1..STEPS {
-            filled.step(0.0, &obs[t % N_OBS], 0.05, None).expect("step");
-        }
-        group.bench_function(format!("pair/{rule}"), |b| {
-            b.iter_batched(
-                || filled.clone(),
-                |mut a| {
-                    a.end(black_box(0.7), None).expect("end");
-                    a
-                },
-                BatchSize::SmallInput,
-            )
-        });
+        bench_pair(
+            &mut group,
+            &format!("pair/{rule}"),
+            agent(rule, Mode::Replay),
+            &obs,
+        );
     }
     group.finish();
 }
 
+/// One replayed pair of a `STEPS`-step trial: `end` on a fresh copy of the filled agent.
+fn bench_pair(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    mut filled: Agent,
+    obs: &[Vec<f64>],
+) {
+    filled.begin(&obs[0], 0.05, None).expect("begin");
+    for t in 1..STEPS {
+        filled.step(0.0, &obs[t % N_OBS], 0.05, None).expect("step");
+    }
+    group.bench_function(name, |b| {
+        b.iter_batched(
+            || filled.clone(),
+            |mut a| {
+                a.end(black_box(0.7), None).expect("end");
+                a
+            },
+            BatchSize::SmallInput,
+        )
+    });
+}
+
 fn bench_options(c: &mut Criterion) {
-    const STEPS: usize = 100;
     let obs = observations(26);
     let base = AgentConfig::default();
     let online = [
@@ -174,21 +189,8 @@ fn bench_options(c: &mut Criterion) {
             },
         ),
     ] {
-        let mut filled = Agent::new(cfg, 7).expect("valid config");
-        filled.begin(&obs[0], 0.05, None).expect("begin");
-        for t in 1..STEPS {
-            filled.step(0.0, &obs[t % N_OBS], 0.05, None).expect("step");
-        }
-        group.bench_function(format!("pair/{name}"), |b| {
-            b.iter_batched(
-                || filled.clone(),
-                |mut a| {
-                    a.end(black_box(0.7), None).expect("end");
-                    a
-                },
-                BatchSize::SmallInput,
-            )
-        });
+        let filled = Agent::new(cfg, 7).expect("valid config");
+        bench_pair(&mut group, &format!("pair/{name}"), filled, &obs);
     }
     group.finish();
 }

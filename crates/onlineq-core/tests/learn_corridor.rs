@@ -8,16 +8,19 @@
 use onlineq_core::learn::{Agent, AgentConfig, Architecture, Mode, Rule};
 use onlineq_core::rng::Rng;
 
+mod common;
+
+use common::{max_error, q_table};
+
+/// The one-hot input of state `s`.
+fn one_hot(s: usize) -> [f64; N] {
+    common::one_hot::<N>(s)
+}
+
 const N: usize = 5;
 const P_RIGHT: f64 = 0.8;
 const GAMMA: f64 = 0.9;
 const PAYOFF: f64 = 0.8;
-
-fn one_hot(s: usize) -> [f64; N] {
-    let mut x = [0.0; N];
-    x[s] = 1.0;
-    x
-}
 
 /// Exact Q^π of the fixed policy, by iterating eq. 10 to its fixed point.
 fn exact_q() -> [[f64; 2]; N] {
@@ -51,20 +54,6 @@ fn train(agent: &mut Agent, rng: &mut Rng, trials: usize) {
             agent.step(0.0, &one_hot(s), 0.0, Some(a)).unwrap();
         }
     }
-}
-
-fn q_table(agent: &mut Agent) -> [[f64; 2]; N] {
-    let mut out = [[0.0; 2]; N];
-    for s in 0..N {
-        agent.q_values(&one_hot(s), &mut out[s]).unwrap();
-    }
-    out
-}
-
-fn max_error(a: &[[f64; 2]; N], b: &[[f64; 2]; N]) -> f64 {
-    (0..N)
-        .flat_map(|s| (0..2).map(move |k| (a[s][k] - b[s][k]).abs()))
-        .fold(0.0, f64::max)
 }
 
 #[test]

@@ -12,16 +12,19 @@
 use onlineq_core::learn::{Agent, AgentConfig, Architecture, Mode, Output, Policy, Rule};
 use onlineq_core::rng::Rng;
 
+mod common;
+
+use common::{max_error, q_table};
+
+/// The one-hot input of state `s`.
+fn one_hot(s: usize) -> [f64; N] {
+    common::one_hot::<N>(s)
+}
+
 const N: usize = 5;
 const GAMMA: f64 = 0.9;
 const STEP: f64 = -0.05;
 const GOAL: f64 = 1.0;
-
-fn one_hot(s: usize) -> [f64; N] {
-    let mut x = [0.0; N];
-    x[s] = 1.0;
-    x
-}
 
 /// Next state and payoff of (s, a); `None` when the trial ends.
 fn transition(s: usize, a: usize) -> Option<usize> {
@@ -108,20 +111,6 @@ fn train(agent: &mut Agent, starts: &mut Rng, trials: usize, eps: impl Fn(usize)
             }
         }
     }
-}
-
-fn q_table(agent: &mut Agent) -> [[f64; 2]; N] {
-    let mut out = [[0.0; 2]; N];
-    for s in 0..N {
-        agent.q_values(&one_hot(s), &mut out[s]).unwrap();
-    }
-    out
-}
-
-fn max_error(a: &[[f64; 2]; N], b: &[[f64; 2]; N]) -> f64 {
-    (0..N)
-        .flat_map(|s| (0..2).map(move |k| (a[s][k] - b[s][k]).abs()))
-        .fold(0.0, f64::max)
 }
 
 /// Trains `rule` for 4000 trials with η = 0.2, then `fine` trials with η = `eta_fine` (an

@@ -1,6 +1,7 @@
 //! The tiny network of the hand-computed tests (1 input, 1 hidden unit, 2 actions, separate
-//! networks) in closed form, and a scripted trial. Shared by `learn_rules.rs` and
-//! `learn_options.rs`.
+//! networks) in closed form, and a scripted trial (shared by `learn_rules.rs` and
+//! `learn_options.rs`); one-hot chains and their Q tables (`learn_corridor.rs`,
+//! `learn_tabular.rs`).
 //!
 //! Flat layout (see `QNet`): p[a] = w_hidden[a,0,0], p[2+a] = b_hidden[a,0], p[4+a] = w_out[a,0],
 //! p[6+a] = b_out[a].
@@ -101,3 +102,28 @@ pub fn assert_close(got: &[f64], want: &[f64], what: &str) {
 pub const XS: [f64; 3] = [0.5, -1.0, 1.7];
 pub const AS: [usize; 3] = [0, 1, 0];
 pub const RS: [f64; 3] = [0.2, -0.1, 0.9];
+
+// ---------------------------------------------------------------- chains of one-hot states
+
+/// The one-hot input of state `s` of an `N`-state chain.
+pub fn one_hot<const N: usize>(s: usize) -> [f64; N] {
+    let mut x = [0.0; N];
+    x[s] = 1.0;
+    x
+}
+
+/// The agent's Q(s, ·) for the two actions of every state of an `N`-state chain.
+pub fn q_table<const N: usize>(agent: &mut Agent) -> [[f64; 2]; N] {
+    let mut out = [[0.0; 2]; N];
+    for s in 0..N {
+        agent.q_values(&one_hot::<N>(s), &mut out[s]).unwrap();
+    }
+    out
+}
+
+/// The largest |difference| of two Q tables.
+pub fn max_error<const N: usize>(a: &[[f64; 2]; N], b: &[[f64; 2]; N]) -> f64 {
+    (0..N)
+        .flat_map(|s| (0..2).map(move |k| (a[s][k] - b[s][k]).abs()))
+        .fold(0.0, f64::max)
+}
