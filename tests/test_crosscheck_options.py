@@ -44,27 +44,9 @@ def play(agent, trials, actions_rng, policy, rule):
 def run_pair(rule, mode, policy=None, n_inputs=26, eta=0.7, lam=0.6, **options):
     """A Rust agent and a reference agent with the same weights, both played; returns both."""
     policy = policy or {"temperature": 0.4}
-    rust = onlineq.Agent(
-        rule=rule,
-        mode=mode,
-        eta=eta,
-        lam=lam,
-        gamma=0.95,
-        n_inputs=n_inputs,
-        init_range=0.5,
-        seed=3,
-        **options,
-    )
-    ref = reference.Agent(
-        rule=rule,
-        mode=mode,
-        eta=eta,
-        lam=lam,
-        gamma=0.95,
-        n_inputs=n_inputs,
-        weights=rust.weights,
-        **options,
-    )
+    kw = {"rule": rule, "mode": mode, "eta": eta, "lam": lam, "gamma": 0.95, "n_inputs": n_inputs}
+    rust = onlineq.Agent(**kw, init_range=0.5, seed=3, **options)
+    ref = reference.Agent(**kw, weights=rust.weights, **options)
     trials = scripted_trials(11, n_inputs)
     play(rust, trials, np.random.default_rng(5), policy, rule)
     play(ref, trials, np.random.default_rng(5), policy, rule)
