@@ -27,6 +27,7 @@ __all__ = [
     "contour",
     "curves",
     "draw_room",
+    "forest",
     "moving_average",
     "new_figure",
     "ray_endpoints",
@@ -226,3 +227,44 @@ def curves(
     ax.set_ylim(0, 1.02)
     ax.set_xlabel(xlabel)
     ax.grid(alpha=0.3)
+
+
+def forest(
+    ax: Any,
+    names: list[str],
+    estimates: list[Any],
+    scale: float = 1.0,
+    target: float | None = None,
+    tolerance: float | None = None,
+    highlight: list[bool] | None = None,
+    labels: bool = True,
+) -> None:
+    """A forest plot: one row per name (top to bottom), the estimate as a dot with its interval
+    as a bar (`estimates` have ``value``, ``lo``, ``hi``, times `scale`), a target line with a
+    green band of ± `tolerance`, highlighted rows in bold red. With `labels` False the row names
+    are left off (for a panel beside another that shows them)."""
+    y = np.arange(len(names))[::-1]
+    marks = highlight or [False] * len(names)
+    if target is not None:
+        if tolerance:
+            ax.axvspan(target - tolerance, target + tolerance, color="tab:green", alpha=0.15)
+        ax.axvline(target, color="tab:green", lw=1.0)
+    for yi, e, hot in zip(y, estimates, marks, strict=True):
+        v, lo, hi = (scale * x for x in (e.value, e.lo, e.hi))
+        if not np.isfinite(v):
+            continue
+        color = "tab:red" if hot else "tab:blue"
+        ax.plot([lo, hi], [yi, yi], "-", color=color, lw=1.6 if hot else 1.0)
+        ax.plot([v], [yi], "o", color=color, ms=5 if hot else 3.5)
+    ax.set_yticks(y)
+    if labels:
+        texts = ax.set_yticklabels(names, fontsize=7)
+        for lab, hot in zip(texts, marks, strict=True):
+            if hot:
+                lab.set_fontweight("bold")
+                lab.set_color("tab:red")
+    else:
+        ax.set_yticklabels([])
+    ax.set_ylim(-0.7, len(names) - 0.3)
+    ax.grid(axis="x", alpha=0.3)
+    ax.tick_params(axis="x", labelsize=8)

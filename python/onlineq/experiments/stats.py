@@ -15,9 +15,23 @@ when the interval excludes 0.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
-__all__ = ["Z95", "Comparison", "Rate", "compare", "newcombe_diff", "wilson"]
+__all__ = [
+    "BOOTSTRAP_RESAMPLES",
+    "BOOTSTRAP_SEED",
+    "Z95",
+    "Comparison",
+    "Estimate",
+    "Rate",
+    "compare",
+    "mean_over_seeds",
+    "newcombe_diff",
+    "seed_bootstrap",
+    "wilson",
+]
 
 Z95 = 1.959963984540054
 """The standard normal 97.5 % quantile."""
@@ -114,3 +128,81 @@ class Comparison:
 def compare(label_a: str, a: Rate, label_b: str, b: Rate) -> Comparison:
     """A `Comparison` of rate `a` against rate `b`."""
     return Comparison(label_a, a, label_b, b)
+
+
+# -- intervals over seeds (bootstrap, SciPy) -----------------------------------------------------
+
+BOOTSTRAP_RESAMPLES = 10_000
+"""Resamples of every bootstrap interval."""
+BOOTSTRAP_SEED = 20261215
+"""Seed of the bootstrap's own generator (`numpy.random.default_rng`), so intervals are
+reproducible bit for bit."""
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """A statistic over seeds with its 95 % percentile-bootstrap interval (`scipy.stats.bootstrap`,
+    resampling the seeds). With one seed, or when every resample gives the same value, the interval
+    is the point itself; with none, everything is NaN."""
+
+    value: float
+    lo: float
+    hi: float
+    n: int
+    """Seeds the statistic was computed over."""
+
+    def text(self, digits: int = 3, scale: float = 1.0) -> str:
+        """``"53.1 [50.2, 55.8]"`` (values times `scale`)."""
+        if not math.isfinite(self.value):
+            return "—"
+        v, lo, hi = (x * scale for x in (self.value, self.lo, self.hi))
+        return f"{v:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
+
+    def as_dict(self) -> dict[str, float | int]:
+        """The numbers, for JSON."""
+        return {"value": self.value, "ci95": [self.lo, self.hi], "n": self.n}  # type: ignore[dict-item]
+
+
+def seed_bootstrap(samples: Sequence[Sequence[float]], statistic: Callable[..., Any]) -> Estimate:
+    """`statistic(*samples)` with a 95 % interval from resampling the seeds jointly.
+
+    `samples` are equally long per-seed sequences (element k of each belongs to seed k; NaN
+    seeds are dropped from all of them); `statistic(*arrays, axis)` must reduce along `axis`
+    (vectorised, as `scipy.stats.bootstrap` calls it). The resampling is paired: one draw of seed
+    indices serves every sample.
+    """
+    import numpy as np
+    from scipy import stats as sps
+
+    arrays = [np.asarray(s, dtype=np.float64) for s in samples]
+    if len({len(a) for a in arrays}) != 1:
+        raise ValueError("seed_bootstrap: samples of different lengths")
+    keep = np.all([np.isfinite(a) for a in arrays], axis=0) if arrays[0].size else []
+    arrays = [a[keep] for a in arrays]
+    n = int(arrays[0].size)
+    if n == 0:
+        return Estimate(math.nan, math.nan, math.nan, 0)
+    value = float(statistic(*arrays, axis=-1))
+    if n == 1 or all(np.all(a == a[0]) for a in arrays):
+        return Estimate(value, value, value, n)
+    res = sps.bootstrap(
+        arrays,
+        statistic,
+        paired=True,
+        vectorized=True,
+        n_resamples=BOOTSTRAP_RESAMPLES,
+        confidence_level=0.95,
+        method="percentile",
+        rng=np.random.default_rng(BOOTSTRAP_SEED),
+    )
+    lo, hi = (float(x) for x in res.confidence_interval)
+    if not (math.isfinite(lo) and math.isfinite(hi)):  # degenerate resamples
+        lo = hi = value
+    return Estimate(value, min(lo, value), max(hi, value), n)
+
+
+def mean_over_seeds(values: Sequence[float]) -> Estimate:
+    """The mean over seeds with its bootstrap interval."""
+    import numpy as np
+
+    return seed_bootstrap([values], lambda x, axis: np.mean(x, axis=axis))
