@@ -60,7 +60,7 @@ __all__ = [
 ]
 
 TITLE = "Calibration: the world's open choices against the paper's task observables"
-BASE_PRESET = "paper"  # TEMP until the v0.1 preset lands
+BASE_PRESET = "v0.1"
 """The world every candidate changes (the guesses of version 0.1, frozen by name)."""
 RULES = ("standard", "qlambda", "mcql")
 CALIBRATION_CELLS: tuple[tuple[float, float], ...] = ((2.0, 0.25), (1.0, 0.5))
@@ -146,15 +146,19 @@ def _w(axis: str, label: str, **changes: Any) -> Candidate:
 BASELINE = Candidate("v0.1", "as in version 0.1")
 STAGE_1: tuple[Candidate, ...] = (
     BASELINE,
-    *(_w("robot radius", f"{r:g}", robot_radius=r) for r in (0.05, 0.1, 0.3)),
+    *(_w("robot radius", f"{r:g}", robot_radius=r) for r in (0.0, 0.05, 0.1, 0.3)),
     *(_w("move distance d", f"{d:g}", move_distance=d) for d in (0.1, 0.15, 0.2, 0.35)),
     *(_w("room size", f"{s:g}", room_size=s) for s in (7.5, 15.0)),
     *(_w("goal radius", f"{g:g}", goal_radius=g) for g in (0.25, 1.0)),
     *(_w("min start-goal distance", f"{m:g}", min_start_goal=m) for m in (0.0, 4.0)),
+    *(_w("start clearance", f"{c:g}", start_clearance=c) for c in (0.25, 0.5)),
+    _w("goal clearance", "1", goal_clearance=1.0),
     _w("obstacle count", "1-3", obstacles__count_min=1, obstacles__count_max=3),
     _w("obstacle count", "6-9", obstacles__count_min=6, obstacles__count_max=9),
     _w("obstacle size", "0.25-0.75", obstacles__radius_min=0.25, obstacles__radius_max=0.75),
     _w("obstacle size", "1-2", obstacles__radius_min=1.0, obstacles__radius_max=2.0),
+    _w("obstacles may overlap", "no", obstacles__overlap=False),
+    _w("obstacles may cross walls", "no", obstacles__overlap_walls=False),
     _w("range coding centres", "×0.5", coding__range_centres=[0.25, 0.5, 1.0]),
     _w("range coding centres", "×2", coding__range_centres=[1.0, 2.0, 4.0]),
     _w("goal-angle coding scale", "5°", coding__angle_scale_deg=5.0),
@@ -169,7 +173,7 @@ STAGE_2: tuple[Candidate, ...] = ()
 """Stage 2: combinations of the axes that stage 1 shows to move O1 or O2 (docs/calibration.md)."""
 CANDIDATES: tuple[Candidate, ...] = STAGE_1 + STAGE_2
 
-_QUICK = (BASELINE, STAGE_1[1])
+_QUICK = (BASELINE, STAGE_1[2])
 
 
 def _full_cells() -> tuple[dict[str, Any], ...]:
@@ -196,10 +200,16 @@ def _by_replicate(st: Any, cell: dict[str, Any]) -> dict[int, Any]:
     return {r.replicate: r for r in find_runs(st, cell)}
 
 
+ANATOMY_KINDS = ("head_on", "outside_arc", "between_rays", "wall", "early", "loop", "no_loop")
+"""Failure classes of the Table 3 robot reported per candidate (`onlineq.anatomy`)."""
+
+
 def _table3_robot(st: Any, run: Any, rooms: int) -> dict[str, float]:
+    """The Table 3 robot frozen, greedy, `TEST_STEPS` steps, on its seed's test rooms: outcome
+    rates and the failure anatomy (shares of the rooms)."""
     import onlineq
 
-    ev = onlineq.evaluate(
+    a = onlineq.anatomy(
         onlineq.Agent.load(st.agent_path(run.run_id)),
         rooms=rooms,
         max_steps=TEST_STEPS,
@@ -207,7 +217,8 @@ def _table3_robot(st: Any, run: Any, rooms: int) -> dict[str, float]:
         world=run.config.world,
         seed=run.seed,
     )
-    return {"goal": ev.goal / rooms, "crash": ev.crash / rooms, "timeout": ev.timeout / rooms}
+    c = a.counts
+    return {k: c[k] / rooms for k in ("goal", "crash", "timeout", *ANATOMY_KINDS)}
 
 
 def _measure(st: Any, cand: Candidate, quick: bool, rooms: int) -> dict[str, Any]:
@@ -219,6 +230,7 @@ def _measure(st: Any, cand: Candidate, quick: bool, rooms: int) -> dict[str, Any
     robot = _by_replicate(st, cand.cells(("online",), ("mcql",), (TABLE3_ETA_LAM,))[0])
     seeds = sorted(robot)
     o1, crash, timeout, goal = [], [], [], []
+    kinds: dict[str, list[float]] = {k: [] for k in ANATOMY_KINDS}
     mix = {"goal": [], "crash": [], "timeout": []}
     replay_len = []
     for s in seeds:
@@ -240,6 +252,8 @@ def _measure(st: Any, cand: Candidate, quick: bool, rooms: int) -> dict[str, Any
         replay_len.append(float(np.mean(rl)) if rl else math.nan)
         t3 = _table3_robot(st, robot[s], rooms)
         goal.append(t3["goal"])
+        for k in ANATOMY_KINDS:
+            kinds[k].append(t3[k])
         crash.append(t3["crash"])
         timeout.append(t3["timeout"])
     sc = seed_bootstrap(
@@ -259,6 +273,7 @@ def _measure(st: Any, cand: Candidate, quick: bool, rooms: int) -> dict[str, Any
         "score": sc,
         "training_mix": {k: mean_over_seeds(v) for k, v in mix.items()},
         "replay_length": mean_over_seeds(replay_len),
+        "anatomy": {k: float(np.mean(v)) for k, v in kinds.items()},
     }
 
 
@@ -409,6 +424,14 @@ def calibration(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResu
         ],
         rows,
     )
+    anatomy = md_table(
+        ["axis", "value", *(k.replace("_", " ") for k in ANATOMY_KINDS)],
+        [
+            [m["candidate"].axis, m["candidate"].label]
+            + [f"{100 * m['anatomy'][k]:.1f}" for k in ANATOMY_KINDS]
+            for m in measured
+        ],
+    )
     better = chosen["score"].value < baseline["score"].value
     status = (
         "final"
@@ -445,6 +468,7 @@ def calibration(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResu
                 **{k: m[k].as_dict() for k in ("length", "goal", "crash", "timeout", "score")},
                 "training_mix": {k: v.as_dict() for k, v in m["training_mix"].items()},
                 "replay_length": m["replay_length"].as_dict(),
+                "anatomy": m["anatomy"],
             }
             for m in measured
         ],
@@ -463,7 +487,10 @@ def calibration(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResu
             "calibration",
             TITLE,
             setting,
-            f"![{png}]({png})\n\n{table}",
+            f"![{png}]({png})\n\n{table}\n\nThe Table 3 robot's failures by kind (% of the test "
+            "rooms, mean over seeds; `onlineq.anatomy`, definitions in docs/world.md): crashes are "
+            "head-on, outside the arc or between rays, and some of them are wall or early "
+            "crashes; time-outs are in a loop or not.\n\n" + anatomy,
             f"- Trial length of the successful on-line robots: 57.8 / 52.6 / 49.6 steps "
             f"(Table 2; target {TARGETS.length:.1f}).\n- The Table 3 robot at 200 steps, greedy: "
             "980 goals, 5 crashes, 15 time-outs of 1,000.",
