@@ -117,6 +117,8 @@ class Candidate:
     label: str
     changes: dict[str, Any] = field(default_factory=dict)
     learner: bool = False
+    online_only: bool = False
+    """An on-line-only option (`prev_q`): the candidate has no replay runs."""
 
     @property
     def key(self) -> str:
@@ -131,6 +133,8 @@ class Candidate:
 
     def cells(self, modes: Sequence[str], rules: Sequence[str], cells: Sequence[tuple]) -> list:
         """The calibration cells of this candidate, pinned to the v0.1 world."""
+        if self.online_only:
+            modes = [m for m in modes if m == "online"]
         return [
             {"world": BASE_PRESET, **self.changes, "mode": m, "rule": r, "eta": eta, "lam": lam}
             for m in modes
@@ -166,6 +170,13 @@ STAGE_1: tuple[Candidate, ...] = (
     *(
         Candidate("initial weight range", f"{r:g}", {"init_range": r}, learner=True)
         for r in (0.01, 0.5)
+    ),
+    Candidate(
+        "Q subtracted in Fig. 1 step 4",
+        "recomputed with w_{t−1}",
+        {"prev_q": "updated"},
+        learner=True,
+        online_only=True,
     ),
 )
 """Stage 1: one axis at a time around v0.1 (docs/calibration.md §1)."""
