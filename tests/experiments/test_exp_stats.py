@@ -42,3 +42,43 @@ def test_wilson_contains_the_estimate(k: int, n: int) -> None:
     k = min(k, n)
     lo, hi = wilson(k, n)
     assert 0.0 <= lo <= k / n <= hi <= 1.0
+
+
+def test_seed_bootstrap_intervals_contain_the_estimate_and_shrink_with_more_seeds() -> None:
+    import numpy as np
+
+    from onlineq.experiments.stats import mean_over_seeds
+
+    rng = np.random.default_rng(1)
+    small = mean_over_seeds(rng.normal(0.0, 1.0, 5))
+    large = mean_over_seeds(rng.normal(0.0, 1.0, 500))
+    for e in (small, large):
+        assert e.lo <= e.value <= e.hi
+    assert (large.hi - large.lo) < (small.hi - small.lo) / 4
+    assert mean_over_seeds([2.0, 2.0, 2.0]).as_dict() == {"value": 2.0, "ci95": [2.0, 2.0], "n": 3}
+    assert mean_over_seeds([1.0, float("nan"), 3.0]).n == 2
+
+
+def test_paired_by_cell_is_the_mean_of_the_per_cell_differences() -> None:
+    import numpy as np
+
+    from onlineq.experiments.stats import mean_by_cell, paired_by_cell
+
+    rng = np.random.default_rng(2)
+    b = rng.random((6, 8))
+    # a constant shift in every cell: the same difference in every resample, a zero-width interval
+    e = paired_by_cell(b + 0.3, b)
+    assert e.value == pytest.approx(0.3) and e.hi - e.lo == pytest.approx(0.0, abs=1e-12)
+    # by hand, with a NaN left out of its own cell's mean only
+    a = rng.random((6, 8))
+    a[2, 3] = np.nan
+    want = np.mean([np.nanmean(a[c]) - b[c].mean() for c in range(6)])
+    e = paired_by_cell(a, b)
+    assert e.value == pytest.approx(want)
+    assert e.lo < e.value < e.hi and e.n == 8
+    assert mean_by_cell(b).value == pytest.approx(b.mean())
+    # resampling happens over seeds: one seed gives no interval at all
+    one = paired_by_cell(a[:, :1], b[:, :1])
+    assert one.lo == one.hi == one.value
+    with pytest.raises(ValueError, match="cells, seeds"):
+        paired_by_cell(a, b[:, :3])

@@ -27,8 +27,11 @@ __all__ = [
     "Estimate",
     "Rate",
     "compare",
+    "mean_by_cell",
     "mean_over_seeds",
     "newcombe_diff",
+    "paired_by_cell",
+    "replicate_bootstrap",
     "seed_bootstrap",
     "wilson",
 ]
@@ -206,3 +209,84 @@ def mean_over_seeds(values: Sequence[float]) -> Estimate:
     import numpy as np
 
     return seed_bootstrap([values], lambda x, axis: np.mean(x, axis=axis))
+
+
+def replicate_bootstrap(n: int, statistic: Callable[[Any], float]) -> Estimate:
+    """`statistic(indices)` over replicate indices ``0 .. n-1`` with a 95 % percentile-bootstrap
+    interval from resampling the indices (`scipy.stats.bootstrap` on the index array).
+
+    This is how statistics over whole grids are bootstrapped: `statistic` selects the replicates
+    `indices` of every cell of its own arrays, so each resample is one draw of replicate indices
+    applied to every cell (runs of different cells are independent, so the pairing of replicate
+    indices across cells is arbitrary and harmless).
+    """
+    import numpy as np
+    from scipy import stats as sps
+
+    if n == 0:
+        return Estimate(math.nan, math.nan, math.nan, 0)
+    idx = np.arange(n)
+    value = float(statistic(idx))
+    if n == 1:
+        return Estimate(value, value, value, 1)
+    res = sps.bootstrap(
+        (idx,),
+        lambda i: statistic(np.asarray(i, dtype=np.intp)),
+        vectorized=False,
+        n_resamples=BOOTSTRAP_RESAMPLES,
+        confidence_level=0.95,
+        method="percentile",
+        rng=np.random.default_rng(BOOTSTRAP_SEED),
+    )
+    lo, hi = (float(x) for x in res.confidence_interval)
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        lo = hi = value
+    return Estimate(value, min(lo, value), max(hi, value), n)
+
+
+def paired_by_cell(a: Any, b: Any) -> Estimate:
+    """The mean over (η, λ) cells of the per-cell difference of means, ``mean_c (mean_s a[c, s]
+    − mean_s b[c, s])``, for two arrays of shape (cells, seeds) paired by cell, with its 95 %
+    bootstrap interval over seeds (`replicate_bootstrap`). NaN entries (e.g. diverged runs
+    where a value is undefined) are left out of their cell's mean."""
+    import numpy as np
+
+    a = np.asarray(a, dtype=np.float64)
+    b = np.asarray(b, dtype=np.float64)
+    if a.shape != b.shape or a.ndim != 2:
+        raise ValueError(
+            f"paired_by_cell: need two (cells, seeds) arrays, got {a.shape}, {b.shape}"
+        )
+
+    def stat(i: Any) -> float:
+        with np.errstate(invalid="ignore"):
+            d = _nanmean_rows(a[:, i]) - _nanmean_rows(b[:, i])
+        d = d[np.isfinite(d)]
+        return float(d.mean()) if d.size else math.nan
+
+    return replicate_bootstrap(a.shape[1], stat)
+
+
+def mean_by_cell(a: Any) -> Estimate:
+    """``mean_c mean_s a[c, s]`` for an array of shape (cells, seeds), with its 95 % bootstrap
+    interval over seeds."""
+    import numpy as np
+
+    a = np.asarray(a, dtype=np.float64)
+
+    def stat(i: Any) -> float:
+        m = _nanmean_rows(a[:, i])
+        m = m[np.isfinite(m)]
+        return float(m.mean()) if m.size else math.nan
+
+    return replicate_bootstrap(a.shape[1], stat)
+
+
+def _nanmean_rows(x: Any) -> Any:
+    """Row means over the finite entries (NaN for a row without one), without warnings."""
+    import numpy as np
+
+    ok = np.isfinite(x)
+    n = ok.sum(axis=1)
+    s = np.where(ok, x, 0.0).sum(axis=1)
+    return np.divide(s, n, out=np.full(len(x), np.nan), where=n > 0)
