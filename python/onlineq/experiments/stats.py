@@ -3,10 +3,10 @@
 The paper trained one robot per (η, λ) cell. With ``--seeds N`` there are N per cell. A *rate* is
 the fraction of robots (cells × seeds) whose final payoff exceeds 0.95. Intervals are 95 %:
 
-- `wilson`: the Wilson score interval of one proportion (Wilson 1927);
+- `wilson`: the Wilson score interval of one proportion (Wilson 1927; statsmodels);
 - `newcombe_diff`: Newcombe's hybrid score interval (his method 10, 1998) for the difference of
-  two proportions, built from the two Wilson intervals. It treats the two groups as independent
-  samples; the groups here are paired by cell, for which this interval is conservative.
+  two proportions, built from the two Wilson intervals (statsmodels). It treats the two groups
+  as independent samples; the groups here are paired by cell, for which it is conservative.
 
 A comparison is stated as *measured*: "A − B = +0.31 [0.12, 0.47]"; it is called a difference only
 when the interval excludes 0.
@@ -41,30 +41,37 @@ Z95 = 1.959963984540054
 
 
 def wilson(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
-    """Wilson score interval for `successes` out of `n` (``(0, 1)`` when n = 0)."""
+    """Wilson score interval for `successes` out of `n` (``(0, 1)`` when n = 0), from
+    `statsmodels.stats.proportion.proportion_confint` (``method="wilson"``); the ends are exactly 0
+    with no success and exactly 1 with no failure."""
+    from scipy.stats import norm
+    from statsmodels.stats.proportion import proportion_confint
+
     if n < 0 or successes < 0 or successes > n:
         raise ValueError(f"successes = {successes}, n = {n}: need 0 <= successes <= n")
     if n == 0:
         return (0.0, 1.0)
+    alpha = 2.0 * float(norm.sf(z))
+    lo, hi = proportion_confint(successes, n, alpha=alpha, method="wilson")
     p = successes / n
-    denom = 1 + z * z / n
-    centre = (p + z * z / (2 * n)) / denom
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
-    lower = 0.0 if successes == 0 else max(0.0, min(p, centre - half))
-    upper = 1.0 if successes == n else min(1.0, max(p, centre + half))
+    lower = 0.0 if successes == 0 else max(0.0, min(p, float(lo)))
+    upper = 1.0 if successes == n else min(1.0, max(p, float(hi)))
     return (lower, upper)
 
 
 def newcombe_diff(s1: int, n1: int, s2: int, n2: int, z: float = Z95) -> tuple[float, float]:
-    """Newcombe's (method 10) interval for p1 − p2 from two Wilson intervals."""
-    p1 = s1 / n1 if n1 else 0.0
-    p2 = s2 / n2 if n2 else 0.0
-    l1, u1 = wilson(s1, n1, z)
-    l2, u2 = wilson(s2, n2, z)
-    d = p1 - p2
-    lower = d - math.sqrt((p1 - l1) ** 2 + (u2 - p2) ** 2)
-    upper = d + math.sqrt((u1 - p1) ** 2 + (p2 - l2) ** 2)
-    return (max(-1.0, lower), min(1.0, upper))
+    """Newcombe's hybrid score interval (method 10) for p1 − p2, from
+    `statsmodels.stats.proportion.confint_proportions_2indep` (``method="newcomb"``)."""
+    from scipy.stats import norm
+    from statsmodels.stats.proportion import confint_proportions_2indep
+
+    if n1 == 0 or n2 == 0:
+        return (-1.0, 1.0)
+    alpha = 2.0 * float(norm.sf(z))
+    lo, hi = confint_proportions_2indep(
+        s1, n1, s2, n2, method="newcomb", compare="diff", alpha=alpha
+    )
+    return (max(-1.0, float(lo)), min(1.0, float(hi)))
 
 
 @dataclass(frozen=True)
