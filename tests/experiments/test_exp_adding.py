@@ -90,13 +90,13 @@ def test_a_group_with_nothing_registered_selects_nothing(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out = tmp_path / "none"
-    assert main(["reproduce", "--quick", "--group", "calibration", "--experiment", "x"]) == 2
+    assert main(["reproduce", "--quick", "--group", "nothing_here", "--experiment", "x"]) == 2
     assert "unknown experiment(s) x" in capsys.readouterr().err
     from onlineq.report import reproduce
 
-    assert reproduce(out, quick=True, groups=["calibration"], progress=False) is None
+    assert reproduce(out, quick=True, groups=["nothing_here"], progress=False) is None
     printed = capsys.readouterr().out
-    assert "no experiment registered in group 'calibration'" in printed
+    assert "no experiment registered in group 'nothing_here'" in printed
     assert "nothing selected" in printed and not out.exists()
 
 

@@ -43,13 +43,20 @@ def test_reproduce_quick_writes_every_experiment(quick: Path) -> None:
         "Figure 7",
         "Figure 8",
         "Beyond the paper: measured comparisons",
+        "The paper's findings over seeds",
     ):
         assert f"## {title}" in md, title
-    assert md.count("**Verdict.**") == len(EXPERIMENTS) + 1
+    from onlineq.experiments import REGISTRY
+
+    # one section per experiment of the paper group: its own runs' and the derived ones
+    assert md.count("**Verdict.**") == len(EXPERIMENTS) + sum(
+        1 for e in REGISTRY.values() if e.group == "paper" and e.derived
+    )
     assert "onlineq version" in md and "cores" in md and "wall time" in md
     html = (quick / "report.html").read_text()
     srcs = re.findall(r'<img [^>]*src="([^"]+)"', html)
-    assert len(srcs) == 5 and all(s.startswith("data:image/png;base64,") for s in srcs)
+    pngs = sorted(quick.glob("*.png"))
+    assert len(srcs) == len(pngs) >= 5 and all(s.startswith("data:image/png;base64,") for s in srcs)
     assert "<table>" in html and "Table 3" in html
 
 

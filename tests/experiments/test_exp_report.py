@@ -22,7 +22,8 @@ def test_the_html_has_every_heading_table_row_and_image_of_the_markdown(quick: P
     assert page.count("<tr>") == len(rows)
     images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", md)
     srcs = re.findall(r'<img src="([^"]+)"', page)
-    assert len(srcs) == len(images) == 5
+    pngs = {p.name for p in quick.glob("*.png")}
+    assert len(srcs) == len(images) == len(pngs) >= 5 and set(images) == pngs
     for name, src in zip(images, srcs, strict=True):
         assert src.startswith("data:image/png;base64,"), name
         assert len(src) > len((quick / name).read_bytes())  # the whole file, base64-encoded

@@ -33,6 +33,7 @@ from .table_3 import table_3 as table_3
 from .figure_7 import figure_7 as figure_7
 from .figure_8 import figure_8 as figure_8
 from .statistics import statistics as statistics
+from .findings import findings as findings
 from .calibration import calibration as calibration
 # isort: on
 
