@@ -14,8 +14,6 @@ import os
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from onlineq import paper_data
 
 from .registry import Runs, experiment
@@ -29,6 +27,7 @@ from .result import (
     open_store,
     write_result,
 )
+from .stats import mean_over_seeds
 
 __all__ = ["TABLE3_CELL", "TABLE3_RUNS", "table_3"]
 
@@ -105,16 +104,26 @@ def table_3(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
     if len(robots) > 1:
         across = []
         for k, row in enumerate(main):
-            vals = [rb["rows"][k]["payoff"] for rb in robots]
+            est = {
+                m: mean_over_seeds(
+                    [rb["rows"][k][m] / (rooms if m != "payoff" else 1) for rb in robots]
+                )
+                for m in ("payoff", "goal", "crash", "timeout")
+            }
             across.append(
                 [
                     str(row["max_steps"]),
-                    f"{row['temperature']:g}",
-                    f"{np.mean(vals):.3f} [{min(vals):.3f}, {max(vals):.3f}]",
+                    "none" if row["temperature"] == 0 else f"{row['temperature']:g}",
+                    est["payoff"].text(3),
+                    est["goal"].text(1, 100.0),
+                    est["crash"].text(1, 100.0),
+                    est["timeout"].text(1, 100.0),
                 ]
             )
-        ours += f"\n\nAcross {len(robots)} robots (seeds):\n\n" + md_table(
-            ["max steps", "T", "mean payoff [min, max]"], across
+        ours += (
+            f"\n\nAcross the {len(robots)} robots (one per seed, each on its own seed's test rooms): "
+            "mean [95 % bootstrap interval over seeds]:\n\n"
+            + md_table(["max steps", "T", "mean payoff", "goal %", "crash %", "timeout %"], across)
         )
     by = {(r["max_steps"], r["temperature"]): r for r in main}
     goal_rate = by[(200, 0.0)]["goal"] / rooms
