@@ -121,7 +121,8 @@ def table_3(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
                 ]
             )
         ours += (
-            f"\n\nAcross the {len(robots)} robots (one per seed, each on its own seed's test rooms): "
+            f"\n\nAcross the {len(robots)} robots (one per seed, each on its own seed's test "
+            "rooms): "
             "mean [95 % bootstrap interval over seeds]:\n\n"
             + md_table(["max steps", "T", "mean payoff", "goal %", "crash %", "timeout %"], across)
         )
