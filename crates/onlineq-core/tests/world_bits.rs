@@ -1,0 +1,301 @@
+//! The world's bits are frozen: a digest of every generated room, raw reading, coded input, pose,
+//! outcome and payoff along random trials in 9,000 rooms of five configs (the paper's world, the
+//! circle world, the "odd" config of `tests/test_crosscheck_world.py`, a dense polygon world and
+//! an almost point-sized robot), plus 100,000 `cast_ray` calls, compared with digests recorded
+//! before the performance work of issue 13.
+//!
+//! Experiments are computed on this code while it is optimised, so the world's hot path
+//! (`World::step`, `sense`, `observe`, `reset`) must give the same bits as before, not merely
+//! close values. Every step also checks that the [`World`] agrees bit for bit with the plain
+//! specification functions ([`step_pose`], [`sense`], [`code`]) at the same pose.
+//!
+//! The digests are FNV-1a over the IEEE-754 bits of every value, one per config and per kind of
+//! value, so a failure names what changed. They depend on the platform's libm (`sin`, `cos`,
+//! `atan2`, `hypot`, `exp`) as every recorded run does. Update them only on purpose, for a
+//! documented change of the world's arithmetic: run with `--nocapture` to print the new table.
+//!
+//! # References
+//! §5.1–5.2 (the world whose readings, payoffs and coding are fingerprinted).
+
+use onlineq_core::rng::Rng;
+use onlineq_core::world::{
+    cast_ray, code, sense, step_pose, Obstacle, ObstacleConfig, Outcome, RoomSequence, World,
+    WorldConfig,
+};
+
+/// Running FNV-1a 64 digest of f64 bits and small integers, with a value count.
+#[derive(Clone, Copy)]
+struct Digest {
+    h: u64,
+    n: u64,
+}
+
+impl Digest {
+    fn new() -> Digest {
+        Digest {
+            h: 0xCBF2_9CE4_8422_2325,
+            n: 0,
+        }
+    }
+
+    fn u64(&mut self, v: u64) {
+        for b in v.to_le_bytes() {
+            self.h ^= u64::from(b);
+            self.h = self.h.wrapping_mul(0x0000_0100_0000_01B3);
+        }
+        self.n += 1;
+    }
+
+    fn f64s(&mut self, vs: &[f64]) {
+        for v in vs {
+            self.u64(v.to_bits());
+        }
+    }
+}
+
+/// One digest per kind of value.
+struct Digests {
+    rooms: Digest,
+    raw: Digest,
+    coded: Digest,
+    poses: Digest,
+    outcomes: Digest,
+    payoffs: Digest,
+}
+
+impl Digests {
+    fn new() -> Digests {
+        Digests {
+            rooms: Digest::new(),
+            raw: Digest::new(),
+            coded: Digest::new(),
+            poses: Digest::new(),
+            outcomes: Digest::new(),
+            payoffs: Digest::new(),
+        }
+    }
+
+    fn all(&self) -> [(&'static str, Digest); 6] {
+        [
+            ("rooms", self.rooms),
+            ("raw", self.raw),
+            ("coded", self.coded),
+            ("poses", self.poses),
+            ("outcomes", self.outcomes),
+            ("payoffs", self.payoffs),
+        ]
+    }
+}
+
+fn odd() -> WorldConfig {
+    WorldConfig {
+        robot_radius: 0.35,
+        move_distance: 0.6,
+        turn_deg: 40.0,
+        max_steps: 60,
+        ray_angles_deg: vec![-90.0, -10.0, 0.0, 45.0],
+        max_range: Some(4.0),
+        ..WorldConfig::paper()
+    }
+}
+
+fn dense() -> WorldConfig {
+    WorldConfig {
+        obstacles: ObstacleConfig::Polygons {
+            count_min: 10,
+            count_max: 20,
+            points: 10,
+            radius_min: 0.3,
+            radius_max: 1.2,
+        },
+        ..WorldConfig::paper()
+    }
+}
+
+fn point_robot() -> WorldConfig {
+    WorldConfig {
+        robot_radius: 1e-4,
+        goal_radius: 0.3,
+        ..WorldConfig::paper()
+    }
+}
+
+/// The configs: (name, config, rooms, run seed).
+fn configs() -> Vec<(&'static str, WorldConfig, u64, u64)> {
+    vec![
+        ("paper", WorldConfig::paper(), 3000, 11),
+        ("circle", WorldConfig::circle_world(), 1500, 12),
+        ("odd", odd(), 1500, 13),
+        ("dense", dense(), 1500, 14),
+        ("point", point_robot(), 1500, 15),
+    ]
+}
+
+fn digest_room(d: &mut Digest, room: &onlineq_core::world::Room) {
+    for o in &room.obstacles {
+        match o {
+            Obstacle::Polygon {
+                vertices,
+                centre,
+                bound_radius,
+            } => {
+                d.u64(vertices.len() as u64);
+                for v in vertices {
+                    d.f64s(v);
+                }
+                d.f64s(centre);
+                d.f64s(&[*bound_radius]);
+            }
+            Obstacle::Circle { centre, radius } => {
+                d.f64s(centre);
+                d.f64s(&[*radius]);
+            }
+        }
+    }
+    d.f64s(&[room.start.x, room.start.y, room.start.heading]);
+    d.f64s(&room.goal);
+}
+
+/// Random trials of `cfg` in `n_rooms` rooms of run `seed`, one `World` reset from room to room
+/// (as training does); every step is checked against the plain functions and digested.
+fn run_config(cfg: &WorldConfig, n_rooms: u64, seed: u64) -> Digests {
+    let mut d = Digests::new();
+    let seq = RoomSequence::new(seed);
+    let mut rng = Rng::stream(seed, "world-bits-actions");
+    let (n_raw, n_in, n_rays) = (cfg.n_raw(), cfg.n_inputs(), cfg.ray_angles_deg.len());
+    let (mut raw, mut fresh) = (vec![0.0; n_raw], vec![0.0; n_raw]);
+    let (mut obs, mut coded) = (vec![0.0; n_in], vec![0.0; n_in]);
+    let mut world = World::new(cfg.clone(), seq.room(cfg, 0).unwrap()).unwrap();
+    // Straight moves, turns with and without moving, and the do-nothing action.
+    let weights = [0.22, 0.38, 0.22, 0.07, 0.04, 0.07];
+    for k in 0..n_rooms {
+        let room = seq.room(cfg, k).unwrap();
+        digest_room(&mut d.rooms, &room);
+        if k > 0 {
+            world.reset(room.clone());
+        }
+        loop {
+            let pose = world.pose();
+            world.sense(&mut raw);
+            sense(cfg, &room, &pose, &mut fresh);
+            assert_eq!(raw, fresh, "World::sense vs sense, room {k}");
+            world.observe(&mut obs);
+            code(&cfg.coding, n_rays, &raw, &mut coded);
+            assert_eq!(obs, coded, "World::observe vs code, room {k}");
+            d.raw.f64s(&raw);
+            d.coded.f64s(&obs);
+            d.poses.f64s(&[pose.x, pose.y, pose.heading]);
+            let u = rng.uniform();
+            let mut a = 0;
+            let mut acc = weights[0];
+            while u >= acc && a + 1 < weights.len() {
+                a += 1;
+                acc += weights[a];
+            }
+            let (expect, _) = step_pose(cfg, &room, &pose, a);
+            let r = world.step(a).unwrap();
+            let p = world.pose();
+            assert_eq!(
+                [p.x, p.y, p.heading].map(f64::to_bits),
+                [expect.x, expect.y, expect.heading].map(f64::to_bits),
+                "World::step vs step_pose, room {k}, action {a}"
+            );
+            d.outcomes.u64(r.outcome as u64);
+            d.payoffs.f64s(&[r.payoff]);
+            if r.outcome != Outcome::Running {
+                let p = world.pose();
+                d.poses.f64s(&[p.x, p.y, p.heading]);
+                break;
+            }
+        }
+    }
+    d
+}
+
+/// Rays from anywhere (also outside the room and inside obstacles) in any direction.
+fn rays(cfg: &WorldConfig, seed: u64, n: usize) -> Digest {
+    let mut d = Digest::new();
+    let seq = RoomSequence::new(seed);
+    let mut rng = Rng::stream(seed, "world-bits-rays");
+    let l = cfg.room_size;
+    for k in 0..n {
+        let room = seq.room(cfg, (k / 50) as u64).unwrap();
+        let o = [rng.range(-0.2 * l, 1.2 * l), rng.range(-0.2 * l, 1.2 * l)];
+        let angle = rng.range(-10.0, 10.0);
+        d.f64s(&[cast_ray(&room, o, angle, cfg.effective_max_range())]);
+    }
+    d
+}
+
+/// The digests recorded at commit 47af4c7 (before issue 13): config, kind, values, FNV-1a.
+const EXPECTED: &[(&str, &str, u64, u64)] = &[
+    ("paper", "rooms", 177150, 0x3f741c6b51cad756),
+    ("paper", "raw", 407344, 0x90e3129179b98942),
+    ("paper", "coded", 1512992, 0x8c41035e00cf0be9),
+    ("paper", "poses", 183576, 0x0569e3e6a428e6dd),
+    ("paper", "outcomes", 58192, 0x3dba0991056e7806),
+    ("paper", "payoffs", 58192, 0x80c05520bf56d571),
+    ("paper", "cast_ray", 20000, 0x48c48c7e22152afa),
+    ("circle", "rooms", 75609, 0x53bc6897d7c75016),
+    ("circle", "raw", 426622, 0x51fcc351b0065e78),
+    ("circle", "coded", 1584596, 0x06188d97e7e8c90c),
+    ("circle", "poses", 187338, 0x0d78760c712089a9),
+    ("circle", "outcomes", 60946, 0xddbd67ba0a2d6645),
+    ("circle", "payoffs", 60946, 0xc2b6cc840a7f5838),
+    ("circle", "cast_ray", 20000, 0x4d5ca074bacf763a),
+    ("odd", "rooms", 88308, 0x4f762ed06f394a55),
+    ("odd", "raw", 78714, 0x129b7df550f1175e),
+    ("odd", "coded", 301737, 0xf09e714d5435617a),
+    ("odd", "poses", 43857, 0xec8a54e5a3849143),
+    ("odd", "outcomes", 13119, 0x38b5bda29ffca4a5),
+    ("odd", "payoffs", 13119, 0x1377c8b2c5cc75cc),
+    ("odd", "cast_ray", 20000, 0x3c88110084f57381),
+    ("dense", "rooms", 375166, 0xd73078781f06a7c3),
+    ("dense", "raw", 127547, 0x5d9f26fd359ea7bd),
+    ("dense", "coded", 473746, 0x25df9cec12160b40),
+    ("dense", "poses", 59163, 0xa0c52dc636617097),
+    ("dense", "outcomes", 18221, 0x2136da480a3a1205),
+    ("dense", "payoffs", 18221, 0x733266a4950668d7),
+    ("dense", "cast_ray", 20000, 0x0d6ae152d7d07c84),
+    ("point", "rooms", 87452, 0x2f2f683afc5ed869),
+    ("point", "raw", 223342, 0xee1ab667bd6d0972),
+    ("point", "coded", 829556, 0x0d0f8f1d96996e69),
+    ("point", "poses", 100218, 0x8c29e3282660d909),
+    ("point", "outcomes", 31906, 0xb3d24ee380f19a66),
+    ("point", "payoffs", 31906, 0xab8d30868d66f9da),
+    ("point", "cast_ray", 20000, 0x87a54aa9682a0263),
+];
+
+#[test]
+fn world_bits_are_unchanged() {
+    let mut got: Vec<(String, &str, u64, u64)> = Vec::new();
+    for (name, cfg, n_rooms, seed) in configs() {
+        let d = run_config(&cfg, n_rooms, seed);
+        for (kind, dg) in d.all() {
+            got.push((name.to_string(), kind, dg.n, dg.h));
+        }
+        let r = rays(&cfg, seed, 20_000);
+        got.push((name.to_string(), "cast_ray", r.n, r.h));
+    }
+    let table: String = got
+        .iter()
+        .map(|(c, k, n, h)| format!("    (\"{c}\", \"{k}\", {n}, 0x{h:016x}),\n"))
+        .collect();
+    println!("const EXPECTED: &[(&str, &str, u64, u64)] = &[\n{table}];");
+    let mut bad = Vec::new();
+    for (c, k, n, h) in &got {
+        let want = EXPECTED.iter().find(|e| e.0 == c && e.1 == *k);
+        match want {
+            Some(&(_, _, wn, wh)) if wn == *n && wh == *h => {}
+            Some(&(_, _, wn, wh)) => bad.push(format!(
+                "{c}/{k}: {n} values digest 0x{h:016x}, recorded {wn} values 0x{wh:016x}"
+            )),
+            None => bad.push(format!("{c}/{k}: no recorded digest")),
+        }
+    }
+    assert!(
+        bad.is_empty(),
+        "the world's bits changed:\n{}\n(new table printed above with --nocapture)",
+        bad.join("\n")
+    );
+}
