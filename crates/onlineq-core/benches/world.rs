@@ -1,6 +1,6 @@
-//! Benchmarks of the robot world: one step with sensing and coding, one ray cast, one room
-//! generation (paper world, §5.1–5.2); a room whose obstacles may not overlap; one step of the
-//! continuing world (§7).
+//! Benchmarks of the robot world: one step with sensing and coding, the coding alone, one ray
+//! cast, one room generation (paper world, §5.1–5.2); a room whose obstacles may not overlap; one
+//! step of the continuing world (§7).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use onlineq_core::rng::Rng;
@@ -49,6 +49,19 @@ fn step_sense_code(c: &mut Criterion) {
 /// directions must be recomputed.
 fn step_sense_code_uniform(c: &mut Criterion) {
     bench_steps(c, "world/step+observe/uniform", 0.0);
+}
+
+/// The coding alone: `World::observe` (26 sigmoidal units of the 7 readings) at a fixed pose.
+fn observe(c: &mut Criterion) {
+    let cfg = WorldConfig::paper();
+    let world = World::new(cfg.clone(), RoomSequence::new(1).room(&cfg, 0).unwrap()).unwrap();
+    let mut inputs = vec![0.0; cfg.n_inputs()];
+    c.bench_function("world/observe", |b| {
+        b.iter(|| {
+            black_box(&world).observe(&mut inputs);
+            black_box(&inputs);
+        })
+    });
 }
 
 fn ray_cast(c: &mut Criterion) {
@@ -107,6 +120,7 @@ criterion_group!(
     benches,
     step_sense_code,
     step_sense_code_uniform,
+    observe,
     ray_cast,
     room_generation,
     room_generation_apart,
