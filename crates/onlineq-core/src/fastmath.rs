@@ -82,18 +82,43 @@ pub fn sigmoid_in_place(buf: &mut [f64]) {
 }
 
 /// The body of [`sigmoid_in_place`], inlined into callers that are themselves dispatched (so a
-/// whole forward pass is one dispatched call).
+/// whole forward pass is one dispatched call). When the length is not a multiple of 4, the last
+/// 4 values are done as one group of lanes (read before the main loop, written after it: the
+/// values it shares with the main loop's last group get the same bits twice) instead of a
+/// scalar tail.
 #[inline(always)]
 pub fn sigmoid_slice(buf: &mut [f64]) {
-    if buf.iter().fold(true, |ok, z| ok & (z.abs() <= EXP_DOMAIN)) {
-        for z in buf.iter_mut() {
-            *z = sigmoid_core(*z);
-        }
-    } else {
+    if !buf.iter().fold(true, |ok, z| ok & (z.abs() <= EXP_DOMAIN)) {
         for z in buf.iter_mut() {
             *z = sigmoid(*z);
         }
+        return;
     }
+    let n = buf.len();
+    if n < 4 || n % 4 == 0 {
+        for z in buf.iter_mut() {
+            *z = sigmoid_core(*z);
+        }
+        return;
+    }
+    let mut last = [0.0; 4];
+    last.copy_from_slice(&buf[n - 4..]);
+    for z in last.iter_mut() {
+        *z = sigmoid_core(*z);
+    }
+    for z in buf[..n / 4 * 4].iter_mut() {
+        *z = sigmoid_core(*z);
+    }
+    buf[n - 4..].copy_from_slice(&last);
+}
+
+/// `1/s` when multiplying by it gives bit for bit the quotient `x / s` for every `x`: when `s`
+/// is ± a power of two (zero fraction bits, normal). Then 1/s is a power of two too, exactly
+/// representable (2^−1023 is a subnormal), and `x · (1/s)` and `x / s` are the same exact
+/// value, each rounded once.
+pub fn exact_reciprocal(s: f64) -> Option<f64> {
+    let fraction = s.to_bits() & ((1u64 << 52) - 1);
+    (s.is_normal() && fraction == 0).then(|| 1.0 / s)
 }
 
 #[cfg(test)]
@@ -122,6 +147,54 @@ mod tests {
             worst_rel <= 8.0 * f64::EPSILON,
             "max rel error {worst_rel:e}"
         );
+    }
+
+    #[test]
+    fn every_length_of_the_slice_form_gives_the_scalar_bits() {
+        // Lengths around the groups of 4 (the overlapping last group) and an out-of-domain value.
+        let mut rng = crate::rng::Rng::from_seed(9);
+        for n in 0..=19 {
+            for wide in [false, true] {
+                let zs: Vec<f64> = (0..n)
+                    .map(|i| match (wide, i) {
+                        (true, 1) => -750.0,
+                        _ => rng.range(-40.0, 40.0),
+                    })
+                    .collect();
+                let mut buf = zs.clone();
+                sigmoid_in_place(&mut buf);
+                let expect: Vec<u64> = zs.iter().map(|&z| sigmoid(z).to_bits()).collect();
+                let got: Vec<u64> = buf.iter().map(|v| v.to_bits()).collect();
+                assert_eq!(got, expect, "length {n}, out of domain {wide}");
+            }
+        }
+    }
+
+    #[test]
+    fn exact_reciprocal_is_exactly_the_division() {
+        let mut rng = crate::rng::Rng::from_seed(11);
+        for e in [-1022, -1000, -60, -3, -1, 0, 1, 2, 7, 500, 1023] {
+            for sign in [1.0, -1.0] {
+                let s = sign * 2f64.powi(e);
+                let r = exact_reciprocal(s).expect("a power of two");
+                for _ in 0..2000 {
+                    let x = rng.range(-1.0, 1.0) * 2f64.powi((rng.next_u64() % 600) as i32 - 300);
+                    assert_eq!((x * r).to_bits(), (x / s).to_bits(), "x = {x:e}, s = {s:e}");
+                }
+                let tiny = f64::from_bits(1); // the smallest subnormal: rounding in both forms
+                assert_eq!((tiny * r).to_bits(), (tiny / s).to_bits(), "s = {s:e}");
+            }
+        }
+        for s in [
+            0.3,
+            -0.17453292519943295,
+            3.0,
+            0.0,
+            f64::MIN_POSITIVE / 2.0,
+            f64::NAN,
+        ] {
+            assert_eq!(exact_reciprocal(s), None, "{s}");
+        }
     }
 
     #[test]

@@ -14,10 +14,16 @@ use super::coding::sigmoid_in_place;
 use super::config::WorldConfig;
 use super::geometry::{self, may_reach_radius, ray_circle, ray_walls, wrap_pi};
 use super::room::{Obstacle, Room};
+use crate::fastmath::exact_reciprocal;
 
 /// Relative margin for deciding `hypot(x, y) <= r` from `x² + y²` without the `hypot` call; far
 /// above the few-ulp error of both, so the decision is the same as with `hypot`.
 const SQ_MARGIN: f64 = 1e-9;
+
+/// Relative and absolute slack of the per-pose cull of [`Scene::sense`], on top of the
+/// bounding radii already widened for the per-ray rejects: far above the rounding of the cross
+/// and dot products it compares, so it only drops obstacles that no ray can reach.
+const CULL_SLACK: f64 = 1e-9;
 
 /// One obstacle of the current room, ready for ray casts and swept-disc tests.
 #[derive(Clone, Debug)]
@@ -92,20 +98,31 @@ fn ray_edge(o: [f64; 2], d: [f64; 2], a: [f64; 2], e: [f64; 2]) -> f64 {
     }
 }
 
-/// Coding constants, one entry per coded input k: the reading it codes, `raw[idx[k]]`, and c_k,
-/// s_k with z_k = (c_k − raw[idx[k]]) / s_k, computed once exactly as
+/// Coding constants, one entry per coded input k: its position in the output, the reading it
+/// codes, `raw[idx]`, and c_k, s_k with z_k = (c_k − raw[idx]) / s_k, computed once exactly as
 /// [`code`](super::coding::code) computes them per call. The angle units' (θ − c)/s is written as
-/// (c − θ)/(−s), the same value bit for bit (both are exact sign flips).
+/// (c − θ)/(−s), the same value bit for bit (both are exact sign flips). The units whose s_k is a
+/// power of two (the paper's range and distance units) multiply by its exact reciprocal instead
+/// ([`exact_reciprocal`]: the same bits, and a division costs several multiplies).
 #[derive(Clone, Debug, Default)]
 struct Coding {
-    /// (idx, c, s) per input.
-    units: Vec<(usize, f64, f64)>,
+    /// (output position, idx, c_k, 1/s_k) of the units that multiply.
+    by_reciprocal: Vec<(usize, usize, f64, f64)>,
+    /// (output position, idx, c_k, s_k) of the units that divide.
+    by_division: Vec<(usize, usize, f64, f64)>,
 }
 
 impl Coding {
     fn new(c: &super::config::CodingConfig, n_rays: usize) -> Coding {
         let mut k = Coding::default();
-        let mut unit = |i: usize, c: f64, s: f64| k.units.push((i, c, s));
+        let mut out = 0;
+        let mut unit = |i: usize, c: f64, s: f64| {
+            match exact_reciprocal(s) {
+                Some(r) => k.by_reciprocal.push((out, i, c, r)),
+                None => k.by_division.push((out, i, c, s)),
+            }
+            out += 1;
+        };
         for i in 0..n_rays {
             for &cj in &c.range_centres {
                 unit(i, cj, cj * c.range_scale_ratio);
@@ -120,6 +137,49 @@ impl Coding {
         }
         k
     }
+
+    fn len(&self) -> usize {
+        self.by_reciprocal.len() + self.by_division.len()
+    }
+}
+
+/// log2 of the number of entries of [`TrigCache`].
+const TRIG_BITS: u32 = 7;
+
+/// `[cos a, sin a]` of recently used angles a, keyed by the bits of a: a direct-mapped cache
+/// (one entry per slot, the newest wins). The value is a pure function of the key, computed by
+/// the same `cos`/`sin` calls as without the cache, so a hit gives the same bits as the calls.
+///
+/// It pays because headings recur bit for bit: the heading only changes by ±`turn_deg`, and
+/// after a turn of 15° the new heading is bit for bit the old heading + 15° (the +15° ray's
+/// angle), after turning back often the old heading again. In the paper's world most ray
+/// directions after a turn are found here (see `docs/performance.md`).
+#[derive(Clone, Debug)]
+struct TrigCache {
+    /// (angle bits, [cos, sin]); every slot starts as the angle 0 with its true cosine and sine.
+    slots: Vec<(u64, [f64; 2])>,
+}
+
+impl TrigCache {
+    fn new() -> TrigCache {
+        let zero = 0.0f64;
+        TrigCache {
+            slots: vec![(zero.to_bits(), [zero.cos(), zero.sin()]); 1 << TRIG_BITS],
+        }
+    }
+
+    /// `[angle.cos(), angle.sin()]`.
+    #[inline(always)]
+    fn cos_sin(&mut self, angle: f64) -> [f64; 2] {
+        let key = angle.to_bits();
+        // Fibonacci hashing: the top bits of key · 2^64/φ.
+        let i = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - TRIG_BITS)) as usize;
+        let slot = &mut self.slots[i];
+        if slot.0 != key {
+            *slot = (key, [angle.cos(), angle.sin()]);
+        }
+        slot.1
+    }
 }
 
 /// Per-config and per-room precomputation of a [`World`](super::World).
@@ -130,28 +190,53 @@ pub(crate) struct Scene {
     max_range: f64,
     /// Ray angles relative to the heading, radians (`a.to_radians()`).
     ray_rad: Vec<f64>,
-    /// Absolute angle and unit direction of each ray at the current pose.
-    ray_dirs: Vec<(f64, [f64; 2])>,
+    /// Unit direction of each ray at the current pose.
+    ray_dirs: Vec<[f64; 2]>,
     /// Heading the directions in `ray_dirs` were computed for (NaN: none yet).
     dirs_heading: f64,
+    trig: TrigCache,
+    /// The rays with the smallest and the largest angle when all angles lie within a span below
+    /// 180° (a fan that a half-plane test can bound); `None` otherwise.
+    fan: Option<(usize, usize)>,
     coding: Coding,
     obstacles: Vec<Prep>,
+    /// Per obstacle: its bounding disc for the per-pose cull (centre, widened radius).
+    discs: Vec<([f64; 2], f64)>,
+    /// The obstacles the rays of the current pose may reach (indices into `obstacles`).
+    candidates: Vec<usize>,
     edges: Vec<Edge>,
+}
+
+/// The indices of the rays with the smallest and the largest angle (radians, relative to the
+/// heading) if their span is below 179° (then every ray lies between the two, on the inner side
+/// of both), else `None`.
+fn fan(ray_rad: &[f64]) -> Option<(usize, usize)> {
+    let by = |f: fn(&f64, &f64) -> std::cmp::Ordering| {
+        (0..ray_rad.len()).min_by(|&i, &j| f(&ray_rad[i], &ray_rad[j]))
+    };
+    let lo = by(f64::total_cmp)?;
+    let hi = by(|a, b| b.total_cmp(a))?;
+    (ray_rad[hi] - ray_rad[lo] < 179f64.to_radians()).then_some((lo, hi))
 }
 
 impl Scene {
     /// The config part; call [`Scene::set_room`] before use.
     pub(crate) fn new(cfg: &WorldConfig) -> Scene {
         let c = &cfg.coding;
+        let ray_rad: Vec<f64> = cfg.ray_angles_deg.iter().map(|a| a.to_radians()).collect();
         Scene {
             size: cfg.room_size,
             robot_radius: cfg.robot_radius,
             max_range: cfg.effective_max_range(),
-            ray_rad: cfg.ray_angles_deg.iter().map(|a| a.to_radians()).collect(),
-            ray_dirs: vec![(f64::NAN, [0.0; 2]); cfg.ray_angles_deg.len()],
+            ray_dirs: vec![[0.0; 2]; ray_rad.len()],
             dirs_heading: f64::NAN,
+            trig: TrigCache::new(),
+            fan: fan(&ray_rad),
+            ray_rad,
             coding: Coding::new(c, cfg.ray_angles_deg.len()),
             obstacles: Vec::new(),
+            discs: Vec::new(),
+            candidates: Vec::new(),
             edges: Vec::new(),
         }
     }
@@ -159,9 +244,20 @@ impl Scene {
     /// Lays out `room`'s obstacles, reusing the buffers' capacity.
     pub(crate) fn set_room(&mut self, room: &Room) {
         self.obstacles.clear();
+        self.discs.clear();
         self.edges.clear();
         let rr = self.robot_radius;
         for obs in &room.obstacles {
+            let (c, r) = match obs {
+                Obstacle::Circle { centre, radius } => (*centre, *radius),
+                Obstacle::Polygon {
+                    centre,
+                    bound_radius,
+                    ..
+                } => (*centre, *bound_radius),
+            };
+            let r = may_reach_radius(may_reach_radius(r));
+            self.discs.push((c, r));
             self.obstacles.push(match obs {
                 Obstacle::Circle { centre, radius } => Prep::Circle {
                     c: *centre,
@@ -210,12 +306,13 @@ impl Scene {
         tc - (r * r - perp2).max(0.0).sqrt() <= limit
     }
 
-    /// `sensors::cast_ray` from `o` along the unit direction `d`.
+    /// `sensors::cast_ray` from `o` along the unit direction `d`, testing the obstacles in
+    /// `candidates` (a superset of those the ray can reach).
     #[inline]
     fn cast(&self, o: [f64; 2], d: [f64; 2]) -> f64 {
         let mut best = ray_walls(o, d, self.size).min(self.max_range);
-        for obs in &self.obstacles {
-            let t = match *obs {
+        for &j in &self.candidates {
+            let t = match self.obstacles[j] {
                 Prep::Circle { c, r, .. } => match ray_circle(o, d, c, r) {
                     Some(t) => t,
                     None => continue,
@@ -244,37 +341,57 @@ impl Scene {
         best
     }
 
+    /// Fills `candidates` with the obstacles some ray from `p` may reach: with the rays in a fan
+    /// ([`fan`]), an obstacle whose bounding disc lies wholly beyond the fan's outer rays, or
+    /// wholly behind both of them, is left out (no ray can meet it, and so no ray's reading can
+    /// change: the readings are minima over the obstacles met); otherwise every obstacle.
+    fn cull(&mut self, p: [f64; 2]) {
+        self.candidates.clear();
+        let Some((lo, hi)) = self.fan else {
+            self.candidates.extend(0..self.obstacles.len());
+            return;
+        };
+        let (dl, dh) = (self.ray_dirs[lo], self.ray_dirs[hi]);
+        for (j, &(c, r)) in self.discs.iter().enumerate() {
+            let w = [c[0] - p[0], c[1] - p[1]];
+            let m = r + CULL_SLACK * (w[0].abs() + w[1].abs() + r);
+            // Left of the leftmost ray, right of the rightmost one, or behind both.
+            let left = dh[0] * w[1] - dh[1] * w[0];
+            let right = w[0] * dl[1] - w[1] * dl[0];
+            let behind_l = w[0] * dl[0] + w[1] * dl[1];
+            let behind_h = w[0] * dh[0] + w[1] * dh[1];
+            if !(left > m || right > m || (behind_l < -m && behind_h < -m)) {
+                self.candidates.push(j);
+            }
+        }
+    }
+
     /// Writes the raw readings (`sensors::sense`) at position `p`, heading `heading` into `out`,
     /// and remembers each ray's direction (kept as they are while the heading does not change, so
-    /// a step without a turn needs no `sin`/`cos`).
+    /// a step without a turn needs no `sin`/`cos`; after a turn most are found in the cache).
     pub(crate) fn sense(&mut self, room: &Room, p: [f64; 2], heading: f64, out: &mut [f64]) {
         let n = self.ray_rad.len();
         assert_eq!(out.len(), n + 2, "sense: out must have n_raw() entries");
         if heading.to_bits() != self.dirs_heading.to_bits() {
             for (dir, &a) in self.ray_dirs.iter_mut().zip(&self.ray_rad) {
-                let angle = heading + a;
-                *dir = (angle, [angle.cos(), angle.sin()]);
+                *dir = self.trig.cos_sin(heading + a);
             }
             self.dirs_heading = heading;
         }
+        self.cull(p);
         for i in 0..n {
-            out[i] = self.cast(p, self.ray_dirs[i].1);
+            out[i] = self.cast(p, self.ray_dirs[i]);
         }
         let g = room.goal;
         out[n] = (g[0] - p[0]).hypot(g[1] - p[1]);
         out[n + 1] = wrap_pi((g[1] - p[1]).atan2(g[0] - p[0]) - heading);
     }
 
-    /// `[cos, sin]` of `heading`, reusing a ray direction of the last [`Scene::sense`] when its
-    /// angle is bit-for-bit `heading` (the straight-ahead ray and a turn equal to a ray angle).
+    /// `[cos, sin]` of `heading` (through the cache: after a turn by a ray angle, the direction
+    /// of that ray at the last pose).
     #[inline]
-    pub(crate) fn direction(&self, heading: f64) -> [f64; 2] {
-        for &(a, d) in &self.ray_dirs {
-            if a.to_bits() == heading.to_bits() {
-                return d;
-            }
-        }
-        [heading.cos(), heading.sin()]
+    pub(crate) fn direction(&mut self, heading: f64) -> [f64; 2] {
+        self.trig.cos_sin(heading)
     }
 
     /// Whether `hypot(x, y) <= r`, deciding from x² + y² unless it is within rounding of r².
@@ -374,13 +491,12 @@ impl Scene {
             self.ray_rad.len() + 2,
             "code: raw must have n_rays + 2 entries"
         );
-        assert_eq!(
-            out.len(),
-            k.units.len(),
-            "code: out must have n_inputs entries"
-        );
-        for (o, &(i, c, s)) in out.iter_mut().zip(&k.units) {
-            *o = (c - raw[i]) / s;
+        assert_eq!(out.len(), k.len(), "code: out must have n_inputs entries");
+        for &(o, i, c, r) in &k.by_reciprocal {
+            out[o] = (c - raw[i]) * r;
+        }
+        for &(o, i, c, s) in &k.by_division {
+            out[o] = (c - raw[i]) / s;
         }
         sigmoid_in_place(out);
     }

@@ -209,7 +209,7 @@ impl World {
     }
 
     /// [`step_pose`] on the precomputed scene.
-    fn step_pose(&self, action: usize) -> (Pose, bool) {
+    fn step_pose(&mut self, action: usize) -> (Pose, bool) {
         let (cfg, pose) = (&self.cfg, &self.pose);
         let turn = [cfg.turn_deg, 0.0, -cfg.turn_deg][action % 3].to_radians();
         let heading = wrap_two_pi(pose.heading + turn);
