@@ -26,7 +26,7 @@ const SQ_MARGIN: f64 = 1e-9;
 const CULL_SLACK: f64 = 1e-9;
 
 /// One obstacle of the current room, ready for ray casts and swept-disc tests.
-#[derive(Clone, Debug)]
+#[derive(Clone, Copy, Debug)]
 enum Prep {
     /// A disc: centre, radius, and radius + robot radius (the swept test's disc).
     Circle { c: [f64; 2], r: f64, big: f64 },
@@ -46,7 +46,9 @@ enum Prep {
 
 /// One polygon edge a → b, with the side of its capsule (the edge offset outwards by the robot
 /// radius r) for the swept-disc test. The edges of all polygons of the room sit in one `Vec`, in
-/// vertex order (the last edge of a polygon runs back to its vertex 0).
+/// vertex order (the last edge of a polygon runs back to its vertex 0). The capsule side is only
+/// built when the swept-disc test first reaches the polygon (it costs a `hypot`, and most
+/// polygons of a room are never approached).
 #[derive(Clone, Copy, Debug)]
 struct Edge {
     /// Start vertex a.
@@ -62,9 +64,22 @@ struct Edge {
 }
 
 impl Edge {
-    /// Edge a → b with its capsule side of radius `r`, as `geometry::ray_capsule` builds it.
-    fn new(a: [f64; 2], b: [f64; 2], r: f64) -> Edge {
+    /// Edge a → b, its capsule side not built yet.
+    fn new(a: [f64; 2], b: [f64; 2]) -> Edge {
         let e = [b[0] - a[0], b[1] - a[1]];
+        Edge {
+            a,
+            e,
+            oa: a,
+            oe: e,
+            has_side: false,
+        }
+    }
+
+    /// This edge (ending at `b`) with its capsule side of radius `r`, as
+    /// `geometry::ray_capsule` builds it.
+    fn with_side(self, b: [f64; 2], r: f64) -> Edge {
+        let (a, e) = (self.a, self.e);
         let len = e[0].hypot(e[1]);
         let (oa, ob) = if len > 0.0 {
             let n = [e[1] / len * r, -e[0] / len * r];
@@ -205,6 +220,11 @@ pub(crate) struct Scene {
     /// The obstacles the rays of the current pose may reach (indices into `obstacles`).
     candidates: Vec<usize>,
     edges: Vec<Edge>,
+    /// Per obstacle: whether its edges' capsule sides are built (see [`Edge`]).
+    sided: Vec<bool>,
+    /// The position of the last goal reading (NaN: none in this room), its goal distance and
+    /// `atan2` of the goal direction: a turn without a move needs neither call again.
+    goal_from: ([f64; 2], f64, f64),
 }
 
 /// The indices of the rays with the smallest and the largest angle (radians, relative to the
@@ -238,6 +258,8 @@ impl Scene {
             discs: Vec::new(),
             candidates: Vec::new(),
             edges: Vec::new(),
+            sided: Vec::new(),
+            goal_from: ([f64::NAN; 2], 0.0, 0.0),
         }
     }
 
@@ -246,6 +268,9 @@ impl Scene {
         self.obstacles.clear();
         self.discs.clear();
         self.edges.clear();
+        self.sided.clear();
+        self.sided.resize(room.obstacles.len(), false);
+        self.goal_from.0 = [f64::NAN; 2];
         let rr = self.robot_radius;
         for obs in &room.obstacles {
             let (c, r) = match obs {
@@ -277,7 +302,7 @@ impl Scene {
                         } else {
                             vertices[i + 1]
                         };
-                        self.edges.push(Edge::new(vertices[i], b, rr));
+                        self.edges.push(Edge::new(vertices[i], b));
                     }
                     let near = (bound_radius + rr) * (1.0 + SQ_MARGIN) + SQ_MARGIN;
                     Prep::Polygon {
@@ -382,9 +407,15 @@ impl Scene {
         for i in 0..n {
             out[i] = self.cast(p, self.ray_dirs[i]);
         }
-        let g = room.goal;
-        out[n] = (g[0] - p[0]).hypot(g[1] - p[1]);
-        out[n + 1] = wrap_pi((g[1] - p[1]).atan2(g[0] - p[0]) - heading);
+        let (at, dist, angle) = &mut self.goal_from;
+        if p.map(f64::to_bits) != at.map(f64::to_bits) {
+            let g = room.goal;
+            *at = p;
+            *dist = (g[0] - p[0]).hypot(g[1] - p[1]);
+            *angle = (g[1] - p[1]).atan2(g[0] - p[0]);
+        }
+        out[n] = *dist;
+        out[n + 1] = wrap_pi(*angle - heading);
     }
 
     /// `[cos, sin]` of `heading` (through the cache: after a turn by a ray angle, the direction
@@ -431,16 +462,28 @@ impl Scene {
         })
     }
 
+    /// Builds the capsule sides of the edges `start..start + len` of obstacle `j` (once).
+    fn build_sides(&mut self, j: usize, start: usize, len: usize) {
+        if self.sided[j] {
+            return;
+        }
+        for k in start..start + len {
+            let b = self.edges[if k + 1 == start + len { start } else { k + 1 }].a;
+            self.edges[k] = self.edges[k].with_side(b, self.robot_radius);
+        }
+        self.sided[j] = true;
+    }
+
     /// `geometry::first_contact(room, p, dir, length, robot_radius)`.
-    pub(crate) fn first_contact(&self, p: [f64; 2], dir: [f64; 2], length: f64) -> Option<f64> {
+    pub(crate) fn first_contact(&mut self, p: [f64; 2], dir: [f64; 2], length: f64) -> Option<f64> {
         let radius = self.robot_radius;
         let mut best = geometry::wall_contact(self.size, radius, p, dir)?;
         if best == 0.0 {
             return Some(0.0);
         }
-        for obs in &self.obstacles {
+        for j in 0..self.obstacles.len() {
             let limit = best.min(length);
-            let hit = match *obs {
+            let hit = match self.obstacles[j] {
                 Prep::Circle { c, big, .. } => {
                     if Self::within(p[0] - c[0], p[1] - c[1], big) {
                         return Some(0.0);
@@ -464,6 +507,7 @@ impl Scene {
                     {
                         return Some(0.0);
                     }
+                    self.build_sides(j, start, len);
                     let mut m = f64::INFINITY;
                     for e in &self.edges[start..start + len] {
                         // The capsule of the edge: the circle at its start vertex and the side.
