@@ -1,12 +1,14 @@
 """Smoke test of `onlineq bench` with tiny workloads: every figure is produced, positive and
-finite, and every row of issue 5's table appears. (No assertion on speed: that is the bench's
-job, not a test's.)"""
+finite, and every row of issues 5's and 13's tables appears. (No assertion on speed: that is the
+bench's job, not a test's.)"""
 
 from __future__ import annotations
 
 import math
+import typing
 
 from onlineq import bench
+from onlineq.config import Mode, Rule
 
 
 def test_bench_pieces_measure_and_the_table_has_every_row():
@@ -21,6 +23,15 @@ def test_bench_pieces_measure_and_the_table_has_every_row():
             for rule in ("standard", "mcql", "qlambda")
         },
         "train_step_ns": bench._stats([bench._train_ns(20)[0]]),
+        "train_split": {
+            f"{mode}-{rule}": {
+                "train_step_ns": bench._stats([t]),
+                "world_step_ns": bench._stats([w]),
+                "world_share": w / t,
+            }
+            for rule, mode in bench._rules_modes()
+            for t, w in [bench._train_split(rule, mode, 8)]
+        },
         "reference_step_ns": bench._stats([bench._reference_ns(50)]),
         "peak_rss_kib": {"100": bench._peak_rss_kib(100)},
         "sweep_runs_per_s": {"1": 1.0, "2": 1.9},
@@ -38,7 +49,14 @@ def test_bench_pieces_measure_and_the_table_has_every_row():
     m["speedup_vs_reference"] = m["reference_step_ns"]["median"] / m["train_step_ns"]["median"]
     values = [m["world_step_ns"]["median"], m["train_step_ns"]["median"]]
     values += [s["median"] for s in m["learner_step_ns"].values()]
+    for v in m["train_split"].values():
+        values += [v["train_step_ns"]["median"], v["world_step_ns"]["median"]]
+        # The world's part is part of the run: the learner and the log come on top.
+        assert 0 < v["world_share"] < 1
     assert all(math.isfinite(v) and v > 0 for v in values)
+    # Every rule x mode of the config is measured, on-line MCQ-L (the reference) first.
+    assert next(iter(m["train_split"])) == "online-mcql"
+    assert len(m["train_split"]) == len(typing.get_args(Rule)) * len(typing.get_args(Mode))
     assert m["speedup_vs_reference"] > 1  # the NumPy oracle is the slow one
     assert m["peak_rss_kib"]["100"] > 10_000  # a real process: at least the interpreter
     table = bench.format_table(m)
@@ -47,6 +65,13 @@ def test_bench_pieces_measure_and_the_table_has_every_row():
         "on-line step, mcql",
         "replayed pair, qlambda",
         "training step",
+        "training step, on-line standard (Rust `train`",
+        "training step, replay qlambda (Rust `train`",
+        "of which world + sensing + coding + room generation",
+        "Targets (issue 13)",
+        "training step, on-line mcql (26-3-1 ×6) ≤ 250 ns",
+        "every other rule and mode ≤ 1.3× on-line mcql",
+        "start-up included, ≤ +15%",
         "NumPy reference",
         "speed-up",
         "peak RSS",

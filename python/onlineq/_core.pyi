@@ -18,6 +18,7 @@ __all__ = [
     "anatomy",
     "anatomy_kinds",
     "bench_learner",
+    "bench_train",
     "bench_world",
     "default_world_config",
     "evaluate",
@@ -164,3 +165,4 @@ def bench_world(world_json: str, steps: int, seed: int = 0) -> tuple[int, int]: 
 def bench_learner(
     agent_json: str, steps: int, trial_len: int = 50, seed: int = 0
 ) -> tuple[int, int]: ...
+def bench_train(train_json: str) -> tuple[int, int, int, int, int]: ...

@@ -1,11 +1,16 @@
-"""`onlineq bench`: how fast the hot path is, measured (issue 5). Prints a table; `--json` writes
-the same figures. Each figure is measured `--repeat` times; the table shows the median and the
-spread (min-max). Nothing here is asserted anywhere: these are measurements, not tests.
+"""`onlineq bench`: how fast the hot path is, measured (issues 5 and 13). Prints a table and the
+issue 13 targets; `--json` writes the same figures. Each figure is measured `--repeat` times; the
+table shows the median and the spread (min-max). Nothing here is asserted anywhere: these are
+measurements, not tests.
 
 Rows:
 - world step: one step with sensing and coding (random actions), in Rust.
 - learner step: one on-line transition or one replayed pair, per rule x mode, on random inputs.
 - training step: a whole `train` run divided by its updates (world + learner + bookkeeping).
+- training step per rule x mode (every rule of `config.Rule`): the Rust `train` alone, and of it
+  the world's part (world + sensing + coding + one room generation per trial), measured by
+  replaying that run's actions in its rooms without the learner; the rest is the learner and
+  the per-trial bookkeeping.
 - NumPy reference: the reference world + reference agent doing the same training work.
 - peak RSS: of a training process at two trial counts (flat = O(weights)).
 - sweep throughput: training runs per second with 1 and 2 worker processes.
@@ -23,13 +28,14 @@ import statistics
 import subprocess
 import sys
 import time
+import typing
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 import numpy as np
 
 from . import _core
-from .config import TrainConfig, WorldConfig
+from .config import Mode, Rule, TrainConfig, WorldConfig
 
 __all__ = ["main", "measure"]
 
@@ -56,6 +62,19 @@ def _train_ns(trials: int) -> tuple[float, int]:
     t0 = time.perf_counter()
     res = train(cfg)
     return (time.perf_counter() - t0) * 1e9 / res.total_updates, res.total_updates
+
+
+def _train_split(rule: str, mode: str, trials: int) -> tuple[float, float]:
+    """(ns per step of the Rust `train`, ns per step of its world part replayed alone)."""
+    cfg = TrainConfig(rule=rule, mode=mode, eta=2.0, lam=0.25, trials=trials, seed=1)
+    train_ns, world_ns, _trials, steps, _updates = _core.bench_train(cfg.to_core_json())
+    return train_ns / steps, world_ns / steps
+
+
+def _rules_modes() -> list[tuple[str, str]]:
+    """Every (rule, mode) the config accepts, on-line MCQ-L first (the reference of issue 13)."""
+    pairs = [(r, m) for m in typing.get_args(Mode) for r in typing.get_args(Rule)]
+    return sorted(pairs, key=lambda p: p != ("mcql", "online"))
 
 
 def _reference_ns(updates: int) -> float:
@@ -154,6 +173,15 @@ def measure(repeat: int = 5, quick: bool = False, ray: bool = True) -> dict[str,
     trials = int(5000 * scale) or 500
     train_ns = [_train_ns(trials) for _ in range(repeat)]
     out["train_step_ns"] = _stats([t for t, _ in train_ns])
+    split: dict[str, Any] = {}
+    for rule, mode in _rules_modes():
+        runs = [_train_split(rule, mode, trials) for _ in range(repeat)]
+        split[f"{mode}-{rule}"] = {
+            "train_step_ns": _stats([t for t, _ in runs]),
+            "world_step_ns": _stats([w for _, w in runs]),
+            "world_share": statistics.median(w / t for t, w in runs),
+        }
+    out["train_split"] = split
     ref_updates = int(4000 * scale) or 1000
     ref = [_reference_ns(ref_updates) for _ in range(max(1, repeat // 2))]
     out["reference_step_ns"] = _stats(ref)
@@ -200,8 +228,58 @@ def _row(name: str, s: dict[str, float], unit: str = "ns") -> str:
     return f"| {name} | {s['median']:.1f} {unit} | {s['min']:.1f}–{s['max']:.1f} |"
 
 
+def _split_rows(split: dict[str, Any]) -> list[str]:
+    ref = split.get("online-mcql", {}).get("train_step_ns", {}).get("median")
+    lines = []
+    for k, v in split.items():
+        mode, rule = k.split("-")
+        what = "on-line" if mode == "online" else "replay"
+        t = v["train_step_ns"]
+        ratio = f"; {t['median'] / ref:.2f}× on-line mcql" if ref else ""
+        lines.append(_row(f"training step, {what} {rule} (Rust `train`{ratio})", t))
+        lines.append(
+            _row(
+                f"  of which world + sensing + coding + room generation "
+                f"({100 * v['world_share']:.0f}%)",
+                v["world_step_ns"],
+            )
+        )
+    return lines
+
+
+def _targets(m: dict[str, Any]) -> list[str]:
+    """Issue 13's targets that one `onlineq bench` measures, against their figures."""
+
+    def verdict(ok: bool) -> str:
+        return "met" if ok else "missed"
+
+    lines = ["", "Targets (issue 13)", "", "| target | measured | |", "|---|---|---|"]
+    split = m.get("train_split", {})
+    ref = split.get("online-mcql")
+    if ref:
+        t = ref["train_step_ns"]["median"]
+        lines.append(
+            f"| training step, on-line mcql (26-3-1 ×6) ≤ 250 ns | {t:.0f} ns | "
+            f"{verdict(t <= 250)} |"
+        )
+        worst = max(
+            (v["train_step_ns"]["median"] / t, k) for k, v in split.items() if k != "online-mcql"
+        )
+        lines.append(
+            f"| every other rule and mode ≤ 1.3× on-line mcql | worst {worst[0]:.2f}× "
+            f"({worst[1]}) | {verdict(worst[0] <= 1.3)} |"
+        )
+    if "ray" in m:
+        r = m["ray"]
+        lines.append(
+            f"| Ray at {r['runs']} runs × {r['trials']:,} trials, start-up included, ≤ +15% | "
+            f"{100 * r['overhead']:+.0f}% | {verdict(r['overhead'] <= 0.15)} |"
+        )
+    return lines
+
+
 def format_table(m: dict[str, Any]) -> str:
-    """The figures as a markdown table."""
+    """The figures as a markdown table, then issue 13's targets."""
     lines = [
         f"onlineq bench (median of {m['repeat']}, spread min–max, {m['cores']} cores)",
         "",
@@ -214,6 +292,7 @@ def format_table(m: dict[str, Any]) -> str:
         what = "replayed pair" if mode == "replay" else "on-line step"
         lines.append(_row(f"learner {what}, {rule}", s))
     lines.append(_row("training step, on-line mcql (world + learner)", m["train_step_ns"]))
+    lines += _split_rows(m.get("train_split", {}))
     lines.append(_row("NumPy reference, same training work", m["reference_step_ns"]))
     lines.append(f"| speed-up over the NumPy reference | {m['speedup_vs_reference']:.0f}× | |")
     for t, kib in m["peak_rss_kib"].items():
@@ -231,7 +310,7 @@ def format_table(m: dict[str, Any]) -> str:
             f"{100 * r['overhead_excluding_init']:+.0f}% without Ray's start-up "
             f"({r['ray_init_s']:.1f} s) |"
         )
-    return "\n".join(lines)
+    return "\n".join(lines + _targets(m))
 
 
 def main(args: argparse.Namespace) -> int:

@@ -2,6 +2,7 @@
 
 use onlineq_core::bench;
 use onlineq_core::learn::AgentConfig;
+use onlineq_core::train::TrainConfig;
 use onlineq_core::world::WorldConfig;
 use pyo3::prelude::*;
 
@@ -32,4 +33,17 @@ pub fn bench_learner(
 ) -> PyResult<(u64, u64)> {
     let cfg: AgentConfig = parse_json("agent config", agent_json)?;
     py.detach(|| guard(|| bench::learner_steps(&cfg, steps, trial_len, seed)))
+}
+
+/// `(train_ns, world_ns, trials, steps, updates)` of a whole `train` run and of its world part
+/// replayed alone (`onlineq_core::bench::train_steps`).
+#[pyfunction]
+pub fn bench_train(py: Python<'_>, train_json: &str) -> PyResult<(u64, u64, u64, u64, u64)> {
+    let cfg: TrainConfig = parse_json("train config", train_json)?;
+    py.detach(|| {
+        guard(|| {
+            let t = bench::train_steps(&cfg)?;
+            Ok((t.train_ns, t.world_ns, t.trials, t.steps, t.updates))
+        })
+    })
 }

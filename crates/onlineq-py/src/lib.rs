@@ -33,6 +33,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(train::trajectory, m)?)?;
     m.add_function(wrap_pyfunction!(bench::bench_world, m)?)?;
     m.add_function(wrap_pyfunction!(bench::bench_learner, m)?)?;
+    m.add_function(wrap_pyfunction!(bench::bench_train, m)?)?;
     m.add_function(wrap_pyfunction!(errors::_panic, m)?)?;
     Ok(())
 }
