@@ -1,13 +1,14 @@
-//! Benchmarks of whole training work (issue 5): the eligibility-trace pass of one on-line step
-//! (Fig. 1 steps 4 + 6 over all 510 weights), and one full training trial (world + sensing +
-//! coding + on-line MCQ-L, Fig. 1), reported per step.
+//! Benchmarks of whole training work (issues 5 and 13): the eligibility-trace pass of one on-line
+//! step (Fig. 1 steps 4 + 6 over all 510 weights), one full training trial (world + sensing +
+//! coding + on-line MCQ-L, Fig. 1), and whole `train` runs of every rule × mode (room generation
+//! and the per-trial log included), each reported per step.
 
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use onlineq_core::learn::{Agent, AgentConfig, Rule};
+use onlineq_core::learn::{Agent, AgentConfig, Mode, Rule};
 use onlineq_core::rng::Rng;
-use onlineq_core::train::{run_trial, TrainConfig};
+use onlineq_core::train::{run_trial, train, TrainConfig};
 use onlineq_core::world::{RoomSequence, World, WorldConfig};
 
 /// One Fig. 1 trace pass in isolation: the agent's step minus its forward pass is measured
@@ -74,5 +75,43 @@ fn bench_full_trial(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_trace_pass, bench_full_trial);
+/// Whole `train` runs of 100 trials (η = 2, λ = 0.25, the paper's world, one new room per trial),
+/// per step, for every rule × mode.
+fn bench_train_runs(c: &mut Criterion) {
+    let mut group = c.benchmark_group("train/run");
+    group.sample_size(20);
+    for mode in [Mode::Online, Mode::Replay] {
+        for rule in [Rule::Standard, Rule::Mcql, Rule::Qlambda] {
+            let cfg = TrainConfig {
+                rule,
+                mode,
+                eta: 2.0,
+                lam: 0.25,
+                trials: 100,
+                t_trials: 50,
+                seed: 1,
+                ..TrainConfig::default()
+            };
+            let steps: u64 = train(&cfg, &mut |_| true, 1000)
+                .expect("train")
+                .log
+                .steps
+                .iter()
+                .map(|&s| u64::from(s))
+                .sum();
+            group.throughput(Throughput::Elements(steps));
+            group.bench_function(format!("{mode:?}-{rule:?} (per step)"), |b| {
+                b.iter(|| black_box(train(&cfg, &mut |_| true, 1000).expect("train").log.len()))
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    bench_trace_pass,
+    bench_full_trial,
+    bench_train_runs
+);
 criterion_main!(benches);
