@@ -173,9 +173,14 @@ def measure(repeat: int = 5, quick: bool = False, ray: bool = True) -> dict[str,
     trials = int(5000 * scale) or 500
     train_ns = [_train_ns(trials) for _ in range(repeat)]
     out["train_step_ns"] = _stats([t for t, _ in train_ns])
+    # Round-robin over the rules and modes, so that a busy spell of the machine hits them alike.
+    pairs = _rules_modes()
+    split_runs: dict[tuple[str, str], list[tuple[float, float]]] = {p: [] for p in pairs}
+    for _ in range(repeat):
+        for rule, mode in pairs:
+            split_runs[rule, mode].append(_train_split(rule, mode, trials))
     split: dict[str, Any] = {}
-    for rule, mode in _rules_modes():
-        runs = [_train_split(rule, mode, trials) for _ in range(repeat)]
+    for (rule, mode), runs in split_runs.items():
         split[f"{mode}-{rule}"] = {
             "train_step_ns": _stats([t for t, _ in runs]),
             "world_step_ns": _stats([w for _, w in runs]),
