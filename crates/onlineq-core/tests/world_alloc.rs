@@ -1,0 +1,92 @@
+//! The world's hot path allocates nothing: `World::step`, `observe` and `sense` never, and
+//! `World::reset` not once the per-room buffers (edges, bounding discs, the per-pose candidate
+//! list, the lazily built capsule sides) have grown to the rooms' size. The cos/sin cache and the
+//! coding tables are allocated in `World::new` only.
+//!
+//! A counting global allocator (this test binary only) records allocations made by this thread.
+// The allocator wrapper needs `unsafe impl GlobalAlloc`; it only forwards to `System`.
+#![allow(unsafe_code)]
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use onlineq_core::rng::Rng;
+use onlineq_core::world::{ObstacleConfig, Outcome, Room, RoomSequence, World, WorldConfig};
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn bump() {
+    // `try_with`: the thread-local may already be gone while a thread shuts down.
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+}
+
+// SAFETY: every method forwards unchanged to the system allocator.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        bump();
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        bump();
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        bump();
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(|c| c.get())
+}
+
+/// Trials with random actions in `rooms`, one `World` reset from room to room.
+fn run(world: &mut World, rooms: Vec<Room>, rng: &mut Rng, raw: &mut [f64], obs: &mut [f64]) {
+    for room in rooms {
+        world.reset(room);
+        loop {
+            world.sense(raw);
+            world.observe(obs);
+            let r = world.step((rng.next_u64() % 6) as usize).unwrap();
+            if r.outcome != Outcome::Running {
+                break;
+            }
+        }
+    }
+}
+
+#[test]
+fn step_observe_sense_and_reset_do_not_allocate() {
+    let dense = WorldConfig {
+        obstacles: ObstacleConfig::Polygons {
+            count_min: 10,
+            count_max: 20,
+            points: 10,
+            radius_min: 0.3,
+            radius_max: 1.2,
+        },
+        ..WorldConfig::paper()
+    };
+    for cfg in [WorldConfig::paper(), WorldConfig::circle_world(), dense] {
+        let seq = RoomSequence::new(5);
+        let rooms: Vec<Room> = (0..60).map(|k| seq.room(&cfg, k).unwrap()).collect();
+        let (warm, counted) = (rooms.clone(), rooms.clone());
+        let mut world = World::new(cfg.clone(), rooms[0].clone()).unwrap();
+        let (mut raw, mut obs) = (vec![0.0; cfg.n_raw()], vec![0.0; cfg.n_inputs()]);
+        let mut rng = Rng::from_seed(3);
+        run(&mut world, warm, &mut rng, &mut raw, &mut obs);
+        let before = allocations();
+        run(&mut world, counted, &mut rng, &mut raw, &mut obs);
+        assert_eq!(allocations() - before, 0, "{:?}", cfg.obstacles);
+    }
+}
