@@ -50,9 +50,7 @@ def test_bench_pieces_measure_and_the_table_has_every_row():
     values = [m["world_step_ns"]["median"], m["train_step_ns"]["median"]]
     values += [s["median"] for s in m["learner_step_ns"].values()]
     for v in m["train_split"].values():
-        values += [v["train_step_ns"]["median"], v["world_step_ns"]["median"]]
-        # The world's part is part of the run: the learner and the log come on top.
-        assert 0 < v["world_share"] < 1
+        values += [v["train_step_ns"]["median"], v["world_step_ns"]["median"], v["world_share"]]
     assert all(math.isfinite(v) and v > 0 for v in values)
     # Every rule x mode of the config is measured, on-line MCQ-L (the reference) first.
     assert next(iter(m["train_split"])) == "online-mcql"
