@@ -1,8 +1,10 @@
 //! The world's bits are frozen: a digest of every generated room, raw reading, coded input, pose,
-//! outcome and payoff along random trials in 9,000 rooms of five configs (the paper's world, the
-//! circle world, the "odd" config of `tests/test_crosscheck_world.py`, a dense polygon world and
-//! an almost point-sized robot), plus 100,000 `cast_ray` calls, compared with digests recorded
-//! before the performance work of issue 13.
+//! outcome and payoff along random trials in 12,000 rooms of seven configs (version 0.1's world,
+//! its circle world, the "odd" config of `tests/test_crosscheck_world.py`, a dense polygon world,
+//! an almost point-sized robot, a point robot, the start/goal clearance and no-overlap options),
+//! 140,000 `cast_ray` calls, and 120,000 steps of the continuing world (new goals in the same
+//! room, relocations, new rooms), compared with digests recorded before the performance work of
+//! issue 13.
 //!
 //! Experiments are computed on this code while it is optimised, so the world's hot path
 //! (`World::step`, `sense`, `observe`, `reset`) must give the same bits as before, not merely
@@ -19,8 +21,8 @@
 
 use onlineq_core::rng::Rng;
 use onlineq_core::world::{
-    cast_ray, code, sense, step_pose, Obstacle, ObstacleConfig, Outcome, RoomSequence, World,
-    WorldConfig,
+    cast_ray, code, sense, step_pose, ContinuingConfig, ContinuingWorld, Obstacle, ObstacleConfig,
+    Outcome, Relocation, RoomSequence, World, WorldConfig,
 };
 
 /// Running FNV-1a 64 digest of f64 bits and small integers, with a value count.
@@ -75,6 +77,11 @@ impl Digests {
         }
     }
 
+    /// The goal of a continuing world's current trial (it moves within a room).
+    fn f64s_goal(&mut self, goal: [f64; 2]) {
+        self.rooms.f64s(&goal);
+    }
+
     fn all(&self) -> [(&'static str, Digest); 6] {
         [
             ("rooms", self.rooms),
@@ -87,6 +94,9 @@ impl Digests {
     }
 }
 
+// The worlds are written on version 0.1's (frozen), not on `paper()` (which the calibration of
+// issue 10 will change): the digests pin the code, not the default world.
+
 fn odd() -> WorldConfig {
     WorldConfig {
         robot_radius: 0.35,
@@ -95,20 +105,14 @@ fn odd() -> WorldConfig {
         max_steps: 60,
         ray_angles_deg: vec![-90.0, -10.0, 0.0, 45.0],
         max_range: Some(4.0),
-        ..WorldConfig::paper()
+        ..WorldConfig::v0_1()
     }
 }
 
 fn dense() -> WorldConfig {
     WorldConfig {
-        obstacles: ObstacleConfig::Polygons {
-            count_min: 10,
-            count_max: 20,
-            points: 10,
-            radius_min: 0.3,
-            radius_max: 1.2,
-        },
-        ..WorldConfig::paper()
+        obstacles: ObstacleConfig::polygons(10, 20, 10, 0.3, 1.2),
+        ..WorldConfig::v0_1()
     }
 }
 
@@ -116,18 +120,43 @@ fn point_robot() -> WorldConfig {
     WorldConfig {
         robot_radius: 1e-4,
         goal_radius: 0.3,
-        ..WorldConfig::paper()
+        ..WorldConfig::v0_1()
+    }
+}
+
+/// A point robot (`robot_radius = 0`: the swept-disc test is a segment test).
+fn point_robot_zero() -> WorldConfig {
+    WorldConfig {
+        robot_radius: 0.0,
+        ..point_robot()
+    }
+}
+
+/// The world options of issue 10: clearances around start and goal, obstacles apart.
+fn options() -> WorldConfig {
+    WorldConfig {
+        start_clearance: 0.3,
+        goal_clearance: Some(0.8),
+        obstacles: ObstacleConfig::polygons(3, 6, 6, 0.4, 1.2).with_overlap(false, false),
+        ..WorldConfig::v0_1()
     }
 }
 
 /// The configs: (name, config, rooms, run seed).
 fn configs() -> Vec<(&'static str, WorldConfig, u64, u64)> {
     vec![
-        ("paper", WorldConfig::paper(), 3000, 11),
-        ("circle", WorldConfig::circle_world(), 1500, 12),
+        ("paper", WorldConfig::v0_1(), 3000, 11),
+        (
+            "circle",
+            WorldConfig::circle_world_of(WorldConfig::v0_1()),
+            1500,
+            12,
+        ),
         ("odd", odd(), 1500, 13),
         ("dense", dense(), 1500, 14),
         ("point", point_robot(), 1500, 15),
+        ("point0", point_robot_zero(), 1500, 16),
+        ("options", options(), 1500, 17),
     ]
 }
 
@@ -212,6 +241,52 @@ fn run_config(cfg: &WorldConfig, n_rooms: u64, seed: u64) -> Digests {
     d
 }
 
+/// `steps` random steps of the continuing world (new goals in the same room via
+/// `World::restart` at the robot's pose, relocations, new rooms): raw readings, coded inputs,
+/// poses, events and payoffs, each step checked against the plain `sense` and `code`.
+fn run_continuing(cfg: &WorldConfig, relocation: Relocation, steps: u64, seed: u64) -> Digests {
+    let mut d = Digests::new();
+    let c = ContinuingConfig {
+        goals_per_room: 4,
+        relocation,
+        timeout_payoff: true,
+    };
+    let mut w = ContinuingWorld::new(cfg.clone(), c, seed).unwrap();
+    let mut rng = Rng::stream(seed, "world-bits-continuing");
+    let (n_raw, n_in, n_rays) = (cfg.n_raw(), cfg.n_inputs(), cfg.ray_angles_deg.len());
+    let (mut raw, mut fresh) = (vec![0.0; n_raw], vec![0.0; n_raw]);
+    let (mut obs, mut coded) = (vec![0.0; n_in], vec![0.0; n_in]);
+    let mut room_index = u64::MAX;
+    for _ in 0..steps {
+        let world = w.world();
+        if w.room_index() != room_index {
+            room_index = w.room_index();
+            digest_room(&mut d.rooms, world.room());
+        }
+        let pose = world.pose();
+        world.sense(&mut raw);
+        sense(cfg, world.room(), &pose, &mut fresh);
+        assert_eq!(raw, fresh, "continuing: World::sense vs sense");
+        w.observe(&mut obs);
+        code(&cfg.coding, n_rays, &raw, &mut coded);
+        assert_eq!(obs, coded, "continuing: observe vs code");
+        d.raw.f64s(&raw);
+        d.coded.f64s(&obs);
+        d.poses.f64s(&[pose.x, pose.y, pose.heading]);
+        d.f64s_goal(world.room().goal);
+        // Mostly forward, so that goals are reached and new goals set.
+        let a = if rng.uniform() < 0.6 {
+            1
+        } else {
+            (rng.next_u64() % 6) as usize
+        };
+        let r = w.step(a).unwrap();
+        d.outcomes.u64(r.event as u64 + 8 * u64::from(r.new_room));
+        d.payoffs.f64s(&[r.payoff]);
+    }
+    d
+}
+
 /// Rays from anywhere (also outside the room and inside obstacles) in any direction.
 fn rays(cfg: &WorldConfig, seed: u64, n: usize) -> Digest {
     let mut d = Digest::new();
@@ -227,7 +302,10 @@ fn rays(cfg: &WorldConfig, seed: u64, n: usize) -> Digest {
     d
 }
 
-/// The digests recorded at commit 47af4c7 (before issue 13): config, kind, values, FNV-1a.
+/// The recorded digests: config, kind, values, FNV-1a. The first five configs were recorded at
+/// commit 47af4c7 (before issue 13); `point0`, `options` and the continuing world, which did not
+/// exist then, at 5874b77 (main with the world options, before issue 13's changes reached the
+/// world), where the first five still gave the same digests.
 const EXPECTED: &[(&str, &str, u64, u64)] = &[
     ("paper", "rooms", 177150, 0x3f741c6b51cad756),
     ("paper", "raw", 407344, 0x90e3129179b98942),
@@ -264,6 +342,37 @@ const EXPECTED: &[(&str, &str, u64, u64)] = &[
     ("point", "outcomes", 31906, 0xb3d24ee380f19a66),
     ("point", "payoffs", 31906, 0xab8d30868d66f9da),
     ("point", "cast_ray", 20000, 0x87a54aa9682a0263),
+    ("point0", "rooms", 88370, 0xab02141d568d0986),
+    ("point0", "raw", 226254, 0xa85e3fb4d2860283),
+    ("point0", "coded", 840372, 0xcdaf49c21f817d41),
+    ("point0", "poses", 101466, 0xb0f268f211ec7946),
+    ("point0", "outcomes", 32322, 0x6629783d138954c5),
+    ("point0", "payoffs", 32322, 0xef3b5aaceec17304),
+    ("point0", "cast_ray", 20000, 0x51be0ea72700153b),
+    ("options", "rooms", 98906, 0xb63f47f642bbbef5),
+    ("options", "raw", 211743, 0x06b02f06e872219a),
+    ("options", "coded", 786474, 0x190544bc32872e50),
+    ("options", "poses", 95247, 0x155668d21c51a360),
+    ("options", "outcomes", 30249, 0x259c7f3c83c5de26),
+    ("options", "payoffs", 30249, 0x30977981a6025205),
+    ("options", "cast_ray", 20000, 0x00231d8dfb14fd55),
+    ("continuing", "rooms", 299588, 0x6fcb4c03e888f911),
+    ("continuing", "raw", 420000, 0x79fe839c12e7e9ff),
+    ("continuing", "coded", 1560000, 0xd756f55123c0c413),
+    ("continuing", "poses", 180000, 0xad1478dfbd1da0d0),
+    ("continuing", "outcomes", 60000, 0xfa34fc2b3b6d37af),
+    ("continuing", "payoffs", 60000, 0xb2bf107787298a60),
+    ("continuing-same-room", "rooms", 121718, 0x2415273e3fd9e865),
+    ("continuing-same-room", "raw", 420000, 0xb4f44b6dd7731b89),
+    ("continuing-same-room", "coded", 1560000, 0x72ed497f712e803b),
+    ("continuing-same-room", "poses", 180000, 0x6613a26483ae752c),
+    (
+        "continuing-same-room",
+        "outcomes",
+        60000,
+        0x0a3c5e6aecc78d6c,
+    ),
+    ("continuing-same-room", "payoffs", 60000, 0xa38afd9979bd2a57),
 ];
 
 #[test]
@@ -276,6 +385,15 @@ fn world_bits_are_unchanged() {
         }
         let r = rays(&cfg, seed, 20_000);
         got.push((name.to_string(), "cast_ray", r.n, r.h));
+    }
+    for (name, relocation, seed) in [
+        ("continuing", Relocation::NewRoom, 18),
+        ("continuing-same-room", Relocation::SameRoom, 19),
+    ] {
+        let d = run_continuing(&WorldConfig::v0_1(), relocation, 60_000, seed);
+        for (kind, dg) in d.all() {
+            got.push((name.to_string(), kind, dg.n, dg.h));
+        }
     }
     let table: String = got
         .iter()

@@ -222,9 +222,10 @@ pub(crate) struct Scene {
     edges: Vec<Edge>,
     /// Per obstacle: whether its edges' capsule sides are built (see [`Edge`]).
     sided: Vec<bool>,
-    /// The position of the last goal reading (NaN: none in this room), its goal distance and
-    /// `atan2` of the goal direction: a turn without a move needs neither call again.
-    goal_from: ([f64; 2], f64, f64),
+    /// The position and the goal of the last goal reading (NaN: none in this room), its goal
+    /// distance and `atan2` of the goal direction: a turn without a move needs neither call
+    /// again. Keyed by the goal too, since `World::restart` moves the goal in the same room.
+    goal_from: ([f64; 2], [f64; 2], f64, f64),
 }
 
 /// The indices of the rays with the smallest and the largest angle (radians, relative to the
@@ -259,7 +260,7 @@ impl Scene {
             candidates: Vec::new(),
             edges: Vec::new(),
             sided: Vec::new(),
-            goal_from: ([f64::NAN; 2], 0.0, 0.0),
+            goal_from: ([f64::NAN; 2], [f64::NAN; 2], 0.0, 0.0),
         }
     }
 
@@ -407,10 +408,11 @@ impl Scene {
         for i in 0..n {
             out[i] = self.cast(p, self.ray_dirs[i]);
         }
-        let (at, dist, angle) = &mut self.goal_from;
-        if p.map(f64::to_bits) != at.map(f64::to_bits) {
-            let g = room.goal;
-            *at = p;
+        let (at, to, dist, angle) = &mut self.goal_from;
+        let g = room.goal;
+        let bits = |v: [f64; 2]| v.map(f64::to_bits);
+        if bits(p) != bits(*at) || bits(g) != bits(*to) {
+            (*at, *to) = (p, g);
             *dist = (g[0] - p[0]).hypot(g[1] - p[1]);
             *angle = (g[1] - p[1]).atan2(g[0] - p[0]);
         }
