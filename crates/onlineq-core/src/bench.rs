@@ -101,7 +101,7 @@ pub fn record_actions(cfg: &TrainConfig, trials: u64) -> Result<(Vec<u8>, Vec<u3
         if trial > 0 {
             world.reset(rooms.next(&cfg.world)?);
         }
-        let t = cfg.temperature(trial);
+        let t = cfg.policy(trial);
         world.observe(&mut obs);
         let mut a = agent.begin(&obs, t, None)?;
         loop {

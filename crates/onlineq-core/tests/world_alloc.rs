@@ -68,16 +68,19 @@ fn run(world: &mut World, rooms: Vec<Room>, rng: &mut Rng, raw: &mut [f64], obs:
 #[test]
 fn step_observe_sense_and_reset_do_not_allocate() {
     let dense = WorldConfig {
-        obstacles: ObstacleConfig::Polygons {
-            count_min: 10,
-            count_max: 20,
-            points: 10,
-            radius_min: 0.3,
-            radius_max: 1.2,
-        },
+        obstacles: ObstacleConfig::polygons(10, 20, 10, 0.3, 1.2),
         ..WorldConfig::paper()
     };
-    for cfg in [WorldConfig::paper(), WorldConfig::circle_world(), dense] {
+    let point = WorldConfig {
+        robot_radius: 0.0,
+        ..WorldConfig::paper()
+    };
+    for cfg in [
+        WorldConfig::paper(),
+        WorldConfig::circle_world(),
+        dense,
+        point,
+    ] {
         let seq = RoomSequence::new(5);
         let rooms: Vec<Room> = (0..60).map(|k| seq.room(&cfg, k).unwrap()).collect();
         let (warm, counted) = (rooms.clone(), rooms.clone());
