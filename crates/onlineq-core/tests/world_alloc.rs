@@ -3,52 +3,13 @@
 //! list, the lazily built capsule sides) have grown to the rooms' size. The cos/sin cache and the
 //! coding tables are allocated in `World::new` only.
 //!
-//! A counting global allocator (this test binary only) records allocations made by this thread.
-// The allocator wrapper needs `unsafe impl GlobalAlloc`; it only forwards to `System`.
-#![allow(unsafe_code)]
+//! The counting global allocator of `counting_alloc` (this test binary only) records the
+//! allocations made by this thread.
+mod counting_alloc;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
+use counting_alloc::allocations;
 use onlineq_core::rng::Rng;
 use onlineq_core::world::{ObstacleConfig, Outcome, Room, RoomSequence, World, WorldConfig};
-
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn bump() {
-    // `try_with`: the thread-local may already be gone while a thread shuts down.
-    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-}
-
-// SAFETY: every method forwards unchanged to the system allocator.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        bump();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        bump();
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        bump();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(|c| c.get())
-}
 
 /// Trials with random actions in `rooms`, one `World` reset from room to room.
 fn run(world: &mut World, rooms: Vec<Room>, rng: &mut Rng, raw: &mut [f64], obs: &mut [f64]) {
