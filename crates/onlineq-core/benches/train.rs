@@ -6,6 +6,7 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use onlineq_core::bench::workload_config;
 use onlineq_core::learn::{Agent, AgentConfig, Mode, Rule};
 use onlineq_core::rng::Rng;
 use onlineq_core::train::{run_trial, train, TrainConfig};
@@ -82,16 +83,7 @@ fn bench_train_runs(c: &mut Criterion) {
     group.sample_size(20);
     for mode in [Mode::Online, Mode::Replay] {
         for rule in [Rule::Standard, Rule::Mcql, Rule::Qlambda] {
-            let cfg = TrainConfig {
-                rule,
-                mode,
-                eta: 2.0,
-                lam: 0.25,
-                trials: 100,
-                t_trials: 50,
-                seed: 1,
-                ..TrainConfig::default()
-            };
+            let cfg = workload_config(rule, mode, 100);
             let steps: u64 = train(&cfg, &mut |_| true, 1000)
                 .expect("train")
                 .log

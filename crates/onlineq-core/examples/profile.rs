@@ -13,7 +13,7 @@
 //!
 //! Prints the work done (updates, steps, trials) so that instructions per step can be computed.
 
-use onlineq_core::bench::{record_actions, replay_world};
+use onlineq_core::bench::{record_actions, replay_world, workload_config};
 use onlineq_core::learn::{Mode, Rule};
 use onlineq_core::rng::Rng;
 use onlineq_core::train::{train, TrainConfig};
@@ -31,16 +31,7 @@ fn train_config(args: &[String]) -> TrainConfig {
         .parse()
         .expect("mode");
     let trials: u64 = args.get(2).map_or(Ok(300), |s| s.parse()).expect("trials");
-    TrainConfig {
-        rule,
-        mode,
-        eta: 2.0,
-        lam: 0.25,
-        trials,
-        t_trials: trials / 2,
-        seed: 1,
-        ..TrainConfig::default()
-    }
+    workload_config(rule, mode, trials)
 }
 
 #[inline(never)]

@@ -12,9 +12,9 @@
 //!
 //! Prints the minimum and the median over the batches, in ns.
 
-use onlineq_core::bench::{record_actions, replay_world};
+use onlineq_core::bench::{record_actions, replay_world, workload_config};
 use onlineq_core::rng::Rng;
-use onlineq_core::train::{train, TrainConfig};
+use onlineq_core::train::train;
 use onlineq_core::world::{Outcome, Room, RoomSequence, World, WorldConfig};
 use std::hint::black_box;
 use std::time::Instant;
@@ -65,24 +65,12 @@ fn main() {
             })
         }
         "train" | "replay" => {
-            let tc = TrainConfig {
-                rule: args
-                    .get(1)
-                    .map_or("mcql", String::as_str)
-                    .parse()
-                    .expect("rule"),
-                mode: args
-                    .get(2)
-                    .map_or("online", String::as_str)
-                    .parse()
-                    .expect("mode"),
-                eta: 2.0,
-                lam: 0.25,
-                trials: 100,
-                t_trials: 50,
-                seed: 1,
-                ..TrainConfig::default()
-            };
+            let arg = |i: usize, default: &'static str| args.get(i).map_or(default, String::as_str);
+            let tc = workload_config(
+                arg(1, "mcql").parse().expect("rule"),
+                arg(2, "online").parse().expect("mode"),
+                100,
+            );
             let (actions, _) = record_actions(&tc, tc.trials).expect("record");
             let n = actions.len() as f64;
             batches(60, 1, || {

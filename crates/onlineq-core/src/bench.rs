@@ -71,6 +71,27 @@ pub fn learner_steps(
     Ok((ns, agent.updates()))
 }
 
+/// The training run of the profiling and timing workloads (`examples/profile.rs`,
+/// `examples/timing.rs`, `benches/train.rs`): `rule` and `mode` with η = 2, λ = 0.25 (a
+/// successful MCQ-L robot's), the paper's world, `trials` trials over which T falls to its end
+/// value in the first half, run seed 1.
+pub fn workload_config(
+    rule: crate::learn::Rule,
+    mode: crate::learn::Mode,
+    trials: u64,
+) -> TrainConfig {
+    TrainConfig {
+        rule,
+        mode,
+        eta: 2.0,
+        lam: 0.25,
+        trials,
+        t_trials: trials / 2,
+        seed: 1,
+        ..TrainConfig::default()
+    }
+}
+
 /// A training run timed as a whole and split into its world part.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrainTiming {
