@@ -185,15 +185,49 @@ fn digest_room(d: &mut Digest, room: &onlineq_core::world::Room) {
     d.f64s(&room.goal);
 }
 
+/// Buffers for the readings of one pose.
+struct Readings {
+    raw: Vec<f64>,
+    fresh: Vec<f64>,
+    obs: Vec<f64>,
+    coded: Vec<f64>,
+}
+
+impl Readings {
+    fn new(cfg: &WorldConfig) -> Readings {
+        let (n_raw, n_in) = (cfg.n_raw(), cfg.n_inputs());
+        Readings {
+            raw: vec![0.0; n_raw],
+            fresh: vec![0.0; n_raw],
+            obs: vec![0.0; n_in],
+            coded: vec![0.0; n_in],
+        }
+    }
+
+    /// Checks `world`'s raw readings and coded inputs against the plain `sense` and `code` at
+    /// its pose, bit for bit, and digests them with the pose.
+    fn check_and_digest(&mut self, cfg: &WorldConfig, world: &World, d: &mut Digests, at: &str) {
+        let pose = world.pose();
+        world.sense(&mut self.raw);
+        sense(cfg, world.room(), &pose, &mut self.fresh);
+        assert_eq!(self.raw, self.fresh, "World::sense vs sense, {at}");
+        world.observe(&mut self.obs);
+        let n_rays = cfg.ray_angles_deg.len();
+        code(&cfg.coding, n_rays, &self.raw, &mut self.coded);
+        assert_eq!(self.obs, self.coded, "World::observe vs code, {at}");
+        d.raw.f64s(&self.raw);
+        d.coded.f64s(&self.obs);
+        d.poses.f64s(&[pose.x, pose.y, pose.heading]);
+    }
+}
+
 /// Random trials of `cfg` in `n_rooms` rooms of run `seed`, one `World` reset from room to room
 /// (as training does); every step is checked against the plain functions and digested.
 fn run_config(cfg: &WorldConfig, n_rooms: u64, seed: u64) -> Digests {
     let mut d = Digests::new();
     let seq = RoomSequence::new(seed);
     let mut rng = Rng::stream(seed, "world-bits-actions");
-    let (n_raw, n_in, n_rays) = (cfg.n_raw(), cfg.n_inputs(), cfg.ray_angles_deg.len());
-    let (mut raw, mut fresh) = (vec![0.0; n_raw], vec![0.0; n_raw]);
-    let (mut obs, mut coded) = (vec![0.0; n_in], vec![0.0; n_in]);
+    let mut readings = Readings::new(cfg);
     let mut world = World::new(cfg.clone(), seq.room(cfg, 0).unwrap()).unwrap();
     // Straight moves, turns with and without moving, and the do-nothing action.
     let weights = [0.22, 0.38, 0.22, 0.07, 0.04, 0.07];
@@ -205,15 +239,7 @@ fn run_config(cfg: &WorldConfig, n_rooms: u64, seed: u64) -> Digests {
         }
         loop {
             let pose = world.pose();
-            world.sense(&mut raw);
-            sense(cfg, &room, &pose, &mut fresh);
-            assert_eq!(raw, fresh, "World::sense vs sense, room {k}");
-            world.observe(&mut obs);
-            code(&cfg.coding, n_rays, &raw, &mut coded);
-            assert_eq!(obs, coded, "World::observe vs code, room {k}");
-            d.raw.f64s(&raw);
-            d.coded.f64s(&obs);
-            d.poses.f64s(&[pose.x, pose.y, pose.heading]);
+            readings.check_and_digest(cfg, &world, &mut d, &format!("room {k}"));
             let u = rng.uniform();
             let mut a = 0;
             let mut acc = weights[0];
@@ -253,9 +279,7 @@ fn run_continuing(cfg: &WorldConfig, relocation: Relocation, steps: u64, seed: u
     };
     let mut w = ContinuingWorld::new(cfg.clone(), c, seed).unwrap();
     let mut rng = Rng::stream(seed, "world-bits-continuing");
-    let (n_raw, n_in, n_rays) = (cfg.n_raw(), cfg.n_inputs(), cfg.ray_angles_deg.len());
-    let (mut raw, mut fresh) = (vec![0.0; n_raw], vec![0.0; n_raw]);
-    let (mut obs, mut coded) = (vec![0.0; n_in], vec![0.0; n_in]);
+    let mut readings = Readings::new(cfg);
     let mut room_index = u64::MAX;
     for _ in 0..steps {
         let world = w.world();
@@ -263,16 +287,7 @@ fn run_continuing(cfg: &WorldConfig, relocation: Relocation, steps: u64, seed: u
             room_index = w.room_index();
             digest_room(&mut d.rooms, world.room());
         }
-        let pose = world.pose();
-        world.sense(&mut raw);
-        sense(cfg, world.room(), &pose, &mut fresh);
-        assert_eq!(raw, fresh, "continuing: World::sense vs sense");
-        w.observe(&mut obs);
-        code(&cfg.coding, n_rays, &raw, &mut coded);
-        assert_eq!(obs, coded, "continuing: observe vs code");
-        d.raw.f64s(&raw);
-        d.coded.f64s(&obs);
-        d.poses.f64s(&[pose.x, pose.y, pose.heading]);
+        readings.check_and_digest(cfg, world, &mut d, "continuing");
         d.f64s_goal(world.room().goal);
         // Mostly forward, so that goals are reached and new goals set.
         let a = if rng.uniform() < 0.6 {
