@@ -225,10 +225,12 @@ def test_the_registry_and_the_sweep_load_without_matplotlib():
     code = (
         "import sys\nimport onlineq.experiments as e\nfrom onlineq.cli import build_parser\n"
         "e.SweepConfig(experiments=['all'], quick=True).expand()\nbuild_parser()\n"
-        "print('matplotlib' in sys.modules, len(e.REGISTRY))"
+        "paper = {'figure_4', 'figure_5', 'table_1', 'table_2', 'figure_6', 'table_3', "
+        "'figure_7', 'figure_8', 'statistics'}\n"
+        "print('matplotlib' in sys.modules, paper <= set(e.REGISTRY))"
     )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert r.stdout.split() == ["False", "9"], r.stderr
+    assert r.stdout.split() == ["False", "True"], r.stderr
 
 
 def test_python_dash_m_onlineq_runs_the_cli():
