@@ -13,9 +13,11 @@ True
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import zipfile
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any, get_args
 
@@ -23,6 +25,8 @@ import numpy as np
 
 from . import _core, config
 from .atomic import atomic_write
+from .config import MAX_PARAMS
+from .safe_read import loads_json, open_regular
 
 __all__ = ["AGENT_FORMAT", "Agent"]
 
@@ -276,23 +280,30 @@ class Agent:
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> Agent:
-        """Reads an agent file written by `save` (never runs code: `allow_pickle=False`)."""
+        """Reads an agent file written by `save` (never runs code: no pickle).
+
+        Only a regular file is read, and the sizes its members declare are checked before any of
+        them is read (`_npz`), so neither a FIFO nor a zip bomb gets far.
+        """
         try:
-            with open(path, "rb") as f, np.load(f, allow_pickle=False) as z:
-                meta = json.loads(str(z["meta"]))
-                params = np.array(z["params"], dtype=np.float64)
-        except (zipfile.BadZipFile, KeyError, ValueError, OSError, EOFError) as e:
+            with _npz(path) as npz:
+                meta = npz.meta()
+                if not isinstance(meta, dict) or meta.get("kind") != "onlineq-agent":
+                    raise _NotAnAgentError(f"{path}: not an onlineq agent file")
+                if meta.get("format") != AGENT_FORMAT:
+                    raise _NotAnAgentError(
+                        f"{path}: agent file format {str(meta.get('format'))[:20]}, this onlineq "
+                        f"reads {AGENT_FORMAT}"
+                    )
+                core = _core.Agent(json.dumps(meta["config"]), 0)  # validates the config
+                params = npz.params(len(core.params()))
+            core.set_params(params)  # checks the length against the architecture
+            core.set_rng_json(json.dumps(meta["rng"]))
+            core.set_updates(int(meta.get("updates", 0)))
+        except _NotAnAgentError:
+            raise
+        except (zipfile.BadZipFile, KeyError, TypeError, ValueError, OSError, EOFError) as e:
             raise ValueError(f"{path}: not a readable onlineq agent file ({e})") from e
-        if not isinstance(meta, dict) or meta.get("kind") != "onlineq-agent":
-            raise ValueError(f"{path}: not an onlineq agent file")
-        if meta.get("format") != AGENT_FORMAT:
-            raise ValueError(
-                f"{path}: agent file format {meta.get('format')}, this onlineq reads {AGENT_FORMAT}"
-            )
-        core = _core.Agent(json.dumps(meta["config"]), 0)
-        core.set_params(params)  # checks the length against the architecture
-        core.set_rng_json(json.dumps(meta["rng"]))
-        core.set_updates(int(meta.get("updates", 0)))
         return cls._wrap(core)
 
     def __repr__(self) -> str:
@@ -325,6 +336,80 @@ def _policy(temperature: float | None, epsilon: float | None) -> tuple[float | N
     """The (temperature, epsilon) pair of a call, as floats; the core checks ranges and that at
     most one is given."""
     return _number("temperature", temperature), _number("epsilon", epsilon)
+
+
+MAX_META_BYTES = 1 << 20
+"""Largest ``meta.npy`` member of an agent file read (one is about 1 KiB)."""
+_MEMBERS = ["meta.npy", "params.npy"]
+
+
+class _NpzError(ValueError):
+    """An agent file whose members are not the two it must be, or declare too much."""
+
+
+class _NotAnAgentError(ValueError):
+    """A readable file that is not an agent file of this format (its message is final)."""
+
+
+@contextlib.contextmanager
+def _npz(path: str | os.PathLike[str]) -> Iterator[_Members]:
+    """The members of an agent file: a regular file (never a FIFO or a device), a zip of exactly
+    ``meta.npy`` and ``params.npy``."""
+    with (
+        open_regular(path, 8 * MAX_PARAMS + 2 * MAX_META_BYTES, follow=True) as fd,
+        os.fdopen(os.dup(fd), "rb") as f,
+        zipfile.ZipFile(f) as zf,
+    ):
+        names = sorted(zf.namelist())
+        if names != _MEMBERS:
+            raise _NpzError(f"members {names[:5]}, expected {_MEMBERS}")
+        yield _Members(zf)
+
+
+class _Members:
+    """The two members of an agent file (``np.savez`` of ``meta`` and ``params``), each read
+    only after its declared sizes (the zip entry's, then the ``.npy`` header's shape and dtype)
+    are checked: a 1.5 MB zip bomb declaring 1.6 GB is refused before a byte is inflated."""
+
+    def __init__(self, zf: zipfile.ZipFile) -> None:
+        self._zip = zf
+
+    def _array(self, name: str, max_bytes: int, kinds: str) -> np.ndarray:
+        info = self._zip.getinfo(name)
+        if info.file_size > max_bytes + 4096:  # data + the largest .npy header
+            raise _NpzError(f"{name} declares {info.file_size} bytes, at most {max_bytes}")
+        with self._zip.open(info) as f:
+            version = np.lib.format.read_magic(f)
+            if version == (1, 0):
+                shape, fortran, dtype = np.lib.format.read_array_header_1_0(f)
+            elif version == (2, 0):
+                shape, fortran, dtype = np.lib.format.read_array_header_2_0(f)
+            else:
+                raise _NpzError(f"{name}: .npy format {version}")
+            count = int(np.prod(shape, dtype=object)) if shape else 1
+            if dtype.hasobject or dtype.kind not in kinds:
+                raise _NpzError(f"{name}: dtype {dtype} (a pickle is never loaded)")
+            nbytes = count * dtype.itemsize
+            if nbytes > max_bytes:
+                raise _NpzError(f"{name} declares {nbytes} bytes of data, at most {max_bytes}")
+            data = f.read(nbytes)
+        if len(data) != nbytes:
+            raise _NpzError(f"{name}: {len(data)} bytes of data, its header says {nbytes}")
+        return np.frombuffer(data, dtype=dtype).reshape(shape, order="F" if fortran else "C")
+
+    def meta(self) -> Any:
+        """The metadata (JSON in a 0-d unicode array), nesting capped."""
+        return loads_json(str(self._array("meta.npy", MAX_META_BYTES, "U")), "meta")
+
+    def params(self, n: int) -> np.ndarray:
+        """The parameters, which must be `n` numbers (the network the metadata describes)."""
+        arr = self._array("params.npy", 8 * n, "fiu")
+        if arr.size != n or arr.dtype.itemsize > 8:
+            raise ValueError(
+                f"params: {arr.size} values of {arr.dtype}, the network of this config has {n} "
+                "float64 parameters"
+            )
+        return np.array(arr, dtype=np.float64).ravel()
 
 
 def _obs(obs: np.ndarray) -> np.ndarray:

@@ -55,6 +55,14 @@ MIN_POLYGON_RADIUS = 1e-9
 """Smallest polygon radius relative to the room (as the core's `MIN_POLYGON_RADIUS`)."""
 MAX_PARAMS = 1 << 27
 """Most network parameters (as `onlineq_core::learn::config::MAX_PARAMS`)."""
+MAX_TRIALS = 100_000_000
+"""Most trials of a run, and the longest temperature schedule (as the core's `MAX_TRIALS`)."""
+MAX_TEMPERATURE = 1e6
+"""Highest Boltzmann temperature (as `onlineq_core::train::MAX_TEMPERATURE`): far above any Q scale
+(eq. 15 is uniform there), and with `MAX_TRIALS` it keeps the schedule's arithmetic finite."""
+MAX_ROOM_DRAWS = 10_000_000
+"""Most start/goal draws per room, `placement_tries` x `room_tries` (as the core's
+`MAX_ROOM_DRAWS`): 100 times the default, about 10 s of a failing generator."""
 
 V0_1_WORLD: dict[str, Any] = {
     "room_size": 10.0,
@@ -357,6 +365,12 @@ class WorldConfig(BaseModel):
                 f"obstacles.radius_min = {obstacles.radius_min} must be < room_size/2 = {half} "
                 "when obstacles.overlap_walls is false (the circle must fit in the room)"
             )
+        if self.placement_tries * self.room_tries > MAX_ROOM_DRAWS:
+            raise ValueError(
+                f"room_tries = {self.room_tries}: placement_tries x room_tries = "
+                f"{self.placement_tries * self.room_tries} must be <= {MAX_ROOM_DRAWS} "
+                "(start/goal draws per room)"
+            )
         if not math.isfinite(self.crash_scale + abs(self.timeout_bonus)):
             raise ValueError(
                 f"timeout_bonus = {self.timeout_bonus}: crash_scale + |timeout_bonus| must be "
@@ -528,11 +542,17 @@ class TrainConfig(BaseModel):
         description="eq. 7's values from the replay's current weights, or frozen at the trial's "
         "end; replay only",
     )
-    trials: int = Field(50_000, ge=1, le=100_000_000, description="number of trials (rooms)")
+    trials: int = Field(50_000, ge=1, le=MAX_TRIALS, description="number of trials (rooms)")
     seed: int = Field(0, ge=0, lt=2**64, description="run seed; every stream derives from it")
-    t_start: float = Field(0.05, ge=0, description="Boltzmann temperature at trial 0 (eq. 15)")
-    t_end: float = Field(0.01, ge=0, description="temperature after t_trials trials")
-    t_trials: int = Field(20_000, ge=0, description="trials over which T falls linearly")
+    t_start: float = Field(
+        0.05, ge=0, le=MAX_TEMPERATURE, description="Boltzmann temperature at trial 0 (eq. 15)"
+    )
+    t_end: float = Field(
+        0.01, ge=0, le=MAX_TEMPERATURE, description="temperature after t_trials trials"
+    )
+    t_trials: int = Field(
+        20_000, ge=0, le=MAX_TRIALS, description="trials over which T falls linearly"
+    )
     exploration: Exploration = Field(
         "boltzmann",
         description="boltzmann (eq. 15, the t_* schedule) or epsilon (epsilon-greedy, the "
@@ -541,7 +561,7 @@ class TrainConfig(BaseModel):
     epsilon_start: float = Field(0.1, ge=0, le=1, description="epsilon at trial 0")
     epsilon_end: float = Field(0.01, ge=0, le=1, description="epsilon after epsilon_trials")
     epsilon_trials: int = Field(
-        20_000, ge=0, description="trials over which epsilon falls linearly"
+        20_000, ge=0, le=MAX_TRIALS, description="trials over which epsilon falls linearly"
     )
     bootstrap_timeout: bool = Field(False, description="bootstrap from the last state on timeout")
     world: WorldConfig = Field(default_factory=WorldConfig)

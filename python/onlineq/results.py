@@ -17,7 +17,7 @@ from typing import Any, Literal, overload
 
 import pandas as pd
 
-from onlineq.experiments.store import Store
+from onlineq.experiments.store import RunCheck, Store, StoreError
 
 __all__ = ["load"]
 
@@ -75,8 +75,11 @@ def load(
     With ``logs=True`` returns ``(summaries, logs)``, where `logs` maps each complete run's id to
     its per-trial DataFrame (columns payoff, outcome, steps, updates, temperature; index = trial).
 
-    Raises `onlineq.experiments.store.NotAStoreError` if `store_dir` is not a store, and
-    `StoreVersionError` if it was written in an incompatible format.
+    Raises `onlineq.experiments.store.NotAStoreError` if `store_dir` is not a store (or its
+    manifest is damaged), `StoreVersionError` if it was written in an incompatible format, and
+    `StoreError` if its own directories or files are links or special files. A run whose
+    files are damaged, special files or links, or whose summary is not of the manifest's run is
+    ``corrupt``, never used.
     """
     st = Store.open(store_dir)
     rows = []
@@ -84,6 +87,11 @@ def load(
     per_run: dict[str, pd.DataFrame] = {}
     for spec in st.runs:
         chk = st.check(spec.run_id, refresh=True)
+        if chk.state == "complete" and logs:
+            try:
+                per_run[spec.run_id] = pd.DataFrame(st.log(spec.run_id))
+            except StoreError as e:  # changed since it was checked
+                chk = RunCheck(spec.run_id, "corrupt", str(e))
         row: dict[str, Any] = {
             "run_id": spec.run_id,
             "replicate": spec.replicate,
@@ -99,8 +107,6 @@ def load(
         rows.append(row)
         if chk.state != "complete":
             incomplete.append(spec.run_id)
-        elif logs:
-            per_run[spec.run_id] = pd.DataFrame(st.log(spec.run_id))
     df = pd.DataFrame(rows)
     df.attrs["incomplete"] = incomplete
     df.attrs["store"] = str(st.path)

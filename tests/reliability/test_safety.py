@@ -197,20 +197,25 @@ def test_a_summary_listing_a_file_outside_its_run_is_never_read(
     assert chk.state == "corrupt" and "missing" in chk.reason
 
 
-def test_a_run_directory_symlinked_outside_the_store_is_refused(
+def test_a_run_directory_symlinked_outside_the_store_is_never_followed(
     store: Path, tmp_path: Path
 ) -> None:
+    """The link is the run's corrupt entry: reported, unlinked (its target untouched), redone."""
     path = tmp_path / "store"
     shutil.copytree(store, path)
     victim = tmp_path / "victim"
-    victim.mkdir()
+    shutil.copytree(path / "runs" / "lam1-s0", victim)  # a whole copy: following it would pass
+    (victim / "precious.txt").write_text("mine")
+    listing = {p.name: p.read_bytes() for p in victim.iterdir()}
     shutil.rmtree(path / "runs" / "lam1-s0")
     (path / "runs" / "lam1-s0").symlink_to(victim, target_is_directory=True)
-    with pytest.raises(StoreError, match="outside"):
-        run_sweep(
-            SweepConfig(base=tiny(), grid={"lam": [0.0, 1.0]}), path, workers=1, progress=False
-        )
-    assert list(victim.iterdir()) == []
+    assert check_run(path, "lam1-s0").state == "corrupt"
+    rep = run_sweep(
+        SweepConfig(base=tiny(), grid={"lam": [0.0, 1.0]}), path, workers=1, progress=False
+    )
+    assert rep.ran == ["lam1-s0"] and rep.redone[0][:2] == ("lam1-s0", "corrupt")
+    assert {p.name: p.read_bytes() for p in victim.iterdir()} == listing
+    assert (path / "runs" / "lam1-s0").is_dir() and not (path / "runs" / "lam1-s0").is_symlink()
 
 
 # ---- Ray starts private, local, without dashboard --------------------------------------------

@@ -32,6 +32,16 @@ pub enum Exploration {
     Epsilon,
 }
 
+/// Most trials of a run, and the longest schedule (`t_trials`, `epsilon_trials`): the same bound
+/// as `onlineq.TrainConfig`.
+pub const MAX_TRIALS: u64 = 100_000_000;
+
+/// Highest temperature `t_start`/`t_end`: far above any Q scale (eq. 15 is uniform there). With
+/// [`MAX_TRIALS`] it keeps the schedule's `(t_end − t_start)·trial` finite (at most 10¹⁴), so a
+/// valid config never yields an infinite or negative temperature. The same bound as
+/// `onlineq.TrainConfig`.
+pub const MAX_TEMPERATURE: f64 = 1e6;
+
 /// Configuration of one training run. Field names match the Python `onlineq.TrainConfig`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -152,12 +162,23 @@ impl TrainConfig {
     pub fn validate(&self) -> Result<()> {
         self.world.validate()?;
         self.agent_config().validate()?;
-        if self.trials == 0 {
-            return Err(Error::config("trials", self.trials, "must be >= 1"));
+        if !(1..=MAX_TRIALS).contains(&self.trials) {
+            let expected = format!("must be in 1..={MAX_TRIALS}");
+            return Err(Error::config("trials", self.trials, &expected));
+        }
+        for (name, n) in [
+            ("t_trials", self.t_trials),
+            ("epsilon_trials", self.epsilon_trials),
+        ] {
+            if n > MAX_TRIALS {
+                let expected = format!("must be <= {MAX_TRIALS}");
+                return Err(Error::config(name, n, &expected));
+            }
         }
         for (name, t) in [("t_start", self.t_start), ("t_end", self.t_end)] {
-            if !(t.is_finite() && t >= 0.0) {
-                return Err(Error::config(name, t, "must be a finite temperature >= 0"));
+            if !(0.0..=MAX_TEMPERATURE).contains(&t) {
+                let expected = format!("must be a temperature in [0, {MAX_TEMPERATURE:e}]");
+                return Err(Error::config(name, t, &expected));
             }
         }
         for (name, e) in [

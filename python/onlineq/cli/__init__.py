@@ -45,6 +45,11 @@ def build_parser() -> Parser:
     return parser
 
 
+def _one_line(message: str) -> str:
+    """A message on one line (an error's text may quote a multi-line value)."""
+    return " ".join(message.split()) if "\n" in message else message
+
+
 def _fail(command: str, message: str, code: int = 2) -> int:
     print(f"onlineq {command}: error: {message}", file=sys.stderr)
     return code
@@ -62,5 +67,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _fail(args.command, str(e), 1)
     except ValidationError as e:
         return _fail(args.command, validation_message(e))
-    except (CliError, ValueError, StoreError, FileNotFoundError) as e:
-        return _fail(args.command, str(e))
+    except (CliError, ValueError, StoreError) as e:
+        return _fail(args.command, _one_line(str(e)))
+    except OSError as e:  # an unusable path: one line, like any bad input
+        where = f"{e.filename}: " if e.filename else ""
+        return _fail(args.command, f"{where}{e.strerror or e}")

@@ -67,9 +67,21 @@ def _sweep(args: argparse.Namespace) -> int:
         workers=args.workers,
         address=args.address,
         progress=not args.no_progress,
+        lock_timeout=args.lock_timeout,
     )
     print("\n".join(report.lines()))
     return 0
+
+
+def _seconds(text: str) -> float:
+    """A finite number of seconds >= 0 (an argparse ``type``)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds (got {text!r})") from None
+    if not 0 <= value < float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a finite number of seconds >= 0 (got {text})")
+    return value
 
 
 def _out(args: argparse.Namespace) -> Path:
@@ -152,6 +164,14 @@ def register(sub: Any) -> None:
     add_world_option(p, default=None)
     p.add_argument("--out", required=True, help="store directory (required)")
     add_backend_options(p)
+    p.add_argument(
+        "--lock-timeout",
+        type=_seconds,
+        default=None,
+        metavar="SECONDS",
+        help="give up a run whose lock another live process holds after this long (the run is "
+        "reported failed); if omitted: wait for it, saying who holds it",
+    )
     p.set_defaults(func=_sweep)
 
     p = sub.add_parser("plot", help="write the figures and tables of a store (PNG, JSON, markdown)")

@@ -18,7 +18,6 @@ default in its help. A field added to a model appears as an option with no edit 
 from __future__ import annotations
 
 import argparse
-import json
 import re
 import sys
 import types
@@ -219,30 +218,47 @@ def model_data(args: argparse.Namespace) -> dict[str, Any]:
     return out
 
 
+MAX_CONFIG_BYTES = 16 << 20
+"""Largest config file read (a sweep of many explicit cells is a few MiB at most)."""
+
+
 def load_config_file(path: str | Path) -> dict[str, Any]:
-    """A mapping from a TOML (``.toml``) or JSON file; `CliError` naming the file otherwise."""
+    """A mapping from a TOML (``.toml``) or JSON file; `CliError` naming the file otherwise.
+
+    Only a regular file is read (a FIFO or a device is refused, never waited on), of at most
+    `MAX_CONFIG_BYTES`, nested at most `onlineq.safe_read.MAX_JSON_DEPTH` deep.
+    """
+    from onlineq.safe_read import FileReadError, check_depth, loads_json, read_bytes
+
     path = Path(path)
     try:
-        text = path.read_text("utf-8")
-    except OSError as e:
-        raise CliError(f"{path}: cannot read ({e.strerror or e})") from None
-    if path.suffix.lower() == ".toml":
-        if sys.version_info >= (3, 11):
-            import tomllib
-        else:  # pragma: no cover - Python 3.10
-            import tomli as tomllib
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as e:
-            raise CliError(f"{path}: not valid TOML ({e})") from None
-    else:
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as e:
-            raise CliError(f"{path}: not valid JSON ({e})") from None
+        raw = read_bytes(path, MAX_CONFIG_BYTES, follow=True)
+        if path.suffix.lower() != ".toml":
+            data = loads_json(raw, str(path))
+        else:
+            data = check_depth(_toml(path, raw), str(path))
+    except FileReadError as e:
+        raise CliError(str(e)) from None
     if not isinstance(data, dict):
         raise CliError(f"{path}: expected a table / object of settings at the top level")
     return data
+
+
+def _toml(path: Path, raw: bytes) -> Any:
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover - Python 3.10
+        import tomli as tomllib
+    from onlineq.safe_read import MAX_JSON_DEPTH
+
+    try:
+        return tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError as e:
+        raise CliError(f"{path}: not valid TOML ({e})") from None
+    except tomllib.TOMLDecodeError as e:
+        raise CliError(f"{path}: not valid TOML ({e})") from None
+    except RecursionError:
+        raise CliError(f"{path}: nested more than {MAX_JSON_DEPTH} levels deep") from None
 
 
 _MESSAGES = {

@@ -3,12 +3,15 @@
 Both import only `run` (one run), never `runner` (the sweep), which imports them.
 
 - `LocalBackend`: a `concurrent.futures.ProcessPoolExecutor` (``forkserver`` context on Linux,
-  ``spawn`` elsewhere: no state is inherited by fork), one task per run. On Linux its workers die
-  with the sweep (``PR_SET_PDEATHSIG``), so a killed sweep leaves no orphan writing a run.
+  ``spawn`` elsewhere: no state is inherited by fork), one task per run, at most `workers` in
+  flight. Its workers die with the sweep (they watch its pid), so a killed sweep leaves no orphan
+  writing a run. A worker that dies (`BrokenProcessPool`) costs only the runs in flight: the pool
+  is recreated, those are retried one at a time, the others go on.
 - `RayBackend`: one ``ray.remote`` task per run. With no `address` it starts a private local Ray
   instance (``address="local"``: never a cluster named by ``$RAY_ADDRESS`` or a running
   ``ray start``) bound to 127.0.0.1, without the dashboard, with `workers` CPUs, and shuts it down
-  after. If Ray is already initialised in the process, that instance is used as it is.
+  after; a watchdog (`reaper`) kills that instance's daemons if the sweep is killed before. If Ray
+  is already initialised in the process, that instance is used as it is.
   With an `address` it connects to that cluster (and disconnects after); its workers must see the
   store directory at the same path (a shared filesystem), since each task writes its own files.
 
@@ -20,11 +23,14 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import subprocess
 import sys
 import time
 import traceback
+from collections import deque
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Any
 
@@ -79,20 +85,36 @@ def _die_with_parent(sweep_pid: int) -> None:
 
 
 class Backend:
-    """Interface: ``run(store_dir, specs, train_fn, on_done)``; `name` and `workers` for records."""
+    """Interface: ``run(store_dir, specs, train_fn, on_done, lock_timeout)``; `name` and `workers`
+    for records."""
 
     name = "base"
     workers: int | None = None
 
     def run(
-        self, store_dir: Path, specs: Sequence[RunSpec], train_fn: TrainFn | None, on_done: OnDone
+        self,
+        store_dir: Path,
+        specs: Sequence[RunSpec],
+        train_fn: TrainFn | None,
+        on_done: OnDone,
+        lock_timeout: float | None = None,
     ) -> None:
         """Runs every spec with `run_one`, calling `on_done` as each finishes."""
         raise NotImplementedError
 
 
+WORKER_DIED = "its worker process died while running it, twice (killed, or out of memory?)"
+"""The error of a run whose worker died when it was retried alone (`LocalBackend`)."""
+
+
 class LocalBackend(Backend):
-    """Local worker processes (`workers`, default `os.cpu_count()`)."""
+    """Local worker processes (`workers`, default `os.cpu_count()`).
+
+    At most `workers` runs are in flight at a time. If a worker dies (SIGKILL, the OOM killer:
+    `BrokenProcessPool`), the pool is recreated: the runs that were in flight are retried, each
+    alone, and the runs not yet started go on as before. A run whose worker dies again while it
+    runs alone is reported failed (`WORKER_DIED`); no other run is.
+    """
 
     name = "local"
 
@@ -101,40 +123,104 @@ class LocalBackend(Backend):
             raise ValueError(f"workers = {workers}: must be >= 1")
         self.workers = workers or os.cpu_count() or 1
 
-    def run(
-        self, store_dir: Path, specs: Sequence[RunSpec], train_fn: TrainFn | None, on_done: OnDone
-    ) -> None:
-        """Runs the specs in a process pool of `workers` processes (never more than runs)."""
-        if not specs:
-            return
+    def _pool(self, n: int) -> ProcessPoolExecutor:
         method = "forkserver" if sys.platform.startswith("linux") else "spawn"
-        ctx = mp.get_context(method)
-        n = min(self.workers or 1, len(specs))
-        with ProcessPoolExecutor(
+        return ProcessPoolExecutor(
             max_workers=n,
-            mp_context=ctx,
+            mp_context=mp.get_context(method),
             initializer=_die_with_parent,
             initargs=(os.getpid(),),
-        ) as pool:
-            futures: dict[Future[dict[str, Any]], RunSpec] = {
-                pool.submit(run_one, str(store_dir), spec.model_dump(mode="json"), train_fn): spec
-                for spec in specs
-            }
-            pending = set(futures)
-            try:
-                while pending:
-                    done, pending = wait(pending, return_when=FIRST_COMPLETED)
-                    for fut in done:
-                        spec = futures[fut]
-                        exc = fut.exception()
-                        if exc is None:
-                            on_done(spec, fut.result(), None)
-                        else:
-                            on_done(spec, None, _error(exc))
-            except BaseException:
-                for fut in pending:
-                    fut.cancel()
-                raise
+        )
+
+    def run(
+        self,
+        store_dir: Path,
+        specs: Sequence[RunSpec],
+        train_fn: TrainFn | None,
+        on_done: OnDone,
+        lock_timeout: float | None = None,
+    ) -> None:
+        """Runs the specs in a process pool of `workers` processes (never more than runs)."""
+        todo = deque(specs)
+        suspects: deque[RunSpec] = deque()  # in flight when a worker died: retried one by one
+        n = min(self.workers or 1, len(specs))
+        while todo or suspects:
+            with self._pool(n) as pool:
+                flight = _Flight(pool, (str(store_dir), train_fn, lock_timeout), on_done)
+                lost, alone = flight.drain(n, todo, suspects)
+            if alone:  # a suspect that ran alone and killed its worker again
+                on_done(lost[0], None, WORKER_DIED)
+            else:
+                suspects.extend(lost)
+
+
+class _Flight:
+    """The runs in flight in one process pool of `LocalBackend`."""
+
+    def __init__(
+        self, pool: ProcessPoolExecutor, args: tuple[str, Any, float | None], on_done: OnDone
+    ) -> None:
+        self.pool = pool
+        self.args = args
+        self.on_done = on_done
+        self.futures: dict[Future[dict[str, Any]], RunSpec] = {}
+
+    def submit(self, spec: RunSpec) -> bool:
+        """Submits one run; False if the pool is already broken."""
+        store_dir, train_fn, lock_timeout = self.args
+        try:
+            fut = self.pool.submit(
+                run_one, store_dir, spec.model_dump(mode="json"), train_fn, lock_timeout
+            )
+        except BrokenProcessPool:
+            return False
+        self.futures[fut] = spec
+        return True
+
+    def collect(self, done: set[Future[dict[str, Any]]]) -> list[RunSpec]:
+        """Reports the finished futures; returns the runs lost with a broken pool."""
+        lost = []
+        for fut in done:
+            spec = self.futures.pop(fut)
+            exc = fut.exception()
+            if isinstance(exc, BrokenProcessPool):
+                lost.append(spec)
+            elif exc is not None:
+                self.on_done(spec, None, _error(exc))
+            else:
+                self.on_done(spec, fut.result(), None)
+        return lost
+
+    def drain(
+        self, n: int, todo: deque[RunSpec], suspects: deque[RunSpec]
+    ) -> tuple[list[RunSpec], bool]:
+        """Runs `todo` (`n` at a time) and `suspects` (alone) until both are done or the pool
+        breaks. Returns the runs in flight at the break, and whether that was a suspect alone."""
+        alone = False
+        try:
+            while True:
+                if not self.futures:
+                    alone = bool(suspects)
+                    queue = suspects if alone else todo
+                    if queue and not self.submit(queue[0]):
+                        return [], False
+                    if queue:
+                        queue.popleft()
+                while not alone and todo and len(self.futures) < n:
+                    if not self.submit(todo[0]):
+                        break
+                    todo.popleft()
+                if not self.futures:
+                    return [], False
+                done, _ = wait(self.futures, return_when=FIRST_COMPLETED)
+                lost = self.collect(done)
+                if lost:  # a worker died: every other future in flight ends with it
+                    rest, _ = wait(self.futures)
+                    return lost + self.collect(rest), alone
+        except BaseException:
+            for fut in self.futures:
+                fut.cancel()
+            raise
 
 
 class RayBackend(Backend):
@@ -174,18 +260,28 @@ class RayBackend(Backend):
         return True
 
     def run(
-        self, store_dir: Path, specs: Sequence[RunSpec], train_fn: TrainFn | None, on_done: OnDone
+        self,
+        store_dir: Path,
+        specs: Sequence[RunSpec],
+        train_fn: TrainFn | None,
+        on_done: OnDone,
+        lock_timeout: float | None = None,
     ) -> None:
         """Submits one task per spec and reports them as they finish."""
         if not specs:
             return
         import ray
 
-        owned = self._init()
+        # a private local instance is reaped if the sweep is killed (`reaper`)
+        reaper = start_reaper() if self.address is None and not ray.is_initialized() else None
+        owned = False
         try:
+            owned = self._init()
             task = ray.remote(num_cpus=1, max_retries=0)(run_one)
             refs = {
-                task.remote(str(store_dir), spec.model_dump(mode="json"), train_fn): spec
+                task.remote(
+                    str(store_dir), spec.model_dump(mode="json"), train_fn, lock_timeout
+                ): spec
                 for spec in specs
             }
             pending = list(refs)
@@ -205,6 +301,27 @@ class RayBackend(Backend):
         finally:
             if owned:
                 ray.shutdown()
+            if reaper is not None:
+                reaper.terminate()
+                reaper.wait()
+
+
+def start_reaper() -> subprocess.Popen[bytes] | None:
+    """Starts `reaper` on this process (Linux); returns once it has noted the children that
+    exist already, so everything started after (a local Ray) is reaped if this process dies."""
+    if not sys.platform.startswith("linux"):
+        return None
+    script = Path(__file__).with_name("reaper.py")
+    proc = subprocess.Popen(
+        [sys.executable, "-I", str(script), str(os.getpid())],
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.PIPE,
+        start_new_session=True,
+    )
+    assert proc.stdout is not None
+    proc.stdout.readline()  # "ready"
+    proc.stdout.close()
+    return proc
 
 
 def make_backend(

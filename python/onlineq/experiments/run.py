@@ -21,7 +21,6 @@ The summary of a run (``summary.json``):
 from __future__ import annotations
 
 import os
-import shutil
 import uuid
 from collections.abc import Callable
 from pathlib import Path
@@ -42,6 +41,7 @@ from .store import (
     write_log,
     write_summary,
 )
+from .store.layout import RUNS, check_layout, own_dir, remove_entry
 from .sweep import RunSpec
 
 __all__ = [
@@ -124,18 +124,22 @@ def run_one(
     store_dir: str | os.PathLike[str],
     run_spec: RunSpec | dict[str, Any],
     train_fn: TrainFn | None = None,
+    lock_timeout: float | None = None,
 ) -> dict[str, Any]:
     """Trains one run and writes its log, agent and (last) summary into the store.
 
-    Whatever an earlier, unfinished attempt left in the run's directory is removed first. Holds
-    the run's lock (`store.run_lock`) throughout; a run found complete under the lock (finished by
-    a worker of a killed sweep) is returned as it is, not recomputed. Returns the summary. This
-    is the function both backends run.
+    Whatever an earlier, unfinished attempt left in the run's directory is removed first (never
+    through a link: a run entry that is one is unlinked itself). Holds the run's lock
+    (`store.run_lock`, waited for up to `lock_timeout` seconds if another process holds it)
+    throughout; a run found complete under the lock (finished by a worker of a killed sweep) is
+    returned as it is, not recomputed. Returns the summary. This is the function both backends
+    run.
     """
     spec = run_spec if isinstance(run_spec, RunSpec) else RunSpec.model_validate(run_spec)
     fn = _train_fn(train_fn)
-    with run_lock(store_dir, spec.run_id):
-        done = check_run(store_dir, spec.run_id)
+    with run_lock(store_dir, spec.run_id, lock_timeout):
+        check_layout(Path(store_dir))
+        done = check_run(store_dir, spec.run_id, spec)
         if done.state == "complete" and done.summary is not None:
             # completed meanwhile by a worker of an earlier, killed sweep: never recomputed
             return done.summary
@@ -144,9 +148,9 @@ def run_one(
 
 def _run_one(store_dir: Path, spec: RunSpec, fn: TrainFn) -> dict[str, Any]:
     d = run_dir(store_dir, spec.run_id)
-    if d.exists():
-        shutil.rmtree(d)
-    d.mkdir(parents=True)
+    own_dir(store_dir, RUNS, create=True)
+    remove_entry(d)
+    d.mkdir()
     result = fn(spec.config)
     summary = summarise(result, spec)
     write_log(

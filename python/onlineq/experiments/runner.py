@@ -18,7 +18,7 @@ from typing import Any
 from . import run as _run
 from .backends import make_backend
 from .run import SUCCESS_THRESHOLD, TRAIN_FN, TrainFn, final_window, run_one, summarise
-from .store import Store, StoreError, package_version
+from .store import LayoutError, LockBusyError, Store, StoreError, package_version
 from .sweep import RunSpec, SweepConfig
 
 __all__ = [
@@ -76,13 +76,16 @@ def run_sweep(
     address: str | None = None,
     progress: bool = True,
     train_fn: TrainFn | None = None,
+    lock_timeout: float | None = None,
 ) -> SweepReport:
     """Runs every run of `config` not yet complete in the store at `out`.
 
     `backend` is ``"local"`` (processes), ``"ray"`` or a backend object with
-    ``run(store_dir, specs, train_fn, on_done)``. Partial and corrupt runs are reported and redone;
-    diverged runs are recorded and the sweep goes on; a run that raises is reported at the end
-    (`SweepError`) after all others finished.
+    ``run(store_dir, specs, train_fn, on_done, lock_timeout)``. Partial and corrupt runs are
+    reported and redone; diverged runs are recorded and the sweep goes on; a run that raises is
+    reported at the end (`SweepError`) after all others finished. A run whose lock another live
+    process holds is waited for, with a message naming the holder; with `lock_timeout` (seconds)
+    it is given up after that long and reported failed.
     """
     t0 = time.perf_counter()
     store = Store.create_or_open(out, config)
@@ -94,9 +97,13 @@ def run_sweep(
             if chk.state == "complete":
                 report.skipped.append(spec.run_id)
                 continue
+            try:
+                store.clear_run(spec.run_id, lock_timeout)
+            except (LayoutError, LockBusyError) as e:  # its lock is unusable, or held too long
+                report.failed.append((spec.run_id, str(e)))
+                continue
             if chk.state in ("partial", "corrupt"):
                 report.redone.append((spec.run_id, chk.state, chk.reason))
-            store.clear_run(spec.run_id)
             todo.append(spec)
         for rid, state, why in report.redone:
             print(f"redoing {rid}: {state} ({why})", flush=True)
@@ -117,6 +124,7 @@ def run_sweep(
                 todo,
                 train_fn if train_fn is not None else _run.TRAIN_FN,
                 lambda s, summ, err: (on_done(s, summ, err), bar.update(1)),
+                lock_timeout=lock_timeout,
             )
         finally:
             bar.close()

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import re
 from typing import Any, get_args
 
@@ -36,6 +37,7 @@ from .registry import REGISTRY
 
 __all__ = [
     "FULL_TRIALS",
+    "MAX_RUNS",
     "QUICK_TRIALS",
     "WORLD_KEY",
     "RunSpec",
@@ -49,6 +51,9 @@ FULL_TRIALS = 50_000
 """Trials per robot in the paper (§5.3)."""
 QUICK_TRIALS = 300
 """Trials per robot in `quick` mode (the T schedule is scaled down in proportion)."""
+MAX_RUNS = 10_000
+"""Most runs in one sweep (cells x seeds), checked before any is built (issue 15: a 100,000-cell
+grid took 2.2 GB before its first run)."""
 
 
 def __getattr__(name: str) -> Any:
@@ -281,8 +286,22 @@ class SweepConfig(BaseModel):
                         f"experiments: unknown experiment {name!r}; "
                         f"known: {', '.join(REGISTRY)} (or 'all')"
                     )
+        runs = self._count_runs()
+        if runs > MAX_RUNS:  # checked before the runs are built: each costs ~20 KB
+            raise SweepConfigError(
+                f"{given[0]}: {runs} runs (cells x seeds); a sweep has at most {MAX_RUNS}: "
+                "split it into several sweeps"
+            )
         self.expand()  # every cell validates now, before anything runs
         return self
+
+    def _count_runs(self) -> int:
+        """The number of runs `expand` would give, without building them."""
+        if self.grid is not None:
+            return math.prod(len(v) for v in self.grid.values()) * self.seeds
+        if self.cells is not None:
+            return len(self.cells) * self.seeds
+        return sum(seeds for _, seeds in self._cells_seeds())
 
     @property
     def experiment_names(self) -> list[str]:

@@ -16,6 +16,15 @@ pub const MAX_POLYGON_POINTS: u32 = 1_000;
 /// Largest obstacle count accepted when obstacles may not overlap (each draw is tested against
 /// every obstacle placed before it, so a layout costs O(count²) tests).
 pub const MAX_SEPARATE_OBSTACLES: u32 = 1_000;
+/// Largest `max_steps` (trial length) accepted (the same bound as `onlineq.WorldConfig`).
+pub const MAX_STEPS: u32 = 1_000_000;
+/// Largest `placement_tries` accepted (the same bound as `onlineq.WorldConfig`).
+pub const MAX_PLACEMENT_TRIES: u32 = 10_000_000;
+/// Largest `room_tries` accepted (the same bound as `onlineq.WorldConfig`).
+pub const MAX_ROOM_TRIES: u32 = 1_000_000;
+/// Largest `placement_tries · room_tries`: start/goal draws before a room fails (100 times the
+/// default; each limit alone allowed ~10¹³ draws). The same bound as `onlineq.WorldConfig`.
+pub const MAX_ROOM_DRAWS: u64 = 10_000_000;
 
 /// Every parameter of the robot world.
 ///
@@ -421,11 +430,11 @@ impl WorldConfig {
             return Err(Error::config("world.turn_deg", t, "must be in [0, 180]"));
         }
         positive("world.move_distance", self.move_distance)?;
-        if self.max_steps < 1 {
+        if !(1..=MAX_STEPS).contains(&self.max_steps) {
             return Err(Error::config(
                 "world.max_steps",
                 self.max_steps,
-                "must be >= 1",
+                &format!("must be in 1..={MAX_STEPS}"),
             ));
         }
         centres("world.ray_angles_deg", &self.ray_angles_deg, false)?;
@@ -438,21 +447,7 @@ impl WorldConfig {
         finite("world.crash_scale", self.crash_scale)?;
         finite("world.crash_decay", self.crash_decay)?;
         finite("world.timeout_bonus", self.timeout_bonus)?;
-        if self.placement_tries < 1 {
-            return Err(Error::config(
-                "world.placement_tries",
-                self.placement_tries,
-                "must be >= 1",
-            ));
-        }
-        if self.room_tries < 1 {
-            return Err(Error::config(
-                "world.room_tries",
-                self.room_tries,
-                "must be >= 1",
-            ));
-        }
-        Ok(())
+        check_tries(self)
     }
 
     /// Number of raw sensor readings: one per ray, then goal distance and goal angle (7 by default).
@@ -555,6 +550,34 @@ impl WorldConfig {
         self.max_range
             .unwrap_or(self.room_size * std::f64::consts::SQRT_2)
     }
+}
+
+/// The generator's limits: each count of tries in range, and their product (the draws one room
+/// may take before `Error::Generation`) at most [`MAX_ROOM_DRAWS`].
+fn check_tries(w: &WorldConfig) -> Result<()> {
+    for (name, v, max) in [
+        (
+            "world.placement_tries",
+            w.placement_tries,
+            MAX_PLACEMENT_TRIES,
+        ),
+        ("world.room_tries", w.room_tries, MAX_ROOM_TRIES),
+    ] {
+        if !(1..=max).contains(&v) {
+            return Err(Error::config(name, v, &format!("must be in 1..={max}")));
+        }
+    }
+    let draws = u64::from(w.placement_tries) * u64::from(w.room_tries);
+    if draws > MAX_ROOM_DRAWS {
+        return Err(Error::config(
+            "world.room_tries",
+            w.room_tries,
+            &format!(
+                "placement_tries x room_tries = {draws} must be <= {MAX_ROOM_DRAWS} (start/goal draws per room)"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Largest room side accepted: beyond it the room's diagonal and squared distances
