@@ -8,6 +8,11 @@ import pytest
 matplotlib.use("Agg")
 
 
+def pytest_addoption(parser: pytest.Parser) -> None:
+    """``--fuzz-long``: the long store fuzz (`tests/reliability/test_store_fuzz.py`)."""
+    parser.addoption("--fuzz-long", action="store_true", help="run the store fuzzer's 3,000 cases")
+
+
 @pytest.fixture
 def tiny_train():
     """A TrainConfig with a tiny budget (short trials, few of them)."""
