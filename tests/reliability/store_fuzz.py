@@ -200,8 +200,7 @@ def mutate_dir(case: Case, rel: str, op: str) -> bool:
         p.rename(tmp)
         q.rename(p)
         tmp.rename(q)
-        case.effect.touched.add(q.name)
-        case.effect.not_complete.add(q.name)
+        case.effect.touched.add(q.name)  # may be swapped back later: judged by its data
     else:
         raise AssertionError(op)
     return True
@@ -302,7 +301,8 @@ def mutate(case: Case) -> bool:
         ok = mutate_dir(case, f"runs/{rid}", op)
         if ok:
             eff.touched.add(rid)
-            eff.not_complete.add(rid)
+            if op != "swap":
+                eff.not_complete.add(rid)
             eff.links += op.startswith("link")
             eff.done.append(f"runs/{rid}: {op}")
         return ok
