@@ -674,6 +674,21 @@ def test_a_run_lock_held_by_a_live_process_is_waited_for_saying_who_holds_it(
     assert_same_store(pristine, store)
 
 
+@pytest.mark.parametrize("bad", ["-1", "nan", "inf", "soon"])
+def test_a_bad_lock_timeout_is_one_line(
+    cfg_file: Path, tmp_path: Path, bad: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from onlineq.cli import main
+
+    argv = ["sweep", str(cfg_file), "--out", str(tmp_path / "st"), "--lock-timeout", bad]
+    with pytest.raises(SystemExit) as e:
+        main(argv)
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "--lock-timeout" in err, err
+    assert not (tmp_path / "st").exists()
+
+
 def test_a_sweep_too_large_is_refused_before_its_runs_are_built(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:

@@ -32,6 +32,7 @@ import random
 import shutil
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -250,6 +251,15 @@ def _check_sweep(
     return v
 
 
+def _scratch(tmp_path: Path) -> Path:
+    """Where the cases live: a fresh directory in ``/dev/shm`` when there is one (a resume
+    fsyncs every file it writes; in memory that costs nothing), else `tmp_path`."""
+    shm = Path("/dev/shm")
+    if shm.is_dir() and os.access(shm, os.W_OK):
+        return Path(tempfile.mkdtemp(prefix="onlineq-store-fuzz-", dir=shm))
+    return tmp_path
+
+
 def _n_cases(config: pytest.Config) -> int:
     if os.environ.get("ONLINEQ_FUZZ_CASES"):
         return int(os.environ["ONLINEQ_FUZZ_CASES"])
@@ -336,9 +346,10 @@ def test_the_store_survives_random_damage(
     zygote = Zygote()
     stats = Stats()
     t0 = time.monotonic()
+    scratch = _scratch(tmp_path)
     try:
         for i in range(_n_cases(pytestconfig)):
-            work = tmp_path / f"case{i}"
+            work = scratch / f"case{i}"
             case = _new_case(pristine, work, seed, i)
             violations, res = _run(zygote, case, pristine, work)
             if violations:
@@ -351,6 +362,8 @@ def test_the_store_survives_random_damage(
             shutil.rmtree(work)
     finally:
         zygote.close()
+        if scratch != tmp_path:
+            shutil.rmtree(scratch, ignore_errors=True)
     with capsys.disabled():
         print("\n" + stats.text(seed, time.monotonic() - t0))
         if keep_going:
