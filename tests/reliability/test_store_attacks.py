@@ -395,6 +395,7 @@ def test_a_run_file_linked_to_an_identical_copy_outside_is_never_followed(
     ("field", "value"),
     [
         ("t_trials", 10**30),
+        ("epsilon_trials", 10**30),
         ("t_start", 1e308),
         ("t_end", 1e7),
         ("trials", 10**9),
@@ -432,6 +433,7 @@ def test_the_core_refuses_the_same_values_naming_the_field() -> None:
     good = TrainConfig(trials=5, world={"max_steps": 10}).model_dump(mode="json")
     for path, value, field in [
         (("t_trials",), 2**64 - 1, "t_trials"),
+        (("epsilon_trials",), 2**64 - 1, "epsilon_trials"),
         (("t_start",), 1e308, "t_start"),
         (("t_end",), 1e7, "t_end"),
         (("trials",), 10**9, "trials"),
