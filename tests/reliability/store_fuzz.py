@@ -162,6 +162,11 @@ def mutate_file(case: Case, rel: str, op: str) -> bool:
     elif op == "deep":
         _clear(p)
         p.write_text(_deep_text(rng))
+    elif op == "stale":  # the record of a holder long dead, and no lock held
+        _clear(p)
+        dead = {"pid": 4_000_000 + rng.randrange(10**6), "host": "gone", "command": "x",
+                "since": "2001-01-01T00:00:00"}  # fmt: skip
+        p.write_text(json.dumps(dead))
     else:
         raise AssertionError(op)
     return True
@@ -344,7 +349,7 @@ def mutate(case: Case) -> bool:
         return ok
     if kind == "run_lock":
         rel = f"locks/{rid}.lock"
-        op = rng.choice([*FILE_OPS, "live", "live"])
+        op = rng.choice([*FILE_OPS, "live", "live", "stale"])
         ok = _live_lock(case, rel) if op == "live" else mutate_file(case, rel, op)
         if ok:
             if op in ("live", "fifo", "directory", *LINK_OPS):
@@ -352,7 +357,7 @@ def mutate(case: Case) -> bool:
             eff.links += op in LINK_OPS
             eff.done.append(f"{rel}: {op}")
         return ok
-    op = rng.choice([*FILE_OPS, "live"])
+    op = rng.choice([*FILE_OPS, "live", "stale"])
     ok = _live_lock(case, ".lock") if op == "live" else mutate_file(case, ".lock", op)
     if ok:
         eff.sweep_refusal |= op == "live"
