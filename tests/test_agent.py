@@ -138,6 +138,16 @@ def test_names_are_case_insensitive():
     a = onlineq.Agent(rule="MCQL", mode="Online", architecture="SEPARATE", seed=1)
     b = onlineq.Agent(rule="mcql", mode="online", architecture="separate", seed=1)
     assert a.config == b.config
+    # the same learner: same weights, same draws, same updates
+    assert same(snapshot(a), snapshot(b))
+    assert a.begin(obs(0), temperature=0.5) == b.begin(obs(0), temperature=0.5)
+    assert [a.step(0.1, obs(k), temperature=0.5) for k in range(1, 20)] == [
+        b.step(0.1, obs(k), temperature=0.5) for k in range(1, 20)
+    ]
+    assert same(snapshot(a), snapshot(b))
+    # as in TrainConfig, with the same Literal types
+    cfg = onlineq.TrainConfig(rule="MCQL", mode="Online")
+    assert onlineq.Agent.from_config(cfg).config == onlineq.Agent(rule="mcql", seed=0).config
     c = onlineq.Agent(rule="Expected", output="LINEAR", step_size="ObGD", prev_q="Updated")
     assert (c.config["rule"], c.config["output"], c.config["step_size"]) == (
         "expected",
@@ -252,3 +262,144 @@ def test_zero_init_range_and_a_linear_output_give_q_zero_then_unbounded_values()
     ag.begin(x, action=2)
     ag.end(-5.0)  # a one-hot table entry moves by η (r − Q) = −5: below the sigmoid's range
     assert ag.q_values(x)[2] == -5.0
+
+
+# --- acting without learning: act, predict, from_config ------------------------------------------
+
+
+def test_from_config_is_the_learner_of_the_config():
+    cfg = onlineq.TrainConfig(
+        rule="qlambda",
+        architecture="shared",
+        n_hidden=4,
+        eta=0.5,
+        lam=0.7,
+        gamma=0.9,
+        init_range=0.3,
+        seed=12,
+        world={"coding": {"angle_centres_deg": [-90.0, 0.0, 90.0]}},
+    )
+    ag = onlineq.Agent.from_config(cfg)
+    c = ag.config
+    assert c["n_inputs"] == cfg.world.n_inputs != 26 and c["n_actions"] == 6
+    for field in ("rule", "mode", "architecture", "eta", "lam", "gamma", "n_hidden", "init_range"):
+        assert c[field] == getattr(cfg, field), field
+    by_hand = onlineq.Agent(
+        rule="qlambda",
+        architecture="shared",
+        n_hidden=4,
+        eta=0.5,
+        lam=0.7,
+        gamma=0.9,
+        init_range=0.3,
+        seed=12,
+        n_inputs=cfg.world.n_inputs,
+    )
+    assert same(snapshot(ag), snapshot(by_hand))
+    # (tests/reliability/test_determinism.py drives it through the env: train's bits exactly)
+
+
+def test_act_learns_nothing_and_leaves_the_learners_draws_alone():
+    ag, twin = onlineq.Agent(seed=7), onlineq.Agent(seed=7)
+    ag.begin(obs(0), temperature=0.5)
+    twin.begin(obs(0), temperature=0.5)
+    before = snapshot(ag)
+    acted = [ag.act(obs(k), temperature=2.0) for k in range(50)]
+    acted += [ag.act(obs(k), epsilon=0.5) for k in range(50)]
+    assert len(set(acted)) > 1, "the draws were random"
+    assert same(before, snapshot(ag)), "weights, updates, trial state and exploration stream"
+    # learning goes on exactly as in the twin that never acted
+    assert [ag.step(0.0, obs(k), temperature=0.5) for k in range(1, 30)] == [
+        twin.step(0.0, obs(k), temperature=0.5) for k in range(1, 30)
+    ]
+    ag.end(1.0)
+    twin.end(1.0)
+    assert same(snapshot(ag), snapshot(twin))
+
+
+def test_act_is_greedy_by_default_and_draws_from_its_own_stream():
+    ag = onlineq.Agent(seed=2, init_range=2.0)
+    x = obs(3)
+    q = ag.q_values(x)
+    assert ag.act(x) == ag.act(x, 0.0) == ag.act(x, epsilon=0.0) == int(np.argmax(q))
+    # Boltzmann draws follow eq. 15
+    t = 0.2
+    draws = np.array([ag.act(x, temperature=t) for _ in range(4000)])
+    p = np.exp((q - q.max()) / t)
+    p /= p.sum()
+    freq = np.bincount(draws, minlength=6) / len(draws)
+    np.testing.assert_allclose(freq, p, atol=0.03)
+    # ε-greedy draws: ε/|A| each, plus 1 - ε on the greedy action
+    draws = np.array([ag.act(x, epsilon=0.6) for _ in range(4000)])
+    expect = np.full(6, 0.1)
+    expect[np.argmax(q)] += 0.4
+    np.testing.assert_allclose(np.bincount(draws, minlength=6) / 4000, expect, atol=0.03)
+    # the stream is the agent's seed's: same seed, same draws; another seed, others
+    a, b, c = (onlineq.Agent(seed=s, init_range=2.0) for s in (2, 2, 3))
+    seq = [[ag_.act(x, temperature=1.0) for _ in range(40)] for ag_ in (a, b)]
+    assert seq[0] == seq[1]
+    assert [c.act(obs(3), temperature=1.0) for _ in range(40)] != seq[0]
+
+
+@pytest.mark.parametrize(
+    ("kw", "field"),
+    [
+        ({"temperature": 0.1, "epsilon": 0.1}, "temperature, epsilon"),
+        ({"epsilon": 1.5}, "epsilon"),
+        ({"temperature": -0.5}, "temperature"),
+        ({"temperature": "hot"}, "temperature"),
+    ],
+)
+def test_act_bad_policies_name_the_field(kw, field):
+    ag = onlineq.Agent(seed=1)
+    before = ag._core.rng_json()
+    with pytest.raises(ValueError, match=field):
+        ag.act(obs(0), **kw)
+    with pytest.raises(ValueError, match="obs"):
+        ag.act(np.zeros(25))
+    assert ag._core.rng_json() == before and not ag.in_trial
+
+
+def test_predict_has_stable_baselines3s_shape():
+    ag, twin = onlineq.Agent(seed=4, init_range=1.0), onlineq.Agent(seed=4, init_range=1.0)
+    action, state = ag.predict(obs(0))
+    assert state is None and action.shape == () and action.dtype == np.int64
+    assert int(action) == ag.act(obs(0))
+    batch = np.stack([obs(k) for k in range(5)])
+    actions, state = ag.predict(batch, state=None, episode_start=np.ones(5, bool))
+    assert state is None and actions.shape == (5,)
+    assert actions.tolist() == [ag.act(row) for row in batch]
+    # deterministic=False draws at T = 0.01 (the end of §5.2's schedule) unless told otherwise
+    stoch = [int(ag.predict(obs(k), deterministic=False)[0]) for k in range(30)]
+    assert stoch == [twin.act(obs(k), temperature=0.01) for k in range(30)]
+    eps = [int(ag.predict(obs(k), deterministic=False, epsilon=0.5)[0]) for k in range(30)]
+    assert eps == [twin.act(obs(k), epsilon=0.5) for k in range(30)]
+    with pytest.raises(ValueError, match="deterministic=False"):
+        ag.predict(obs(0), temperature=0.1)
+
+
+def test_predict_through_stable_baselines3s_evaluate_policy():
+    """SB3's own evaluation loop (a vectorised env, batched observations) runs the agent and
+    gets the same episodes as `onlineq.evaluate` in the same env with the same seed."""
+    pytest.importorskip(
+        "stable_baselines3", reason="Stable-Baselines3 is not installed (not a dependency)"
+    )
+    import gymnasium as gym
+    from stable_baselines3.common.evaluation import evaluate_policy
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    agent = onlineq.train(
+        onlineq.TrainConfig(
+            trials=1500, t_trials=1000, eta=2.0, lam=0.25, seed=3, world={"max_steps": 40}
+        )
+    ).agent
+    venv = DummyVecEnv([lambda: Monitor(gym.make("onlineq/RobotNav-v0", max_steps=40))])
+    venv.seed(6)
+    rewards, lengths = evaluate_policy(
+        agent, venv, n_eval_episodes=8, deterministic=True, return_episode_rewards=True
+    )
+    ours = onlineq.evaluate(
+        agent, env=gym.make("onlineq/RobotNav-v0", max_steps=40), episodes=8, seed=6
+    )
+    assert list(rewards) == ours.payoff.tolist() and list(lengths) == ours.steps.tolist()

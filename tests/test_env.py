@@ -1,17 +1,28 @@
-"""The Gymnasium environments: checker, determinism, pickling, spaces, rendering, geometry."""
+"""The Gymnasium environments: checker, determinism, pickling (every registered id, both
+seedings), the time limit, seeding, spaces, rendering, geometry."""
 
 from __future__ import annotations
 
+import json
 import pickle
 
 import gymnasium as gym
 import numpy as np
 import pytest
+from gymnasium.utils import seeding
 from gymnasium.utils.env_checker import check_env
 
 import onlineq
+from onlineq import Outcome, _core
+from onlineq.env import ENV_IDS, SEEDINGS
 
-ENV_IDS = ["onlineq/RobotNav-v0", "onlineq/CircleWorld-v0"]
+IDS = list(ENV_IDS)
+EPISODIC = [i for i in IDS if not ENV_IDS[i].get("continuing")]
+
+
+def ended(info: dict) -> object:
+    """What an info says about the end: the outcome (episodic) or the event (continuing)."""
+    return info["outcome"] if "outcome" in info else info["event"]
 
 
 def rollout(env: gym.Env, seed: int, n: int = 300) -> list:
@@ -20,24 +31,39 @@ def rollout(env: gym.Env, seed: int, n: int = 300) -> list:
     out = [obs.copy()]
     for _ in range(n):
         obs, r, term, trunc, info = env.step(int(rng.integers(6)))
-        out.append((obs.copy(), r, term, trunc, info["outcome"]))
+        out.append((obs.copy(), r, term, trunc, ended(info)))
         if term or trunc:
             obs, _ = env.reset()
             out.append(obs.copy())
     return out
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_every_registered_id_is_tested():
+    registered = {k for k in gym.envs.registration.registry if k.startswith("onlineq/")}
+    assert (
+        registered
+        == set(IDS)
+        == {
+            "onlineq/RobotNav-v0",
+            "onlineq/CircleWorld-v0",
+            "onlineq/RobotNavContinuing-v0",
+        }
+    )
+
+
+@pytest.mark.parametrize("env_id", IDS)
 @pytest.mark.parametrize("observation", ["coded", "raw"])
-def test_check_env_passes_without_warnings(env_id, observation, recwarn):
-    env = gym.make(env_id, observation=observation)
+@pytest.mark.parametrize("seeding_", SEEDINGS)
+def test_check_env_passes_without_warnings(env_id, observation, seeding_, recwarn):
+    env = gym.make(env_id, observation=observation, seeding=seeding_)
     check_env(env.unwrapped, skip_render_check=True)
     assert not [w for w in recwarn if "gymnasium" in str(w.filename).lower()]
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
-def test_same_seed_same_rollout_and_different_seed_different_room(env_id):
-    a, b = gym.make(env_id), gym.make(env_id)
+@pytest.mark.parametrize("env_id", IDS)
+@pytest.mark.parametrize("seeding_", SEEDINGS)
+def test_same_seed_same_rollout_and_different_seed_different_room(env_id, seeding_):
+    a, b = gym.make(env_id, seeding=seeding_), gym.make(env_id, seeding=seeding_)
     ra, rb = rollout(a, 5), rollout(b, 5)
     assert len(ra) == len(rb)
     for x, y in zip(ra, rb, strict=True):
@@ -52,12 +78,14 @@ def test_same_seed_same_rollout_and_different_seed_different_room(env_id):
     assert a.unwrapped.room != room5
 
 
-@pytest.mark.parametrize("env_id", ENV_IDS)
-def test_env_pickles_mid_episode(env_id):
-    env = gym.make(env_id).unwrapped
+@pytest.mark.parametrize("env_id", IDS)
+@pytest.mark.parametrize("seeding_", SEEDINGS)
+def test_env_pickles_mid_episode(env_id, seeding_):
+    env = gym.make(env_id, seeding=seeding_).unwrapped
     env.reset(seed=11)
     for a in (3, 4, 5, 3):  # turns in place: the trial cannot end
-        assert env.step(a)[4]["outcome"] == "running"
+        end = ended(env.step(a)[4])
+        assert end is Outcome.RUNNING if env.continuing is None else end == "none"
     clone = pickle.loads(pickle.dumps(env))
     assert clone.room == env.room and clone.pose == env.pose
     for a in (1, 3, 1, 1, 5, 1):
@@ -67,6 +95,66 @@ def test_env_pickles_mid_episode(env_id):
         assert o1[1:] == o2[1:]
         if o1[2] or o1[3]:
             break
+    # and the next rooms too (the np_random generator travels with the env)
+    for e in (env, clone):
+        e.reset()
+    assert clone.room == env.room
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_the_time_limit_is_the_worlds_own(env_id):
+    """spec.max_episode_steps is the world's max_steps (the continuing world has none), and an
+    episode run to the limit ends by the world's time-out, with its payoff."""
+    env = gym.make(env_id)
+    world = env.unwrapped.world_config
+    if env_id not in EPISODIC:
+        assert env.spec.max_episode_steps is None
+        return
+    assert (
+        env.spec.max_episode_steps
+        == world.max_steps
+        == onlineq.WorldConfig.preset(ENV_IDS[env_id].get("world", "paper")).max_steps
+    )
+    env.reset(seed=1)
+    for k in range(world.max_steps):
+        _, r, term, trunc, info = env.step(4)  # "nothing": never crashes, never arrives
+        assert not term and trunc == (k == world.max_steps - 1)
+    assert info["outcome"] is Outcome.TIMEOUT and r > 0.3  # the crash payoff + 0.3
+
+
+def test_np_random_seeding_draws_each_room_from_np_random():
+    """The default: reset(seed=s) seeds self.np_random, and each room is built from a 64-bit
+    seed drawn from it (Gymnasium's convention); the named streams are the other option."""
+    env = gym.make("onlineq/RobotNav-v0").unwrapped
+    assert env.seeding == "np_random"
+    cfg = onlineq.WorldConfig().to_core_json()
+    env.reset(seed=42)
+    gen, _ = seeding.np_random(42)
+    for _ in range(3):
+        drawn = int(gen.integers(0, 2**64, dtype=np.uint64))
+        assert env.room == json.loads(_core.generate_room(cfg, drawn, 0))
+        env.reset()
+    # not the trainer's stream, which `seeding="streams"` gives
+    env.reset(seed=42)
+    assert env.room != json.loads(_core.generate_room(cfg, 42, 0))
+    # unseeded envs get different rooms (entropy, as Gymnasium's envs)
+    a, b = gym.make("onlineq/RobotNav-v0").unwrapped, gym.make("onlineq/RobotNav-v0").unwrapped
+    a.reset()
+    b.reset()
+    assert a.room != b.room
+    with pytest.raises(ValueError, match="seeding"):
+        gym.make("onlineq/RobotNav-v0", seeding="rooms")
+
+
+def test_info_outcome_is_the_outcome_enum():
+    env = gym.make("onlineq/RobotNav-v0", max_steps=3).unwrapped
+    _, info = env.reset(seed=0)
+    assert info["outcome"] is Outcome.RUNNING
+    for _ in range(3):
+        *_, info = env.step(3)
+    assert info["outcome"] is Outcome.TIMEOUT and info["outcome"] == 3
+    with pytest.warns(DeprecationWarning, match="Outcome.TIMEOUT"):
+        assert info["outcome"] == "timeout"
 
 
 def test_observation_within_box_and_terminal_flags():
@@ -78,22 +166,21 @@ def test_observation_within_box_and_terminal_flags():
         assert env.observation_space.contains(obs)
         obs, r, term, trunc, info = env.step(int(rng.integers(6)))
         out = info["outcome"]
-        if out == "running":
+        assert isinstance(out, Outcome)
+        if out == Outcome.RUNNING:
             assert r == 0.0 and not term and not trunc
         else:
             seen.add(out)
-            assert term == (out in ("goal", "crash")) and trunc == (out == "timeout")
+            assert term == (out in (Outcome.GOAL, Outcome.CRASH))
+            assert trunc == (out == Outcome.TIMEOUT)
             obs, _ = env.reset()
-    assert {"crash", "timeout"} <= seen
+    assert {Outcome.CRASH, Outcome.TIMEOUT} <= seen
 
 
-def test_reset_seed_gives_trainer_room_sequence():
-    """reset(seed=s) then plain resets give rooms 0, 1, 2, ... of the seed's "rooms" stream."""
-    import json
-
-    from onlineq import _core
-
-    env = gym.make("onlineq/RobotNav-v0").unwrapped
+def test_reset_seed_gives_trainer_room_sequence_with_the_named_streams():
+    """seeding="streams": reset(seed=s) then plain resets give rooms 0, 1, 2, ... of the seed's
+    "rooms" stream."""
+    env = gym.make("onlineq/RobotNav-v0", seeding="streams").unwrapped
     cfg = onlineq.WorldConfig().to_core_json()
     env.reset(seed=42)
     for k in range(3):
@@ -199,9 +286,7 @@ def test_continuing_env_never_ends_and_reports_events(make, recwarn):
 
 
 def test_continuing_env_is_the_core_stream_and_pickles_mid_stream():
-    from onlineq import _core
-
-    env = gym.make("onlineq/RobotNavContinuing-v0").unwrapped
+    env = gym.make("onlineq/RobotNavContinuing-v0", seeding="streams").unwrapped
     env.reset(seed=8)
     core = _core.ContinuingWorld(onlineq.WorldConfig().to_core_json(), "{}", 8)
     actions = [1, 1, 0, 1, 2, 1, 1, 1, 3, 1] * 20

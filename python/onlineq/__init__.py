@@ -1,9 +1,11 @@
 """onlineq: on-line connectionist Q-learning (Rummery & Niranjan 1994).
 
 The robot world and the learners run in Rust (`onlineq._core`, private); this package is the
-front: typed configs and named worlds, `train`, `evaluate`, the failure `anatomy`, the continuing
-world (`onlineq.continuing`), the step-level `Agent`, Gymnasium environments, plots, experiments
-and the CLI.
+front: typed configs and named worlds, `train` (with a callback that can stop it), `evaluate`
+(also in any Gymnasium env), `trajectory`, the run summary (`RunSummary`), the trial `Outcome`
+codes, the failure `anatomy`, the continuing world (`onlineq.continuing`), the step-level `Agent`
+(`act`/`predict` without learning), Gymnasium environments (registered by ``import onlineq``),
+plots, experiments and the CLI. See docs/api.md.
 
 >>> import onlineq
 >>> res = onlineq.train(onlineq.TrainConfig(trials=20, seed=1))
@@ -16,7 +18,7 @@ from __future__ import annotations
 from importlib.metadata import PackageNotFoundError, version
 
 from . import _core, continuing
-from .agent import Agent
+from .agent import RULES, Agent
 from .anatomy import Anatomy, anatomy, format_anatomy
 from .config import (
     WORLD_PRESETS,
@@ -28,7 +30,18 @@ from .config import (
     world_from,
 )
 from .continuing import ContinuingConfig, ContinuingResult
-from .training import EvalResult, TrainResult, evaluate, train, trajectory
+from .outcome import Outcome
+from .paper_data import SUCCESS_THRESHOLD
+from .summary import RunSummary
+from .training import (
+    EvalResult,
+    TrainResult,
+    Trajectory,
+    TrialBatch,
+    evaluate,
+    train,
+    trajectory,
+)
 
 try:
     __version__ = version("onlineq")
@@ -39,6 +52,8 @@ GenerationError = _core.GenerationError
 InternalError = _core.InternalError
 
 __all__ = [
+    "RULES",
+    "SUCCESS_THRESHOLD",
     "WORLD_PRESETS",
     "Agent",
     "Anatomy",
@@ -49,9 +64,13 @@ __all__ = [
     "EvalResult",
     "GenerationError",
     "InternalError",
+    "Outcome",
     "PolygonsConfig",
+    "RunSummary",
     "TrainConfig",
     "TrainResult",
+    "Trajectory",
+    "TrialBatch",
     "WorldConfig",
     "__version__",
     "anatomy",

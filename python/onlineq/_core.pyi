@@ -1,13 +1,74 @@
-"""Type stubs of the private extension `onlineq._core` (checked by mypy.stubtest)."""
+"""Type stubs of the private extension `onlineq._core` (checked by mypy.stubtest).
+
+The dicts the extension returns are typed by the private TypedDicts below (stub-only: they do not
+exist at runtime, hence their leading underscore).
+"""
 
 from collections.abc import Callable
-from typing import Any, final
+from typing import TypedDict, final
 
 import numpy as np
 import numpy.typing as npt
 
+_F64 = npt.NDArray[np.float64]
+_U8 = npt.NDArray[np.uint8]
+_U32 = npt.NDArray[np.uint32]
+
+class _TrialBatch(TypedDict):
+    """Trials ``start, start + 1, ...`` of a run, as `train` hands them to its callback."""
+
+    start: int
+    payoff: _F64
+    outcome: _U8
+    steps: _U32
+    updates: _U32
+    temperature: _F64
+
+class _TrainOutput(TypedDict):
+    payoff: _F64
+    outcome: _U8
+    steps: _U32
+    updates: _U32
+    temperature: _F64
+    diverged_at: int | None
+    completed: bool
+    stopped_by: str | None
+    agent: Agent
+
+class _EvalOutput(TypedDict):
+    payoff: _F64
+    outcome: _U8
+    steps: _U32
+
+class _AnatomyOutput(TypedDict):
+    outcome: _U8
+    steps: _U32
+    payoff: _F64
+    kind: _U8
+    wall: npt.NDArray[np.bool_]
+    early: npt.NDArray[np.bool_]
+    bearing: _F64
+    seen_by: npt.NDArray[np.int32]
+    loop_period: _U32
+
+class _Windows(TypedDict):
+    steps: _U32
+    goals: _U32
+    crashes: _U32
+    timeouts: _U32
+    rooms: _U32
+    payoff: _F64
+    updates: npt.NDArray[np.uint64]
+    temperature: _F64
+
+class _ContinuingTrainOutput(_Windows):
+    diverged_at: int | None
+    completed: bool
+    agent: Agent
+
 __all__ = [
     "N_ACTIONS",
+    "OUTCOMES",
     "Agent",
     "ContinuingWorld",
     "GenerationError",
@@ -33,6 +94,7 @@ __all__ = [
 
 __version__: str
 N_ACTIONS: int
+OUTCOMES: list[tuple[str, int]]
 
 class GenerationError(ValueError): ...
 class InternalError(RuntimeError): ...
@@ -93,6 +155,13 @@ class Agent:
     def __new__(cls, config_json: str, seed: int) -> Agent: ...
     def config_json(self) -> str: ...
     def q_values(self, obs: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]: ...
+    def act(
+        self,
+        obs: npt.NDArray[np.float64],
+        temperature: float | None = None,
+        epsilon: float | None = None,
+    ) -> int: ...
+    def seed_acting(self, seed: int) -> None: ...
     def begin(
         self,
         obs: npt.NDArray[np.float64],
@@ -140,25 +209,37 @@ def anatomy(
     seed: int = 0,
     temperature: float = 0.0,
     config_json: str = "{}",
-) -> dict[str, Any]: ...
+) -> _AnatomyOutput: ...
 def anatomy_kinds() -> list[str]: ...
 def train_continuing(
     train_json: str,
     run_json: str,
-    progress: Callable[[int], Any] | None = None,
+    progress: Callable[[int], object] | None = None,
     every: int = 100_000,
-) -> dict[str, Any]: ...
+) -> _ContinuingTrainOutput: ...
 def evaluate_continuing(
     agent: Agent, world_json: str, run_json: str, seed: int = 0, temperature: float = 0.0
-) -> dict[str, Any]: ...
+) -> _Windows: ...
 def train(
-    config_json: str, progress: Callable[[int], Any] | None = None, every: int = 1000
-) -> dict[str, Any]: ...
+    config_json: str,
+    callback: Callable[[_TrialBatch], object] | None = None,
+    every: int = 1000,
+) -> _TrainOutput: ...
 def evaluate(
-    agent: Agent, world_json: str, rooms: int, seed: int = 0, temperature: float = 0.0
-) -> dict[str, Any]: ...
+    agent: Agent,
+    world_json: str,
+    rooms: int,
+    seed: int = 0,
+    temperature: float | None = None,
+    epsilon: float | None = None,
+) -> _EvalOutput: ...
 def trajectory(
-    agent: Agent, world_json: str, seed: int = 0, index: int = 0, temperature: float = 0.0
+    agent: Agent,
+    world_json: str,
+    seed: int = 0,
+    index: int = 0,
+    temperature: float | None = None,
+    epsilon: float | None = None,
 ) -> tuple[str, npt.NDArray[np.float64], int, float]: ...
 def _panic(message: str) -> None: ...
 def bench_world(world_json: str, steps: int, seed: int = 0) -> tuple[int, int]: ...

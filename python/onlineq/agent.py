@@ -1,4 +1,4 @@
-"""The step-level learner API: drive a Rust learner from your own loop.
+"""The step-level learner API: drive a Rust learner from your own loop, or act without learning.
 
 >>> import numpy as np, onlineq
 >>> agent = onlineq.Agent(rule="mcql", mode="online", eta=1.0, lam=0.5, seed=0)
@@ -9,6 +9,11 @@
 >>> eg = onlineq.Agent(rule="expected", seed=0)
 >>> eg.begin(np.zeros(26), epsilon=0.1) in range(6)
 True
+>>> agent.act(np.zeros(26)) == int(np.argmax(agent.q_values(np.zeros(26))))  # greedy
+True
+>>> action, state = agent.predict(np.zeros(26))  # Stable-Baselines3's shape
+>>> int(action) in range(6), state
+(True, None)
 """
 
 from __future__ import annotations
@@ -19,7 +24,7 @@ import os
 import zipfile
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any, get_args
+from typing import Any, TypedDict, get_args
 
 import numpy as np
 
@@ -28,7 +33,7 @@ from .atomic import atomic_write
 from .config import MAX_PARAMS
 from .safe_read import loads_json, open_regular
 
-__all__ = ["AGENT_FORMAT", "Agent"]
+__all__ = ["AGENT_FORMAT", "RULES", "Agent", "AgentConfigDict"]
 
 AGENT_FORMAT = 1
 """Version of the agent file format (an .npz of plain arrays: no pickle, no code on load)."""
@@ -51,8 +56,34 @@ _NAMED = {
 }
 """The fields whose values are names, and the names allowed (case-insensitive)."""
 
+PREDICT_TEMPERATURE: float = config.TrainConfig.model_fields["t_end"].default
+"""T of `Agent.predict(..., deterministic=False)` unless a policy is given: the schedule's final
+temperature (0.01, §5.2; Table 3's exploring test)."""
 
-def _shapes(cfg: dict[str, Any]) -> dict[str, tuple[int, ...]]:
+
+class AgentConfigDict(TypedDict):
+    """An agent's configuration (`Agent.config`): the core's `AgentConfig` as a dict."""
+
+    rule: config.Rule
+    mode: config.Mode
+    architecture: config.Architecture
+    eta: float
+    lam: float
+    gamma: float
+    n_inputs: int
+    n_hidden: int
+    n_actions: int
+    init_range: float
+    output: config.Output
+    bias: bool
+    momentum: float
+    step_size: config.StepSize
+    kappa: float
+    prev_q: config.PrevQ
+    replay_targets: config.ReplayTargets
+
+
+def _shapes(cfg: AgentConfigDict) -> dict[str, tuple[int, ...]]:
     """The weight blocks of a config, in flat order (absent blocks omitted: `linear` has no
     hidden layer, `bias=False` no biases)."""
     a, h, i = cfg["n_actions"], cfg["n_hidden"], cfg["n_inputs"]
@@ -91,30 +122,32 @@ class Agent:
         prev_q: ``"selection"`` (Fig. 1/2 step 4 as printed) or ``"updated"`` (on-line only).
         replay_targets: ``"current"`` or ``"frozen"`` weights for eq. 7's values (replay only).
 
-    Names are case-insensitive (``rule="MCQL"`` is ``rule="mcql"``). See docs/algorithms.md.
+    Names are case-insensitive, as in `TrainConfig` (``rule="MCQL"`` is ``rule="mcql"``); the
+    types are `TrainConfig`'s. `Agent.from_config` builds the agent a `TrainConfig` trains. See
+    docs/algorithms.md and docs/api.md.
     """
 
     def __init__(
         self,
-        rule: str = "mcql",
-        mode: str = "online",
+        rule: config.Rule = "mcql",
+        mode: config.Mode = "online",
         eta: float = 1.0,
         lam: float = 0.5,
         gamma: float = 0.99,
         n_inputs: int = 26,
         n_actions: int = 6,
         n_hidden: int = 3,
-        architecture: str = "separate",
+        architecture: config.Architecture = "separate",
         init_range: float = 0.1,
         seed: int = 0,
         *,
-        output: str = "sigmoid",
+        output: config.Output = "sigmoid",
         bias: bool = True,
         momentum: float = 0.0,
-        step_size: str = "fixed",
+        step_size: config.StepSize = "fixed",
         kappa: float = config.DEFAULT_KAPPA,
-        prev_q: str = "selection",
-        replay_targets: str = "current",
+        prev_q: config.PrevQ = "selection",
+        replay_targets: config.ReplayTargets = "current",
     ) -> None:
         cfg: dict[str, Any] = {
             "rule": rule,
@@ -153,16 +186,43 @@ class Agent:
         self._core = _core.Agent(json.dumps(cfg), int(seed))
 
     @classmethod
-    def _wrap(cls, core: Any) -> Agent:
+    def from_config(cls, train_config: config.TrainConfig) -> Agent:
+        """The agent `onlineq.train(train_config)` starts from: its learner fields, the world's
+        input count, one output per action, and its seed (same initial weights, same
+        exploration stream)."""
+        c = train_config
+        return cls(
+            rule=c.rule,
+            mode=c.mode,
+            eta=c.eta,
+            lam=c.lam,
+            gamma=c.gamma,
+            n_inputs=c.world.n_inputs,
+            n_actions=_core.N_ACTIONS,
+            n_hidden=c.n_hidden,
+            architecture=c.architecture,
+            init_range=c.init_range,
+            seed=c.seed,
+            output=c.output,
+            bias=c.bias,
+            momentum=c.momentum,
+            step_size=c.step_size,
+            kappa=c.kappa,
+            prev_q=c.prev_q,
+            replay_targets=c.replay_targets,
+        )
+
+    @classmethod
+    def _wrap(cls, core: _core.Agent) -> Agent:
         self = cls.__new__(cls)
         self._core = core
         return self
 
     # --- configuration -----------------------------------------------------------------------
     @property
-    def config(self) -> dict[str, Any]:
-        """The learner's configuration (rule, mode, η, λ, γ, shape)."""
-        cfg: dict[str, Any] = json.loads(self._core.config_json())
+    def config(self) -> AgentConfigDict:
+        """The learner's configuration (rule, mode, η, λ, γ, shape, options)."""
+        cfg: AgentConfigDict = json.loads(self._core.config_json())
         return cfg
 
     @property
@@ -215,6 +275,49 @@ class Agent:
         """Q(x, a) for every action a, shape (A,)."""
         return self._core.q_values(_obs(obs))
 
+    def act(
+        self, obs: np.ndarray, temperature: float | None = None, *, epsilon: float | None = None
+    ) -> int:
+        """An action for state `obs`, without learning: greedy (the default, T = 0), or drawn at
+        `temperature` (Boltzmann, eq. 15) or `epsilon` (ε-greedy), at most one of the two.
+
+        No update, no trial state: `begin`/`step`/`end`, the weights, the update count and the
+        learner's "exploration" stream are untouched; the draws come from the agent's own
+        "acting" stream (of its seed; of seed 0 for a loaded agent).
+        """
+        t, e = _policy(temperature, epsilon)
+        return int(self._core.act(_obs(obs), t, e))
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+        *,
+        temperature: float | None = None,
+        epsilon: float | None = None,
+    ) -> tuple[np.ndarray, None]:
+        """Stable-Baselines3's `predict`: ``(action, None)`` for one observation (a 0-d int64
+        array) or a batch of them (shape (n, n_inputs): actions of shape (n,)), without learning.
+
+        `deterministic=True` is greedy; `deterministic=False` draws at `temperature` or
+        `epsilon` if given, else at T = 0.01 (the final temperature of §5.2's schedule). `state`
+        and `episode_start` are accepted for SB3's loops and ignored (the agent has no memory).
+        """
+        if deterministic and (temperature is not None or epsilon is not None):
+            raise ValueError(
+                "temperature, epsilon: apply with deterministic=False (deterministic=True is "
+                "greedy)"
+            )
+        if not deterministic and temperature is None and epsilon is None:
+            temperature = PREDICT_TEMPERATURE
+        obs = np.asarray(observation, dtype=np.float64)
+        if obs.ndim == 2:
+            actions = [self.act(row, temperature, epsilon=epsilon) for row in obs]
+            return np.asarray(actions, dtype=np.int64), None
+        return np.asarray(self.act(obs, temperature, epsilon=epsilon), dtype=np.int64), None
+
     def begin(
         self,
         obs: np.ndarray,
@@ -225,7 +328,11 @@ class Agent:
     ) -> int:
         """First state of a trial; returns a_0, drawn at `temperature` (Boltzmann, eq. 15) or
         `epsilon` (ε-greedy), exactly one of the two, or the forced `action` (then neither is
-        needed, except by rule "expected", whose π comes from the policy given)."""
+        needed, except by rule "expected", whose π comes from the policy given).
+
+        There is no default policy: the policy a learner follows is part of what it learns
+        (MCQ-L learns the values of the policy it follows, Fig. 1 step 3), so leaving it out is
+        an error. `act` and `evaluate`, which do not learn, default to greedy."""
         t, e = _policy(temperature, epsilon)
         return int(self._core.begin(_obs(obs), t, _act(action), e))
 
@@ -316,7 +423,7 @@ class Agent:
         )
 
 
-def _named(field: str, value: Any, allowed: tuple[str, ...]) -> str:
+def _named(field: str, value: object, allowed: tuple[str, ...]) -> str:
     """A name field, lower-cased, or a ValueError listing the allowed names."""
     v = value.lower() if isinstance(value, str) else value
     if v not in allowed:

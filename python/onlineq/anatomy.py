@@ -25,7 +25,6 @@ from __future__ import annotations
 import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -115,7 +114,7 @@ class Anatomy:
         return format_anatomy(self)
 
 
-def _rooms_argument(rooms: int | Sequence[Mapping[str, Any]]) -> tuple[int, str | None]:
+def _rooms_argument(rooms: int | Sequence[Mapping[str, object]]) -> tuple[int, str | None]:
     if isinstance(rooms, bool):
         raise ValueError(f"rooms = {rooms!r}: must be an integer >= 1 or a list of rooms")
     if isinstance(rooms, int):
@@ -131,10 +130,10 @@ def _rooms_argument(rooms: int | Sequence[Mapping[str, Any]]) -> tuple[int, str 
 
 def anatomy(
     agent: Agent,
-    rooms: int | Sequence[Mapping[str, Any]] = 1000,
+    rooms: int | Sequence[Mapping[str, object]] = 1000,
     max_steps: int | None = None,
     temperature: float = 0.0,
-    world: str | WorldConfig | dict[str, Any] | None = "paper",
+    world: str | WorldConfig | Mapping[str, object] | None = "paper",
     seed: int = 0,
     early_steps: int = 2,
     loop_distance: float | None = None,

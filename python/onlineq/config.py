@@ -21,6 +21,7 @@ from __future__ import annotations
 import copy
 import json
 import math
+from collections.abc import Mapping
 from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
@@ -421,7 +422,7 @@ class WorldConfig(BaseModel):
 
 
 def world_from(
-    world: str | WorldConfig | dict[str, Any] | None, max_steps: int | None = None
+    world: str | WorldConfig | Mapping[str, object] | None, max_steps: int | None = None
 ) -> WorldConfig:
     """A WorldConfig from a name (one of `WORLD_PRESETS`; None is "paper"), a dict, or a config;
     `max_steps`, if given, replaces its timeout (validated like every field)."""
@@ -431,7 +432,7 @@ def world_from(
     return WorldConfig.model_validate({**w.model_dump(), "max_steps": max_steps})
 
 
-def _world_base(world: str | WorldConfig | dict[str, Any] | None) -> WorldConfig:
+def _world_base(world: str | WorldConfig | Mapping[str, object] | None) -> WorldConfig:
     if world is None:
         return WorldConfig()
     if isinstance(world, str):
@@ -442,8 +443,8 @@ def _world_base(world: str | WorldConfig | dict[str, Any] | None) -> WorldConfig
         return WorldConfig.preset(world)
     if isinstance(world, WorldConfig):
         return world
-    if isinstance(world, dict):
-        return WorldConfig.model_validate(world)
+    if isinstance(world, Mapping):
+        return WorldConfig.model_validate(dict(world))
     raise ValueError(f"world = {world!r}: expected {_known_worlds()}, a dict or a WorldConfig")
 
 

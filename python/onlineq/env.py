@@ -6,7 +6,8 @@ from __future__ import annotations
 
 import json
 import math
-from typing import Any, ClassVar
+from collections.abc import Mapping
+from typing import Any, ClassVar, Literal
 
 import gymnasium as gym
 import numpy as np
@@ -15,10 +16,22 @@ from gymnasium import spaces
 from . import _core
 from .config import WorldConfig, world_from
 from .continuing import EVENTS, ContinuingConfig
+from .outcome import Outcome
+from .rooms import Room
 
-__all__ = ["RobotNavEnv", "register_envs"]
+__all__ = ["ENV_IDS", "SEEDINGS", "RobotNavEnv", "Seeding", "register_envs"]
 
-_OUTCOME = {0: "running", 1: "goal", 2: "crash", 3: "timeout"}
+Seeding = Literal["np_random", "streams"]
+"""Where the rooms of `reset` come from (see `RobotNavEnv`, "Seeding")."""
+
+SEEDINGS: tuple[Seeding, ...] = ("np_random", "streams")
+
+ENV_IDS: dict[str, dict[str, object]] = {
+    "onlineq/RobotNav-v0": {},
+    "onlineq/CircleWorld-v0": {"world": "circle"},
+    "onlineq/RobotNavContinuing-v0": {"continuing": True},
+}
+"""The registered ids and their keyword arguments."""
 
 
 class RobotNavEnv(gym.Env[np.ndarray, np.int64]):
@@ -48,7 +61,24 @@ class RobotNavEnv(gym.Env[np.ndarray, np.int64]):
 
     ## Episode End
     `terminated` on goal or crash (the disc swept along the move touches an obstacle or a wall);
-    `truncated` on timeout after `max_steps` (200) actions. `info["outcome"]` names which.
+    `truncated` on timeout after `max_steps` (200) actions. `info["outcome"]` says which, as an
+    `onlineq.Outcome` (``Outcome.GOAL``, ``CRASH``, ``TIMEOUT``; ``RUNNING`` before the end).
+
+    The time-out is the world's own (`max_steps`, paid the timeout payoff): the one source of
+    the episode length. The ids are registered with ``max_episode_steps`` equal to their world's
+    `max_steps`, so `spec.max_episode_steps` reports it and Gymnasium's `TimeLimit` at that count
+    never cuts an episode before the world does. Change the length with ``max_steps=``;
+    ``gym.make(..., max_episode_steps=n)`` only adds Gymnasium's own cut at n (without the
+    timeout payoff).
+
+    ## Seeding
+    `seeding="np_random"` (default, Gymnasium's convention): each `reset` draws a 64-bit room
+    seed from `self.np_random` (seeded by ``reset(seed=s)``, as Gymnasium's own envs are) and
+    builds the room from it, so ``reset(seed=s)`` and the resets after it are reproducible and
+    an unseeded env gets fresh rooms. `seeding="streams"`: the paper's named streams, as
+    `onlineq.train` uses them: ``reset(seed=s)`` then plain resets give rooms 0, 1, 2, ... of the
+    stream "rooms" of s, exactly the rooms of ``onlineq.train(TrainConfig(seed=s))`` (an env
+    never seeded starts at seed 0).
 
     ## The continuing world (`continuing=True`, §7)
     No episode ends (`terminated` and `truncated` are always False): at a goal the robot is paid
@@ -58,15 +88,18 @@ class RobotNavEnv(gym.Env[np.ndarray, np.int64]):
     `info["room_index"]` the room of the stream "continuing-rooms". `reset(seed=s)` restarts the
     stream of `s`; `reset()` moves on to the next room. `continuing` may also be a
     `ContinuingConfig` or a dict of its fields (`goals_per_room`, `relocation`,
-    `timeout_payoff`).
+    `timeout_payoff`). With `seeding="np_random"` every `reset` starts the stream at a seed
+    drawn from `self.np_random`. The continuing id has no `max_episode_steps` (nothing ends).
 
     ## Arguments
     `gym.make("onlineq/RobotNav-v0", observation="coded", render_mode=None, world=None,
-    max_steps=None, continuing=False)`; `world` is a `WorldConfig`, a dict of its fields, or a
-    named world ("paper", "v0.1", "circle", "circle-v0.1"; see `onlineq.config.WORLD_PRESETS`).
+    max_steps=None, continuing=False, seeding="np_random")`; `world` is a `WorldConfig`, a dict
+    of its fields, or a named world ("paper", "v0.1", "circle", "circle-v0.1"; see
+    `onlineq.config.WORLD_PRESETS`).
 
     ## Version History
-    * v0: initial version.
+    * v0: initial version; `max_episode_steps` registered, `seeding` (default "np_random", was
+      the named streams), `info["outcome"]` an `Outcome` (was a string) in onlineq 1.0.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
@@ -75,12 +108,16 @@ class RobotNavEnv(gym.Env[np.ndarray, np.int64]):
         self,
         observation: str = "coded",
         render_mode: str | None = None,
-        world: WorldConfig | dict[str, Any] | str | None = None,
+        world: WorldConfig | Mapping[str, object] | str | None = None,
         max_steps: int | None = None,
-        continuing: bool | ContinuingConfig | dict[str, Any] = False,
+        continuing: bool | ContinuingConfig | Mapping[str, object] = False,
+        seeding: Seeding = "np_random",
     ) -> None:
         if observation not in ("coded", "raw"):
             raise ValueError(f"observation = {observation!r}: expected 'coded' or 'raw'")
+        if seeding not in SEEDINGS:
+            raise ValueError(f"seeding = {seeding!r}: expected one of {', '.join(SEEDINGS)}")
+        self.seeding: Seeding = seeding
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode = {render_mode!r}: expected one of human, rgb_array")
         cfg = world_from(world, max_steps)
@@ -109,9 +146,13 @@ class RobotNavEnv(gym.Env[np.ndarray, np.int64]):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        """Draws the next room; `seed` restarts the room sequence (room 0 of that seed)."""
+        """Draws a new room: from `self.np_random` (seeded by `seed`), or with
+        `seeding="streams"` the next room of the sequence (`seed` restarts it at room 0)."""
         super().reset(seed=seed)
-        self._core.reset(seed)
+        if self.seeding == "np_random":
+            self._core.reset(int(self.np_random.integers(0, 2**64, dtype=np.uint64)))
+        else:
+            self._core.reset(seed)
         if options and "room" in options:
             if self.continuing is not None:
                 raise ValueError("options['room']: not supported by the continuing world")
@@ -124,7 +165,7 @@ class RobotNavEnv(gym.Env[np.ndarray, np.int64]):
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """One action; see the class docstring for payoffs and episode ends."""
         if not self.action_space.contains(action):
-            raise ValueError(f"action = {action!r}: must be an integer in 0..6")
+            raise ValueError(f"action = {action!r}: must be an integer in 0..{_core.N_ACTIONS}")
         if self.continuing is not None:
             return self._step_continuing(int(action))
         outcome, payoff = self._core.step(int(action))
@@ -184,9 +225,9 @@ class RobotNavEnv(gym.Env[np.ndarray, np.int64]):
 
     # --- geometry read-back ----------------------------------------------------------------------
     @property
-    def room(self) -> dict[str, Any]:
+    def room(self) -> Room:
         """The current room: size, goal, start, obstacles (polygon vertices or circles)."""
-        room: dict[str, Any] = json.loads(self._core.room_json())
+        room: Room = json.loads(self._core.room_json())
         return room
 
     @property
@@ -225,7 +266,7 @@ class RobotNavEnv(gym.Env[np.ndarray, np.int64]):
                 "room_index": self._core.room_index,
                 "new_room": True,
             }
-        return {"outcome": _OUTCOME[outcome], "steps": self._core.steps}
+        return {"outcome": Outcome(outcome), "steps": self._core.steps}
 
     # --- pickling --------------------------------------------------------------------------------
     def __getstate__(self) -> dict[str, Any]:
@@ -242,7 +283,7 @@ class RobotNavEnv(gym.Env[np.ndarray, np.int64]):
 
 
 def _continuing_arg(
-    continuing: bool | ContinuingConfig | dict[str, Any],
+    continuing: bool | ContinuingConfig | Mapping[str, object],
 ) -> ContinuingConfig | None:
     if continuing is False:
         return None
@@ -250,8 +291,8 @@ def _continuing_arg(
         return ContinuingConfig()
     if isinstance(continuing, ContinuingConfig):
         return continuing
-    if isinstance(continuing, dict):
-        return ContinuingConfig.model_validate(continuing)
+    if isinstance(continuing, Mapping):
+        return ContinuingConfig.model_validate(dict(continuing))
     raise ValueError(
         f"continuing = {continuing!r}: expected True/False, a ContinuingConfig or a dict of its "
         "fields"
@@ -259,20 +300,17 @@ def _continuing_arg(
 
 
 def register_envs() -> None:
-    """Registers `onlineq/RobotNav-v0`, `onlineq/CircleWorld-v0` and
-    `onlineq/RobotNavContinuing-v0` (idempotent)."""
+    """Registers `ENV_IDS` (idempotent): `onlineq/RobotNav-v0`, `onlineq/CircleWorld-v0` with
+    ``max_episode_steps`` their world's `max_steps`, and `onlineq/RobotNavContinuing-v0`."""
     registry = gym.envs.registration.registry
-    if "onlineq/RobotNav-v0" not in registry:
-        gym.register(id="onlineq/RobotNav-v0", entry_point="onlineq.env:RobotNavEnv")
-    if "onlineq/CircleWorld-v0" not in registry:
+    for env_id, kwargs in ENV_IDS.items():
+        if env_id in registry:
+            continue
+        world = kwargs.get("world", "paper")
+        episodic = not kwargs.get("continuing", False)
         gym.register(
-            id="onlineq/CircleWorld-v0",
+            id=env_id,
             entry_point="onlineq.env:RobotNavEnv",
-            kwargs={"world": "circle"},
-        )
-    if "onlineq/RobotNavContinuing-v0" not in registry:
-        gym.register(
-            id="onlineq/RobotNavContinuing-v0",
-            entry_point="onlineq.env:RobotNavEnv",
-            kwargs={"continuing": True},
+            kwargs=kwargs,
+            max_episode_steps=WorldConfig.preset(str(world)).max_steps if episodic else None,
         )

@@ -22,7 +22,9 @@ __all__ = [
 ]
 
 SUCCESS_THRESHOLD = 0.95
-"""A "successful robot" averages more than this payoff over its last 10,000 trials (§5.3)."""
+"""A "successful robot" averages more than this payoff over its last 10,000 trials (§5.3): the one
+definition, used by the run summaries (`onlineq.summary`), the experiments and the contour
+figures' marked level (`onlineq.plots.contour`)."""
 
 TABLE_ROWS = ("standard", "qlambda", "mcql")
 """Row order of Tables 1 and 2 (Standard, Q(λ), MCQ-L)."""

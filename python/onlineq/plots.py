@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from .atomic import atomic_write
+from .paper_data import SUCCESS_THRESHOLD
 
 __all__ = [
     "CONTOUR_LEVELS",
@@ -194,7 +195,7 @@ def contour(
     cs = None
     if zm.count() >= 4 and len(etas) > 1 and len(lams) > 1:
         cs = ax.contourf(etas, lams, zm, levels=CONTOUR_LEVELS, cmap="viridis", extend="neither")
-        ax.contour(etas, lams, zm, levels=[0.95], colors="white", linewidths=1.0)
+        ax.contour(etas, lams, zm, levels=[SUCCESS_THRESHOLD], colors="white", linewidths=1.0)
     ee, ll = np.meshgrid(etas, lams)
     ax.plot(ee.ravel(), ll.ravel(), "k.", ms=4, clip_on=False, zorder=5)
     if failed is not None and np.any(failed):

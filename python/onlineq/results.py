@@ -18,28 +18,13 @@ from typing import Any, Literal, overload
 import pandas as pd
 
 from onlineq.experiments.store import RunCheck, Store, StoreError
+from onlineq.summary import RunSummary
 
 __all__ = ["load"]
 
-_SUMMARY_COLUMNS = (
-    "status",
-    "trials",
-    "final_window",
-    "final_payoff",
-    "successful",
-    "final_trial_length",
-    "final_steps",
-    "goals",
-    "crashes",
-    "timeouts",
-    "goals_final",
-    "crashes_final",
-    "timeouts_final",
-    "total_updates",
-    "wall_time",
-    "diverged_at",
-    "attempt",
-)
+_SUMMARY_COLUMNS: tuple[str, ...] = (*RunSummary.model_fields, "attempt")
+"""The summary columns: the fields of `RunSummary` (the one definition of a run's measures), then
+the store's ``attempt`` id."""
 
 
 def _flat(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -68,8 +53,9 @@ def load(
     """The summaries of a store as a DataFrame: one row per run of the manifest, in run order.
 
     Columns: ``run_id``, ``replicate``, ``seed``, ``state`` (complete / partial / corrupt /
-    missing), ``reason``, the summary fields (``final_payoff``, ``successful``,
-    ``total_updates``, ...; empty for incomplete runs), and the run's config flattened
+    missing), ``reason``, the fields of `onlineq.summary.RunSummary` (``final_window``,
+    ``final_payoff`` over that window, ``successful``, ``total_updates``, ...; empty for
+    incomplete runs) and ``attempt``, and the run's config flattened
     (``rule``, ``mode``, ``eta``, ``lam``, ``gamma``, ..., ``world.max_steps``, ...).
 
     With ``logs=True`` returns ``(summaries, logs)``, where `logs` maps each complete run's id to

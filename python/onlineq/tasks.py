@@ -45,6 +45,7 @@ __all__ = [
     "Identity",
     "OneHot",
     "Schedule",
+    "check_task",
     "encoder_for",
     "linear_schedule",
     "run_episodes",
@@ -181,6 +182,24 @@ def linear_schedule(start: float, end: float, episodes: int) -> Callable[[int], 
     return value
 
 
+def check_task(env: gym.Env[Any, Any], agent: Agent, encoder: Encoder | None = None) -> Encoder:
+    """The encoder for driving `agent` in `env` (`encoder`, or `encoder_for` the observation
+    space), after checking that the actions are `Discrete` and as many as the agent's and that
+    the encoder gives the agent's number of inputs."""
+    if not isinstance(env.action_space, spaces.Discrete):
+        raise ValueError(f"action space {env.action_space}: the learners need Discrete actions")
+    if int(env.action_space.n) != agent.n_actions:
+        raise ValueError(
+            f"action space: {env.action_space.n} actions, the agent has {agent.n_actions}"
+        )
+    enc: Encoder = encoder if encoder is not None else encoder_for(env.observation_space)
+    if enc.size != agent.config["n_inputs"]:
+        raise ValueError(
+            f"encoder: {enc.size} inputs, the agent has n_inputs = {agent.config['n_inputs']}"
+        )
+    return enc
+
+
 @dataclass
 class Episodes:
     """What `run_episodes` measured, one entry per episode."""
@@ -216,17 +235,7 @@ def run_episodes(
         raise ValueError("temperature, epsilon: give exactly one (a constant or a schedule)")
     if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 0:
         raise ValueError(f"episodes = {episodes!r}: must be an integer >= 0")
-    if not isinstance(env.action_space, spaces.Discrete):
-        raise ValueError(f"action space {env.action_space}: the learners need Discrete actions")
-    if int(env.action_space.n) != agent.n_actions:
-        raise ValueError(
-            f"action space: {env.action_space.n} actions, the agent has {agent.n_actions}"
-        )
-    enc: Encoder = encoder if encoder is not None else encoder_for(env.observation_space)
-    if enc.size != agent.config["n_inputs"]:
-        raise ValueError(
-            f"encoder: {enc.size} inputs, the agent has n_inputs = {agent.config['n_inputs']}"
-        )
+    enc = check_task(env, agent, encoder)
     name, schedule = (
         ("temperature", temperature) if temperature is not None else ("epsilon", epsilon)
     )

@@ -1,38 +1,166 @@
 """`train(config) -> TrainResult`, `evaluate`, `trajectory`: plain functions over whole runs.
 
-Each call crosses into Rust once; the trial loop, the world and the learner never leave it. The
-same `train` is used by the CLI, the sweep runner and the Ray backend.
+Each call of `train` crosses into Rust once; the trial loop, the world and the learner never
+leave it, except that between batches of trials the glue takes the GIL to check for Ctrl-C and to
+hand the new trials to the `callback`. The same `train` is used by the CLI, the sweep runner and
+the Ray backend. See docs/api.md.
+
+>>> import onlineq
+>>> seen = []
+>>> res = onlineq.train(onlineq.TrainConfig(trials=50, seed=1),
+...                     callback=lambda b: seen.append(len(b)) or b.done < 20, every=10)
+>>> seen, res.trials, res.completed, res.stopped_by
+([10, 10], 20, False, 'callback')
 """
 
 from __future__ import annotations
 
+import copy
+import functools
 import json
+import math
+import numbers
 import time
-from collections.abc import Callable
-from dataclasses import dataclass, field
-from typing import Any
+import warnings
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Literal, TypeVar
 
 import numpy as np
 
 from . import _core
 from .agent import Agent
-from .config import TrainConfig, WorldConfig, world_from
+from .config import Exploration, TrainConfig, WorldConfig, world_from
+from .outcome import Outcome
+from .rooms import Room
+from .summary import RunSummary, summarise_run
 
-__all__ = ["OUTCOMES", "EvalResult", "TrainResult", "evaluate", "train", "trajectory"]
+if TYPE_CHECKING:
+    import gymnasium as gym
 
-OUTCOMES = {0: "running", 1: "goal", 2: "crash", 3: "timeout"}
-"""Outcome codes of the per-trial logs."""
+    from .tasks import Encoder
+
+__all__ = [
+    "Callback",
+    "EvalResult",
+    "TrainResult",
+    "Trajectory",
+    "TrialBatch",
+    "evaluate",
+    "train",
+    "trajectory",
+]
+
+StoppedBy = Literal["callback", "interrupt"]
+"""Why a run ended before its last trial: its callback returned False, or Ctrl-C."""
+
+_STOPPED_BY: dict[str | None, StoppedBy | None] = {
+    None: None,
+    "callback": "callback",
+    "interrupt": "interrupt",
+}
+"""The core's `stopped_by` values."""
+
+_F = TypeVar("_F", bound=Callable[..., object])
+
+
+def _positional_deprecated(*names: str) -> Callable[[_F], _F]:
+    """Keyword-only arguments `names` that were positional before 1.0 may still be passed by
+    position for one release, with a DeprecationWarning (the signature shown is the new one)."""
+
+    def decorate(fn: _F) -> _F:
+        @functools.wraps(fn)
+        def call(*args: object, **kwargs: object) -> object:
+            first, rest = args[:1], args[1:]
+            if rest:
+                if len(rest) > len(names):
+                    raise TypeError(f"{fn.__name__}() takes 1 positional argument")
+                given = names[: len(rest)]
+                warnings.warn(
+                    f"{fn.__name__}(): passing {', '.join(given)} by position is deprecated; "
+                    "pass them by keyword",
+                    DeprecationWarning,
+                    stacklevel=2,
+                )
+                for name, value in zip(given, rest, strict=True):
+                    if name in kwargs:
+                        raise TypeError(f"{fn.__name__}() got multiple values for {name!r}")
+                    kwargs[name] = value
+            return fn(*first, **kwargs)
+
+        return call  # type: ignore[return-value]
+
+    return decorate
+
+
+def _deprecated(old: str, new: str, stacklevel: int = 3) -> None:
+    """Warns that `old` is deprecated (`stacklevel` 3: the caller of the function calling this;
+    4 from inside a `_positional_deprecated` function)."""
+    warnings.warn(f"{old} is deprecated: {new}", DeprecationWarning, stacklevel=stacklevel)
+
+
+def __getattr__(name: str) -> object:
+    if name == "OUTCOMES":  # the dict of outcome names before 1.0
+        _deprecated("onlineq.training.OUTCOMES", "use onlineq.Outcome (Outcome(code).label)")
+        return {o.value: o.label for o in Outcome}
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+# --- training ------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class TrialBatch:
+    """Trials ``start, start + 1, ..., done - 1`` of a run, as `train` hands them to its
+    callback: the per-trial log's columns for those trials."""
+
+    start: int
+    """Index of the first trial of the batch."""
+    payoff: np.ndarray
+    """Final payoff of each trial (float64)."""
+    outcome: np.ndarray
+    """`Outcome` code of each trial (uint8)."""
+    steps: np.ndarray
+    """Actions taken in each trial (uint32)."""
+    updates: np.ndarray
+    """Weight updates applied in each trial (uint32)."""
+    temperature: np.ndarray
+    """Exploration parameter of each trial (float64): T, or ε when `exploration` is
+    ``"epsilon"`` (the log's ``temperature`` column)."""
+    exploration: Exploration
+    """The run's exploration: ``"boltzmann"`` (T) or ``"epsilon"`` (ε-greedy)."""
+    total: int
+    """Trials the run is configured for."""
+
+    def __len__(self) -> int:
+        return len(self.payoff)
+
+    @property
+    def trial(self) -> np.ndarray:
+        """Index of each trial (int64)."""
+        return np.arange(self.start, self.done, dtype=np.int64)
+
+    @property
+    def done(self) -> int:
+        """Trials run so far, this batch included."""
+        return self.start + len(self)
+
+
+Callback = Callable[[TrialBatch], bool | None]
+"""`train`'s callback: returns False (any false value but None) to stop the run."""
 
 
 @dataclass
 class TrainResult:
-    """What one training run produced: per-trial arrays, the agent, totals."""
+    """What one training run produced: per-trial arrays, the agent, totals.
+
+    A run stopped by its callback or by Ctrl-C keeps the trials it ran, with
+    ``completed=False`` and `stopped_by` saying why.
+    """
 
     config: TrainConfig
     payoff: np.ndarray
     """Final payoff of each trial (float64)."""
     outcome: np.ndarray
-    """Outcome of each trial: 1 goal, 2 crash, 3 timeout (uint8)."""
+    """`Outcome` of each trial: 1 goal, 2 crash, 3 timeout (uint8)."""
     steps: np.ndarray
     """Actions taken in each trial (uint32)."""
     updates: np.ndarray
@@ -45,7 +173,9 @@ class TrainResult:
     diverged_at: int | None = None
     """Trial at which a weight became NaN or inf (training stopped there), else None."""
     completed: bool = True
-    extra: dict[str, Any] = field(default_factory=dict)
+    """False when the run was stopped (callback, Ctrl-C) before its last trial."""
+    stopped_by: StoppedBy | None = None
+    """``"callback"`` or ``"interrupt"`` when not `completed`, else None."""
 
     @property
     def trials(self) -> int:
@@ -62,46 +192,89 @@ class TrainResult:
         """Final weights (see `Agent.weights`)."""
         return self.agent.weights
 
-    def final_payoff(self, last: int = 10_000) -> float:
-        """Mean payoff over the last `last` trials (the paper's success measure, §5.3)."""
-        if last < 1:
-            raise ValueError(f"last = {last}: must be >= 1")
+    def mean_payoff(self, last: int) -> float:
+        """Mean payoff over the last `last` trials (NaN if none ran). The paper's success
+        measure is ``summary().final_payoff``, over the configured final window."""
+        if isinstance(last, bool) or not isinstance(last, int) or last < 1:
+            raise ValueError(f"last = {last!r}: must be an integer >= 1")
         return float(np.mean(self.payoff[-last:])) if self.trials else float("nan")
 
-    def summary(self, last: int = 10_000) -> dict[str, Any]:
-        """Totals as plain numbers."""
-        tail = slice(-last, None)
-        return {
-            "trials": self.trials,
-            "final_payoff": self.final_payoff(last),
-            "goal_rate": float(np.mean(self.outcome[tail] == 1)) if self.trials else 0.0,
-            "mean_steps": float(np.mean(self.steps[tail])) if self.trials else 0.0,
-            "total_updates": self.total_updates,
-            "wall_time": self.wall_time,
-            "diverged_at": self.diverged_at,
-        }
+    def final_payoff(self, last: int = 10_000) -> float:
+        """Deprecated: `mean_payoff(last)` (any window) or ``summary().final_payoff`` (the final
+        window of the run's configured trials)."""
+        _deprecated(
+            "TrainResult.final_payoff(last)",
+            "use mean_payoff(last) for the last `last` trials, or summary().final_payoff for "
+            "the final window (the last 10,000, or 20 % of a shorter run)",
+        )
+        return self.mean_payoff(last)
+
+    def summary(self, last: int | None = None) -> RunSummary:
+        """The run's measures (`onlineq.summary.RunSummary`: the store's ``summary.json``
+        fields), over the final window of ``config.trials``. `last` is deprecated (it gave the
+        window of the old dict)."""
+        if last is not None:
+            _deprecated("summary(last=...)", "the window is final_window(config.trials)")
+        return summarise_run(self, self.config.trials)
+
+    @property
+    def extra(self) -> dict[str, object]:
+        """Deprecated and always empty (it was never used)."""
+        _deprecated("TrainResult.extra", "it was never filled; it goes in the next release")
+        return {}
 
 
+def _batch_callback(callback: Callback, cfg: TrainConfig) -> Callable[[_core._TrialBatch], bool]:
+    """`callback` as the core calls it: a dict of arrays in, go on (True) or stop (False) out."""
+
+    def call(d: _core._TrialBatch) -> bool:
+        batch = TrialBatch(**d, exploration=cfg.exploration, total=cfg.trials)
+        answer = callback(batch)
+        return answer is None or bool(answer)
+
+    return call
+
+
+@_positional_deprecated("progress", "every")
 def train(
-    config: TrainConfig | dict[str, Any] | None = None,
-    progress: Callable[[int, int], None] | None = None,
+    config: TrainConfig | Mapping[str, object] | None = None,
+    *,
+    callback: Callback | None = None,
     every: int = 1000,
+    progress: Callable[[int, int], object] | None = None,
 ) -> TrainResult:
     """Trains a robot for `config.trials` trials, each in a fresh room (§5.3).
 
     Args:
         config: a `TrainConfig` (or a dict validated into one). Defaults: the paper's setting.
-        progress: called as ``progress(done, total)`` every `every` trials, with the GIL held.
-            If it raises (or on Ctrl-C), training stops and the exception propagates.
-        every: trials between progress calls.
+        callback: called as ``callback(batch)`` with a `TrialBatch` of the new trials, every
+            `every` trials and once at the end with the rest (so the batches cover the run
+            exactly once), with the GIL held. Returning False stops the run: the result keeps
+            the trials run, with ``completed=False, stopped_by="callback"``. Any other exception
+            it raises stops the run and propagates.
+        every: trials between callback calls.
+        progress: deprecated: ``progress(done, total)``; use
+            ``callback=lambda b: progress(b.done, b.total)``.
+
+    Ctrl-C (SIGINT) during the run, or a `KeyboardInterrupt` raised by the callback, stops it
+    within 100 trials and returns the partial result (``stopped_by="interrupt"``), not a
+    traceback.
     """
     cfg = _config(config)
-    if every < 1:
-        raise ValueError(f"every = {every}: must be >= 1")
-    total = cfg.trials
-    cb = None if progress is None else (lambda done: progress(done, total))
+    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
+        raise ValueError(f"every = {every!r}: must be an integer >= 1")
+    if progress is not None:
+        _deprecated("train(progress=...)", "use callback=, which receives a TrialBatch", 4)
+        if callback is not None:
+            raise ValueError("callback, progress: give one (progress is deprecated)")
+        report = progress
+
+        def callback(b: TrialBatch) -> None:
+            report(b.done, b.total)
+
+    hook = None if callback is None else _batch_callback(callback, cfg)
     t0 = time.perf_counter()
-    out = _core.train(cfg.to_core_json(), cb, every)
+    out = _core.train(cfg.to_core_json(), hook, every)
     wall = time.perf_counter() - t0
     return TrainResult(
         config=cfg,
@@ -114,17 +287,46 @@ def train(
         wall_time=wall,
         diverged_at=out["diverged_at"],
         completed=out["completed"],
+        stopped_by=_STOPPED_BY[out["stopped_by"]],
     )
 
 
-def _config(config: TrainConfig | dict[str, Any] | None) -> TrainConfig:
+def _config(config: TrainConfig | Mapping[str, object] | None) -> TrainConfig:
     if config is None:
         return TrainConfig()
     if isinstance(config, TrainConfig):
         return config
-    if isinstance(config, dict):
-        return TrainConfig.model_validate(config)
+    if isinstance(config, Mapping):
+        return TrainConfig.model_validate(dict(config))
     raise TypeError(f"config: expected a TrainConfig or dict, got {type(config).__name__}")
+
+
+# --- acting without learning ---------------------------------------------------------------------
+WorldArg = str | WorldConfig | Mapping[str, object] | None
+"""A world: a preset name (None is "paper"), a `WorldConfig`, or a dict of its fields."""
+
+
+def _eval_policy(
+    temperature: float | None, epsilon: float | None
+) -> tuple[float | None, float | None]:
+    """(temperature, epsilon) of an evaluation: at most one, each in range; neither is greedy
+    (T = 0)."""
+    for name, v, high in (("temperature", temperature, math.inf), ("epsilon", epsilon, 1.0)):
+        if v is None:
+            continue
+        if isinstance(v, bool) or not isinstance(v, numbers.Real) or not 0 <= v <= high:
+            bound = "a finite number >= 0" if name == "temperature" else "in [0, 1]"
+            raise ValueError(f"{name} = {v!r}: must be {bound} (0 = greedy)")
+        if not math.isfinite(v):
+            raise ValueError(f"{name} = {v!r}: must be a finite number >= 0 (0 = greedy)")
+    if temperature is not None and epsilon is not None:
+        raise ValueError(
+            "temperature, epsilon: give at most one (temperature for Boltzmann, eq. 15, epsilon "
+            "for ε-greedy; neither is greedy)"
+        )
+    if epsilon is not None:
+        return None, float(epsilon)
+    return (0.0 if temperature is None else float(temperature)), None
 
 
 @dataclass
@@ -132,14 +334,21 @@ class EvalResult:
     """Counts and per-room arrays of an evaluation without learning (Table 3)."""
 
     payoff: np.ndarray
+    """Final payoff per room (in a Gymnasium env: the episode's undiscounted return)."""
     outcome: np.ndarray
+    """`Outcome` code per room (uint8); see `evaluate` for other Gymnasium envs."""
     steps: np.ndarray
-    max_steps: int
-    temperature: float
+    """Actions taken per room."""
+    max_steps: int | None
+    """The time-out (None for an env without a time limit)."""
+    temperature: float | None
+    """T of the evaluation (0.0 is greedy, "none" in Table 3); None under ε-greedy."""
+    epsilon: float | None = None
+    """ε of an ε-greedy evaluation, else None."""
 
     @property
     def rooms(self) -> int:
-        """Rooms tested."""
+        """Rooms (episodes) tested."""
         return len(self.payoff)
 
     @property
@@ -150,66 +359,159 @@ class EvalResult:
     @property
     def goal(self) -> int:
         """Rooms where the robot reached the goal."""
-        return int(np.sum(self.outcome == 1))
+        return int(np.sum(self.outcome == Outcome.GOAL))
 
     @property
     def crash(self) -> int:
         """Rooms where it crashed."""
-        return int(np.sum(self.outcome == 2))
+        return int(np.sum(self.outcome == Outcome.CRASH))
 
     @property
     def timeout(self) -> int:
         """Rooms where it timed out ("safe" in Table 3)."""
-        return int(np.sum(self.outcome == 3))
+        return int(np.sum(self.outcome == Outcome.TIMEOUT))
 
 
+@_positional_deprecated("rooms", "max_steps", "temperature", "world", "seed")
 def evaluate(
     agent: Agent,
-    rooms: int = 1000,
+    *,
+    rooms: int | None = None,
     max_steps: int | None = None,
-    temperature: float = 0.0,
-    world: str | WorldConfig | dict[str, Any] | None = "paper",
+    temperature: float | None = None,
+    epsilon: float | None = None,
+    world: WorldArg = None,
     seed: int = 0,
+    env: gym.Env[np.ndarray, np.int64] | None = None,
+    episodes: int | None = None,
+    encoder: Encoder | None = None,
 ) -> EvalResult:
-    """Tests `agent` without learning on `rooms` new rooms (stream "test-rooms" of `seed`).
+    """Tests `agent` without learning: greedy, or at `temperature` (Boltzmann) or `epsilon`
+    (ε-greedy), at most one of the two.
 
-    `temperature=0` is greedy ("none" in Table 3); `world` may be ``"circle"`` (Fig. 7, right).
+    In the built-in world (no `env`): `rooms` new rooms (1000) of the stream "test-rooms" of
+    `seed`, in `world` (None is "paper"; ``"circle"`` is Fig. 7, right) with its time-out or
+    `max_steps`; one crossing into Rust.
+
+    In a Gymnasium env (``env=gym.make(...)``, any env with `Discrete` actions): `episodes`
+    episodes, the first reset with `seed`, actions from `Agent.act` on a copy of the agent
+    (its draws from stream "acting" of `seed`), observations through `encoder` (default
+    `onlineq.tasks.encoder_for` the observation space). `payoff` is each episode's return;
+    `outcome` is ``info["outcome"]`` where the env reports an `Outcome` (onlineq's envs), else
+    `Outcome.TIMEOUT` for a truncated episode and `Outcome.RUNNING` (0: not reported) for one
+    that terminated.
     """
-    if isinstance(rooms, bool) or not isinstance(rooms, int) or rooms < 1:
-        raise ValueError(f"rooms = {rooms!r}: must be an integer >= 1")
-    if not np.isfinite(temperature) or temperature < 0:
-        raise ValueError(f"temperature = {temperature}: must be >= 0")
+    t, e = _eval_policy(temperature, epsilon)
+    if env is not None:
+        if rooms is not None or max_steps is not None or world is not None:
+            raise ValueError(
+                "rooms, max_steps, world: for the built-in world; with env= give episodes="
+            )
+        return _evaluate_env(agent, env, episodes, t, e, seed, encoder)
+    if episodes is not None or encoder is not None:
+        raise ValueError("episodes, encoder: apply with env=; the built-in world takes rooms=")
+    n = 1000 if rooms is None else rooms
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise ValueError(f"rooms = {n!r}: must be an integer >= 1")
     w = world_from(world, max_steps)
-    out = _core.evaluate(agent._core, w.to_core_json(), rooms, int(seed), float(temperature))
+    out = _core.evaluate(agent._core, w.to_core_json(), n, int(seed), t, e)
     return EvalResult(
         payoff=out["payoff"],
         outcome=out["outcome"],
         steps=out["steps"],
         max_steps=w.max_steps,
-        temperature=float(temperature),
+        temperature=t,
+        epsilon=e,
     )
 
 
+def _evaluate_env(
+    agent: Agent,
+    env: gym.Env[np.ndarray, np.int64],
+    episodes: int | None,
+    temperature: float | None,
+    epsilon: float | None,
+    seed: int,
+    encoder: Encoder | None,
+) -> EvalResult:
+    from .tasks import check_task
+
+    if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1:
+        raise ValueError(f"episodes = {episodes!r}: must be an integer >= 1 (with env=)")
+    enc = check_task(env, agent, encoder)
+    actor = Agent._wrap(copy.copy(agent._core))
+    actor._core.seed_acting(int(seed))
+    start = int(getattr(env.action_space, "start", 0))
+    payoff = np.zeros(episodes)
+    outcome = np.zeros(episodes, dtype=np.uint8)
+    steps = np.zeros(episodes, dtype=np.uint32)
+    for k in range(episodes):
+        obs, _ = env.reset(seed=int(seed) if k == 0 else None)
+        while True:
+            a = actor.act(enc(obs), temperature, epsilon=epsilon)
+            obs, reward, terminated, truncated, info = env.step(np.int64(a + start))
+            payoff[k] += float(reward)
+            steps[k] += 1
+            if terminated or truncated:
+                reported = info.get("outcome")
+                if isinstance(reported, Outcome):
+                    outcome[k] = reported
+                else:
+                    outcome[k] = Outcome.TIMEOUT if truncated else Outcome.RUNNING
+                break
+    world = getattr(env.unwrapped, "world_config", None)
+    limit = world.max_steps if world is not None else getattr(env.spec, "max_episode_steps", None)
+    return EvalResult(
+        payoff=payoff,
+        outcome=outcome,
+        steps=steps,
+        max_steps=limit,
+        temperature=temperature,
+        epsilon=epsilon,
+    )
+
+
+@dataclass
+class Trajectory:
+    """The robot's path in one room (Fig. 7): `room`, `poses` (n, 3) of x, y, heading (start
+    included), how it ended, and the world it ran in."""
+
+    room: Room
+    poses: np.ndarray
+    outcome: Outcome
+    payoff: float
+    world: WorldConfig
+
+    def __getitem__(self, key: str) -> object:
+        """Deprecated: `trajectory` returned a dict before 1.0; read the attributes."""
+        _deprecated(f"trajectory(...)[{key!r}]", f"read the attribute .{key}")
+        if key not in ("room", "poses", "outcome", "payoff", "world"):
+            raise KeyError(key)
+        return getattr(self, key)
+
+
+@_positional_deprecated("world", "seed", "index", "temperature", "max_steps")
 def trajectory(
     agent: Agent,
-    world: str | WorldConfig | dict[str, Any] | None = "paper",
+    *,
+    world: WorldArg = None,
     seed: int = 0,
     index: int = 0,
-    temperature: float = 0.0,
+    temperature: float | None = None,
+    epsilon: float | None = None,
     max_steps: int | None = 500,
-) -> dict[str, Any]:
-    """The robot's path in room `index` of the "test-rooms" stream (Fig. 7).
-
-    Returns ``dict(room=..., poses=(n, 3) array of x, y, heading, outcome=int, payoff=float)``.
-    """
+) -> Trajectory:
+    """The robot's path in room `index` of the "test-rooms" stream of `seed` (Fig. 7), greedy or
+    at `temperature` or `epsilon` (at most one), with time-out `max_steps` (None: the world's)."""
+    t, e = _eval_policy(temperature, epsilon)
     w = world_from(world, max_steps)
     room_json, poses, outcome, payoff = _core.trajectory(
-        agent._core, w.to_core_json(), int(seed), int(index), float(temperature)
+        agent._core, w.to_core_json(), int(seed), int(index), t, e
     )
-    return {
-        "room": json.loads(room_json),
-        "poses": poses,
-        "outcome": int(outcome),
-        "payoff": float(payoff),
-        "world": w,
-    }
+    return Trajectory(
+        room=json.loads(room_json),
+        poses=poses,
+        outcome=Outcome(outcome),
+        payoff=float(payoff),
+        world=w,
+    )

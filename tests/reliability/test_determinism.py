@@ -114,20 +114,8 @@ def test_same_bits_in_a_fresh_process_whatever_the_global_random_state(
 def _train_through_gymnasium(cfg: onlineq.TrainConfig) -> tuple[dict[str, np.ndarray], Any]:
     """`onlineq.train`'s loop (Fig. 1/2 around run_trial), written against the public API:
     the Gymnasium env for the world, `onlineq.Agent` for the learner."""
-    env = gym.make("onlineq/RobotNav-v0", world=cfg.world).unwrapped
-    agent = onlineq.Agent(
-        rule=cfg.rule,
-        mode=cfg.mode,
-        eta=cfg.eta,
-        lam=cfg.lam,
-        gamma=cfg.gamma,
-        n_inputs=cfg.world.n_inputs,
-        n_hidden=cfg.n_hidden,
-        architecture=cfg.architecture,
-        init_range=cfg.init_range,
-        seed=cfg.seed,
-    )
-    codes = {"goal": 1, "crash": 2, "timeout": 3}
+    env = gym.make("onlineq/RobotNav-v0", world=cfg.world, seeding="streams").unwrapped
+    agent = onlineq.Agent.from_config(cfg)  # the agent `train` starts from
     log: dict[str, list[Any]] = {k: [] for k in LOG_FIELDS}
     for k in range(cfg.trials):
         t = cfg.temperature(k)
@@ -144,7 +132,7 @@ def _train_through_gymnasium(cfg: onlineq.TrainConfig) -> tuple[dict[str, np.nda
                 break
             a = agent.step(0.0, obs, temperature=t)
         log["payoff"].append(r)
-        log["outcome"].append(codes[info["outcome"]])
+        log["outcome"].append(int(info["outcome"]))
         log["steps"].append(info["steps"])
         log["updates"].append(agent.updates - before)
         log["temperature"].append(t)
@@ -260,7 +248,7 @@ def test_every_stream_follows_the_documented_derivation(seed: int) -> None:
         min_start_goal=0.0, obstacles={"kind": "circles", "count_min": 0, "count_max": 0}
     )
     L, g, r = world.room_size, world.goal_radius, world.robot_radius
-    env = gym.make("onlineq/RobotNav-v0", world=world).unwrapped
+    env = gym.make("onlineq/RobotNav-v0", world=world, seeding="streams").unwrapped
     env.reset(seed=seed)
     for k in range(3):
         room = json.loads(_core.generate_room(world.to_core_json(), seed, k))

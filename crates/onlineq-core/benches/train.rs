@@ -84,7 +84,7 @@ fn bench_train_runs(c: &mut Criterion) {
     for mode in [Mode::Online, Mode::Replay] {
         for rule in [Rule::Standard, Rule::Mcql, Rule::Qlambda] {
             let cfg = workload_config(rule, mode, 100);
-            let steps: u64 = train(&cfg, &mut |_| true, 1000)
+            let steps: u64 = train(&cfg, &mut |_, _| true, 1000)
                 .expect("train")
                 .log
                 .steps
@@ -93,7 +93,14 @@ fn bench_train_runs(c: &mut Criterion) {
                 .sum();
             group.throughput(Throughput::Elements(steps));
             group.bench_function(format!("{mode:?}-{rule:?} (per step)"), |b| {
-                b.iter(|| black_box(train(&cfg, &mut |_| true, 1000).expect("train").log.len()))
+                b.iter(|| {
+                    black_box(
+                        train(&cfg, &mut |_, _| true, 1000)
+                            .expect("train")
+                            .log
+                            .len(),
+                    )
+                })
             });
         }
     }

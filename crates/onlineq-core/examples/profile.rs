@@ -36,7 +36,7 @@ fn train_config(args: &[String]) -> TrainConfig {
 
 #[inline(never)]
 fn run_train(cfg: &TrainConfig) -> (u64, u64, u64) {
-    let r = train(cfg, &mut |_| true, 1000).expect("valid config");
+    let r = train(cfg, &mut |_, _| true, 1000).expect("valid config");
     let steps = r.log.steps.iter().map(|&s| u64::from(s)).sum();
     (r.agent.updates(), steps, r.log.len() as u64)
 }

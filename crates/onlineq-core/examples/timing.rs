@@ -77,7 +77,7 @@ fn main() {
                 if what == "replay" {
                     black_box(replay_world(&tc, tc.trials, &actions).expect("replay"));
                 } else {
-                    black_box(train(&tc, &mut |_| true, 1000).expect("train").log.len());
+                    black_box(train(&tc, &mut |_, _| true, 1000).expect("train").log.len());
                 }
             })
             .into_iter()

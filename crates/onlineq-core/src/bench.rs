@@ -190,7 +190,7 @@ pub fn replay_world(cfg: &TrainConfig, trials: u64, actions: &[u8]) -> Result<(u
 /// work).
 pub fn train_steps(cfg: &TrainConfig) -> Result<TrainTiming> {
     let t0 = Instant::now();
-    let r = train(cfg, &mut |_| true, u64::MAX)?;
+    let r = train(cfg, &mut |_, _| true, u64::MAX)?;
     let train_ns = t0.elapsed().as_nanos() as u64;
     let trials = r.log.len() as u64;
     let steps: u64 = r.log.steps.iter().map(|&s| u64::from(s)).sum();
@@ -236,7 +236,7 @@ mod tests {
         for rule in [Rule::Standard, Rule::Mcql, Rule::Qlambda] {
             for mode in [Mode::Online, Mode::Replay] {
                 let cfg = small(rule, mode, rule == Rule::Mcql);
-                let log = train(&cfg, &mut |_| true, 10).unwrap().log;
+                let log = train(&cfg, &mut |_, _| true, 10).unwrap().log;
                 let (actions, lengths) = record_actions(&cfg, cfg.trials).unwrap();
                 assert_eq!(lengths, log.steps, "{rule:?} {mode:?}");
                 assert_eq!(actions.len() as u32, lengths.iter().sum::<u32>());

@@ -29,14 +29,6 @@ pub enum Error {
     /// The room generator could not place the robot and the goal.
     #[error("room generation failed: {0}")]
     Generation(String),
-    /// A learner diverged (NaN or inf in its weights or Q values).
-    #[error("diverged at trial {trial}: {what}")]
-    Diverged {
-        /// Index of the trial where it was detected.
-        trial: u64,
-        /// What was not finite.
-        what: String,
-    },
 }
 
 impl Error {

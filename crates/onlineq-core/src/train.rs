@@ -8,12 +8,14 @@
 //! # References
 //! Rummery & Niranjan (1994), §5.2 (Boltzmann schedule, payoffs), §5.3 (50,000 rooms).
 
+use std::ops::Range;
+
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::learn::{
-    select_action, Agent, AgentConfig, Architecture, Mode, Output, Policy, PrevQ, QNet,
-    ReplayTargets, Rule, StepSize,
+    Agent, AgentConfig, Architecture, Mode, Output, Policy, PrevQ, QNet, ReplayTargets, Rule,
+    StepSize,
 };
 use crate::rng::Rng;
 use crate::world::{Outcome, Pose, RoomSequence, World, WorldConfig, N_ACTIONS};
@@ -282,7 +284,7 @@ pub struct TrainResult {
     pub agent: Agent,
     /// Trial at which NaN or inf appeared in the weights; training stopped there.
     pub diverged_at: Option<u64>,
-    /// False when the progress callback asked to stop early.
+    /// False when the callback stopped the run before its last trial.
     pub completed: bool,
 }
 
@@ -335,11 +337,15 @@ pub fn run_trial(
 
 /// Trains a robot: `cfg.trials` trials, each in the next room of the run's room sequence.
 ///
-/// `progress(done)` is called every `every` trials (and at the end); returning `false` stops the
-/// run early (the result then has `completed == false`).
+/// `on_batch(log, new)` sees the log so far and the range `new` of the trials added since its
+/// last call: it is called after every `every` trials (`every` = 0 counts as 1), and once more
+/// at the end with the trials not yet seen (after a divergence, or when `cfg.trials` is not a
+/// multiple of `every`), so the batches cover the log exactly once, in order. Returning `false`
+/// stops the run there: the result keeps the trials run so far, with `completed == false` if
+/// that was before the last trial. The answer of the final call is moot (nothing is left to run).
 pub fn train(
     cfg: &TrainConfig,
-    progress: &mut dyn FnMut(u64) -> bool,
+    on_batch: &mut dyn FnMut(&TrialLog, Range<usize>) -> bool,
     every: u64,
 ) -> Result<TrainResult> {
     cfg.validate()?;
@@ -354,34 +360,53 @@ pub fn train(
     let every = every.max(1);
     let mut diverged_at = None;
     let mut completed = true;
+    let mut seen = 0;
     for trial in 0..cfg.trials {
         if trial > 0 {
             world.reset(rooms.next(&cfg.world)?);
         }
-        let t = cfg.policy(trial);
-        let before = agent.updates();
-        let tr = run_trial(&mut agent, &mut world, &mut obs, t, cfg.bootstrap_timeout)?;
-        log.payoff.push(tr.payoff);
-        log.outcome.push(tr.outcome as u8);
-        log.steps.push(tr.steps);
-        log.updates.push((agent.updates() - before) as u32);
-        log.temperature.push(cfg.exploration_value(trial));
+        run_logged_trial(cfg, trial, &mut agent, &mut world, &mut obs, &mut log)?;
         if !agent.net().params().iter().all(|w| w.is_finite()) {
             diverged_at = Some(trial);
             break;
         }
-        if (trial + 1) % every == 0 && !progress(trial + 1) {
-            completed = trial + 1 == cfg.trials;
-            break;
+        if (trial + 1) % every == 0 {
+            let go_on = on_batch(&log, seen..log.len());
+            seen = log.len();
+            if !go_on {
+                completed = trial + 1 == cfg.trials;
+                break;
+            }
         }
     }
-    progress(log.len() as u64);
+    if seen < log.len() {
+        on_batch(&log, seen..log.len());
+    }
     Ok(TrainResult {
         log,
         agent,
         diverged_at,
         completed,
     })
+}
+
+/// Runs trial `trial` of a training run (its policy from the schedule) and appends it to `log`.
+fn run_logged_trial(
+    cfg: &TrainConfig,
+    trial: u64,
+    agent: &mut Agent,
+    world: &mut World,
+    obs: &mut [f64],
+    log: &mut TrialLog,
+) -> Result<()> {
+    let before = agent.updates();
+    let tr = run_trial(agent, world, obs, cfg.policy(trial), cfg.bootstrap_timeout)?;
+    log.payoff.push(tr.payoff);
+    log.outcome.push(tr.outcome as u8);
+    log.steps.push(tr.steps);
+    log.updates.push((agent.updates() - before) as u32);
+    log.temperature.push(cfg.exploration_value(trial));
+    Ok(())
 }
 
 /// Record of an evaluation without learning (Table 3).
@@ -395,24 +420,29 @@ pub struct EvalLog {
     pub steps: Vec<u32>,
 }
 
-/// Greedy or Boltzmann rollout of a fixed Q-function in one room, without learning.
+/// Rollout of a fixed Q-function in one room, without learning: greedy, Boltzmann (a
+/// temperature, eq. 15) or ε-greedy, as `policy` says (a bare `f64` is a temperature).
 ///
 /// Returns the trial and, if `poses` is given, pushes every pose (start included) into it.
+///
+/// # Panics
+/// For [`Policy::Unknown`] (callers check the policy first, [`check_policy`]).
 pub fn rollout(
     net: &mut QNet,
     world: &mut World,
-    temperature: f64,
+    policy: impl Into<Policy>,
     rng: &mut Rng,
     buf: &mut RolloutBuffers,
     mut poses: Option<&mut Vec<Pose>>,
 ) -> Result<Trial> {
+    let policy = policy.into();
     if let Some(p) = poses.as_deref_mut() {
         p.push(world.pose());
     }
     loop {
         world.observe(&mut buf.obs);
         net.forward(&buf.obs, &mut buf.q);
-        let a = select_action(&buf.q, temperature, rng, &mut buf.probs);
+        let a = policy.select(&buf.q, rng, &mut buf.probs);
         let r = world.step(a)?;
         if let Some(p) = poses.as_deref_mut() {
             p.push(world.pose());
@@ -461,20 +491,36 @@ fn check_compatible(net: &QNet, world: &WorldConfig) -> Result<()> {
     Ok(())
 }
 
+/// Checks the policy of an evaluation: a finite T ≥ 0 or an ε in [0, 1]; never
+/// [`Policy::Unknown`] (a rollout draws every action).
+pub fn check_policy(policy: Policy) -> Result<()> {
+    match policy {
+        Policy::Boltzmann(t) if !t.is_finite() => {
+            Err(Error::argument("temperature", t, "must be finite and >= 0"))
+        }
+        Policy::Unknown => Err(Error::argument(
+            "temperature, epsilon",
+            "none",
+            "give a temperature (0 = greedy) or an epsilon",
+        )),
+        p => p.validate(""),
+    }
+}
+
 /// Tests a fixed Q-function on `rooms` rooms of the stream `"test-rooms"` of `seed` (never the
-/// training rooms), at `temperature` (0 = greedy), without learning.
+/// training rooms), without learning, selecting by `policy` (a bare `f64` is a temperature;
+/// T = 0 or ε = 0 is greedy, "none" in Table 3).
 pub fn evaluate(
     net: &QNet,
     world_cfg: &WorldConfig,
     rooms: u64,
     seed: u64,
-    temperature: f64,
+    policy: impl Into<Policy>,
 ) -> Result<EvalLog> {
+    let policy = policy.into();
     world_cfg.validate()?;
     check_compatible(net, world_cfg)?;
-    if !(temperature.is_finite() && temperature >= 0.0) {
-        return Err(Error::argument("temperature", temperature, "must be >= 0"));
-    }
+    check_policy(policy)?;
     let mut net = net.clone();
     let seq = RoomSequence::with_stream(seed, "test-rooms");
     let mut rng = Rng::stream(seed, "test-exploration");
@@ -485,7 +531,7 @@ pub fn evaluate(
         if k > 0 {
             world.reset(seq.room(world_cfg, k)?);
         }
-        let tr = rollout(&mut net, &mut world, temperature, &mut rng, &mut buf, None)?;
+        let tr = rollout(&mut net, &mut world, policy, &mut rng, &mut buf, None)?;
         log.payoff.push(tr.payoff);
         log.outcome.push(tr.outcome as u8);
         log.steps.push(tr.steps);
@@ -493,16 +539,19 @@ pub fn evaluate(
     Ok(log)
 }
 
-/// The path of a fixed Q-function in room `index` of the `"test-rooms"` stream of `seed` (Fig. 7).
+/// The path of a fixed Q-function in room `index` of the `"test-rooms"` stream of `seed` (Fig. 7),
+/// selecting by `policy` as [`evaluate`].
 pub fn trajectory(
     net: &QNet,
     world_cfg: &WorldConfig,
     seed: u64,
     index: u64,
-    temperature: f64,
+    policy: impl Into<Policy>,
 ) -> Result<(crate::world::Room, Vec<Pose>, Trial)> {
+    let policy = policy.into();
     world_cfg.validate()?;
     check_compatible(net, world_cfg)?;
+    check_policy(policy)?;
     let mut net = net.clone();
     let room = RoomSequence::with_stream(seed, "test-rooms").room(world_cfg, index)?;
     let mut rng = Rng::stream(seed ^ index, "test-exploration");
@@ -512,7 +561,7 @@ pub fn trajectory(
     let tr = rollout(
         &mut net,
         &mut world,
-        temperature,
+        policy,
         &mut rng,
         &mut buf,
         Some(&mut poses),

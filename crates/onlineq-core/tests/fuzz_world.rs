@@ -752,7 +752,7 @@ fn train_config() -> impl Strategy<Value = TrainConfig> {
 fn fuzz_training_runs() {
     let (tally, _) = fuzz("fuzz_training_runs", CASES_TRAIN, train_config(), |cfg| {
         prop_assert!(cfg.validate().is_ok(), "{:?}", cfg.validate());
-        let res = match train(&cfg, &mut |_| true, 1) {
+        let res = match train(&cfg, &mut |_, _| true, 1) {
             Err(Error::Generation(_)) => return Ok(("generation error", 0)),
             Err(e) => return Err(TestCaseError::fail(format!("train: {e}"))),
             Ok(r) => r,
@@ -796,7 +796,7 @@ fn fuzz_training_runs() {
                 prop_assert_eq!(t, n as u64 - 1, "training must stop at the diverged trial");
             }
         }
-        let again = train(&cfg, &mut |_| true, 1).unwrap();
+        let again = train(&cfg, &mut |_, _| true, 1).unwrap();
         prop_assert_eq!(
             &again
                 .log

@@ -14,14 +14,30 @@ use crate::errors::{guard, parse_json, to_py};
 pub struct Agent {
     pub inner: l::Agent,
     q: Vec<f64>,
+    probs: Vec<f64>,
+    /// The draws of `act` (stream `ACTING` of the agent's seed): never the learner's
+    /// "exploration" stream, so acting does not change what learning draws.
+    acting: Rng,
 }
 
+/// The stream `act` draws from.
+pub const ACTING: &str = "acting";
+
 impl Agent {
+    /// A learner from the core, acting from stream `ACTING` of seed 0.
     pub fn wrap(inner: l::Agent) -> Self {
+        Self::wrap_seeded(inner, 0)
+    }
+
+    /// A learner from the core, acting from stream `ACTING` of `seed` (the seed it was built
+    /// with).
+    pub fn wrap_seeded(inner: l::Agent, seed: u64) -> Self {
         let n = inner.config().n_actions;
         Agent {
             inner,
             q: vec![0.0; n],
+            probs: vec![0.0; n],
+            acting: Rng::stream(seed, ACTING),
         }
     }
 }
@@ -41,7 +57,7 @@ impl Agent {
     #[new]
     fn new(config_json: &str, seed: u64) -> PyResult<Self> {
         let cfg: AgentConfig = parse_json("agent config", config_json)?;
-        guard(|| l::Agent::new(cfg, seed)).map(Agent::wrap)
+        guard(|| l::Agent::new(cfg, seed)).map(|a| Agent::wrap_seeded(a, seed))
     }
 
     /// The config as JSON.
@@ -60,6 +76,39 @@ impl Agent {
         let inner = &mut self.inner;
         guard(|| inner.q_values(x, q))?;
         Ok(PyArray1::from_slice(py, &self.q))
+    }
+
+    /// An action for state `obs` without learning and outside any trial: greedy, or drawn at
+    /// `temperature` (Boltzmann, eq. 15) or `epsilon` (ε-greedy) from the agent's "acting"
+    /// stream (at most one of the two; neither is greedy). Nothing but that stream changes.
+    #[pyo3(signature = (obs, temperature = None, epsilon = None))]
+    fn act(
+        &mut self,
+        obs: PyReadonlyArray1<'_, f64>,
+        temperature: Option<f64>,
+        epsilon: Option<f64>,
+    ) -> PyResult<usize> {
+        let x = obs.as_slice()?;
+        let (inner, q, probs, rng) = (
+            &mut self.inner,
+            &mut self.q,
+            &mut self.probs,
+            &mut self.acting,
+        );
+        guard(|| {
+            let p = match Policy::from_parts(temperature, epsilon)? {
+                Policy::Unknown => Policy::Boltzmann(0.0),
+                p => p,
+            };
+            p.validate("")?;
+            inner.q_values(x, q)?;
+            Ok(p.select(q, rng, probs))
+        })
+    }
+
+    /// Restarts the draws of `act` at stream "acting" of `seed`.
+    fn seed_acting(&mut self, seed: u64) {
+        self.acting = Rng::stream(seed, ACTING);
     }
 
     /// First state of a trial: selects and returns a_0 (Fig. 1/2 steps 1-6), drawn at

@@ -31,7 +31,7 @@ pub fn to_py(e: Error) -> PyErr {
     match e {
         Error::Config { .. } | Error::Argument { .. } => PyValueError::new_err(msg),
         Error::Generation(_) => GenerationError::new_err(msg),
-        Error::State(_) | Error::Diverged { .. } => PyRuntimeError::new_err(msg),
+        Error::State(_) => PyRuntimeError::new_err(msg),
     }
 }
 

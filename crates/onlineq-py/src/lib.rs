@@ -1,6 +1,7 @@
 //! `onlineq._core`: the private extension module. Thin glue only: every algorithm lives in
 //! `onlineq-core`; this crate converts arguments, releases the GIL for whole runs, and maps errors.
 
+use onlineq_core::world::Outcome;
 use pyo3::prelude::*;
 
 mod agent;
@@ -16,6 +17,7 @@ mod world;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("N_ACTIONS", onlineq_core::world::N_ACTIONS)?;
+    m.add("OUTCOMES", outcomes())?;
     errors::register(m)?;
     m.add_class::<world::World>()?;
     m.add_class::<agent::Agent>()?;
@@ -36,4 +38,25 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bench::bench_train, m)?)?;
     m.add_function(wrap_pyfunction!(errors::_panic, m)?)?;
     Ok(())
+}
+
+/// The trial outcomes as `(name, code)` pairs, named as the core serialises them (`"goal"`): the
+/// one table `onlineq.Outcome` is built from.
+fn outcomes() -> Vec<(String, u8)> {
+    // The `match` makes a new outcome of the core a compile error here until it is listed.
+    let all = [
+        Outcome::Running,
+        Outcome::Goal,
+        Outcome::Crash,
+        Outcome::Timeout,
+    ];
+    all.iter()
+        .map(|&o| {
+            match o {
+                Outcome::Running | Outcome::Goal | Outcome::Crash | Outcome::Timeout => {}
+            }
+            let name = serde_json::to_value(o).expect("an outcome serialises");
+            (name.as_str().expect("as its name").to_string(), o as u8)
+        })
+        .collect()
 }

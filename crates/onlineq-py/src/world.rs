@@ -86,7 +86,7 @@ impl World {
         Ok(())
     }
 
-    /// One action (0..6): returns `(outcome, payoff)` with outcome 0 running, 1 goal, 2 crash,
+    /// One action (0..N_ACTIONS): returns `(outcome, payoff)` with outcome 0 running, 1 goal, 2 crash,
     /// 3 timeout.
     fn step(&mut self, action: i64) -> PyResult<(u8, f64)> {
         let a = action_index(action)?;
@@ -185,7 +185,7 @@ pub fn action_index(action: i64) -> PyResult<usize> {
         to_py(Error::argument(
             "action",
             action,
-            "must be an integer in 0..6",
+            &format!("must be an integer in 0..{}", w::N_ACTIONS),
         ))
     })
 }

@@ -15,11 +15,14 @@ import json
 import re
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from pydantic import ValidationError
 
 from onlineq.config import TrainConfig, WorldConfig
+
+if TYPE_CHECKING:
+    from onlineq.training import TrainResult
 
 from .options import (
     FieldOption,
@@ -96,37 +99,52 @@ def _given(args: argparse.Namespace) -> set[str]:
     return {k[len("opt:") :] for k in vars(args) if k.startswith("opt:")}
 
 
-def write_run(out: Path, res: Any) -> None:
+def write_run(out: Path, res: TrainResult) -> None:
     """Writes agent.npz, log.parquet and summary.json (last, atomically) into `out`, in the
-    results store's formats."""
+    results store's formats: the summary is the run's `RunSummary` (the store's fields) with
+    its ``config``, ``completed`` and ``stopped_by`` (a partial run, stopped by Ctrl-C, says
+    ``"completed": false``)."""
     from onlineq.atomic import atomic_write_bytes
     from onlineq.experiments.store import LOG_COLUMNS, write_log
 
     out.mkdir(parents=True, exist_ok=True)
     res.agent.save(out / "agent.npz")
     write_log(out / "log.parquet", {k: getattr(res, k) for k in LOG_COLUMNS})
-    summary = {"config": res.config.model_dump(mode="json"), **res.summary()}
+    summary = {
+        "config": res.config.model_dump(mode="json"),
+        **res.summary().model_dump(),
+        "completed": res.completed,
+        "stopped_by": res.stopped_by,
+    }
     atomic_write_bytes(out / "summary.json", json.dumps(summary, indent=2).encode())
 
 
 def _train(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from onlineq.training import train
+    from onlineq.training import TrialBatch, train
 
     cfg = train_config(args, args.options)
     out = Path(args.out)
     with tqdm(total=cfg.trials, unit="trial", disable=args.quiet, dynamic_ncols=True) as bar:
 
-        def progress(done: int, total: int) -> None:
-            bar.update(done - bar.n)
+        def advance(batch: TrialBatch) -> None:
+            bar.update(len(batch))
 
-        res = train(cfg, progress=progress, every=max(1, min(1000, cfg.trials // 100)))
+        res = train(cfg, callback=advance, every=max(1, min(1000, cfg.trials // 100)))
     write_run(out, res)
-    last = min(10_000, res.trials)
+    if not res.completed:
+        print(
+            f"interrupted after {res.trials:,} of {cfg.trials:,} trials; wrote the partial run "
+            f"to {out} (summary.json: completed = false)",
+            file=sys.stderr,
+        )
+        return 130
+    s = res.summary()
+    payoff = "n/a (diverged)" if s.final_payoff is None else f"{s.final_payoff:.4f}"
     print(
         f"{cfg.mode} {cfg.rule} eta={cfg.eta} lambda={cfg.lam}: "
-        f"mean payoff over the last {last} trials = {res.final_payoff(last):.4f}; "
+        f"mean payoff over the final {s.final_window:,} trials = {payoff}; "
         f"updates = {res.total_updates:,}; wall time = {res.wall_time:.1f} s"
     )
     if res.diverged_at is not None:

@@ -4,18 +4,13 @@
 process pool or Ray tasks), so a sweep gives the same bits whichever backend runs it: a run's
 result depends on nothing but its `RunSpec` (its config, seed included).
 
-The summary of a run (``summary.json``):
-
-- ``final_window``: the trials the final measures are taken over: the last 10,000, or the last
-  20 % of the trials when a run has fewer than 50,000 (``min(10000, max(1, trials // 5))``);
-- ``final_payoff``: mean payoff over that window (§5.3); ``successful``: final_payoff > 0.95;
-- ``final_trial_length``: mean steps of the *goal* trials within that window (the paper's
-  "average number of steps required to find the goal by the end", Tables 1-2); null if none;
-- ``goals`` / ``crashes`` / ``timeouts``: counts over all trials, and ``*_final`` over the window;
-- ``total_updates``, ``wall_time`` (seconds in `train`), ``diverged_at`` (trial or null),
-  ``status`` (``"ok"`` or ``"diverged"``: a diverged run is complete, kept, never successful);
-- ``files``: SHA-256 of ``log.parquet`` and ``agent.npz``; ``attempt``: a random id of the
-  attempt that wrote it (lets a test prove that a resumed sweep recomputed nothing complete).
+The summary of a run (``summary.json``): its ids (``run_id``, ``replicate``, ``seed``,
+``cell``), its ``config``, the fields of `onlineq.summary.RunSummary` (the one definition of the
+measures: ``final_window``, ``final_payoff`` over that window, ``successful``,
+``final_trial_length``, the outcome counts, ``total_updates``, ``wall_time``, ``diverged_at``,
+``status``), ``onlineq_version``, then ``files`` (SHA-256 of ``log.parquet`` and ``agent.npz``)
+and ``attempt`` (a random id of the attempt that wrote it: lets a test prove that a resumed sweep
+recomputed nothing complete).
 """
 
 from __future__ import annotations
@@ -26,9 +21,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from onlineq.config import TrainConfig
+from onlineq.paper_data import SUCCESS_THRESHOLD
+from onlineq.summary import RunLog, final_window, summarise_run
 
 from .store import (
     AGENT,
@@ -58,14 +53,6 @@ TrainFn = Callable[[TrainConfig], Any]
 TRAIN_FN: TrainFn | None = None
 """Override of `onlineq.train` (tests); None means the real one. Backends pass it to workers."""
 
-SUCCESS_THRESHOLD = 0.95
-"""A robot is successful if its mean payoff over the final window exceeds this (§5.3)."""
-
-
-def final_window(trials: int) -> int:
-    """Trials the final measures average over: 10,000, or 20 % of the trials below 50,000."""
-    return min(10_000, max(1, trials // 5))
-
 
 def _train_fn(train_fn: TrainFn | None) -> TrainFn:
     if train_fn is not None:
@@ -77,45 +64,25 @@ def _train_fn(train_fn: TrainFn | None) -> TrainFn:
     return onlineq.train  # type: ignore[no-any-return]
 
 
-def _mean(x: np.ndarray) -> float | None:
-    return float(np.mean(x)) if len(x) else None
+def summarise(result: RunLog, spec: RunSpec) -> dict[str, Any]:
+    """The summary of a `TrainResult` (see the module docstring), without the file checksums.
 
-
-def summarise(result: Any, spec: RunSpec) -> dict[str, Any]:
-    """The summary of a `TrainResult` (see the module docstring), without the file checksums."""
-    payoff = np.asarray(result.payoff, dtype=np.float64)
-    outcome = np.asarray(result.outcome, dtype=np.uint8)
-    steps = np.asarray(result.steps, dtype=np.uint32)
-    updates = np.asarray(result.updates, dtype=np.uint32)
-    n = len(payoff)
-    window = final_window(spec.config.trials)
-    tail = slice(max(0, n - window), n)
-    diverged_at = None if result.diverged_at is None else int(result.diverged_at)
-    diverged = diverged_at is not None
-    final_payoff = None if diverged else _mean(payoff[tail])
-    goal_tail = steps[tail][outcome[tail] == 1]
+    A run stopped before its last trial is never stored: `KeyboardInterrupt` if it was
+    interrupted (as an interrupt outside the loop has always been), else `RuntimeError`.
+    """
+    if not getattr(result, "completed", True):
+        how = getattr(result, "stopped_by", None)
+        msg = f"{spec.run_id}: stopped ({how}) after {len(result.payoff)} trials; not stored"
+        if how == "interrupt":
+            raise KeyboardInterrupt(msg)
+        raise RuntimeError(msg)
     return {
         "run_id": spec.run_id,
         "replicate": spec.replicate,
         "seed": spec.seed,
         "cell": spec.cell,
         "config": spec.config.model_dump(mode="json"),
-        "status": "diverged" if diverged else "ok",
-        "trials": int(n),
-        "final_window": window,
-        "final_payoff": final_payoff,
-        "successful": bool(final_payoff is not None and final_payoff > SUCCESS_THRESHOLD),
-        "final_trial_length": _mean(goal_tail.astype(np.float64)),
-        "final_steps": _mean(steps[tail].astype(np.float64)),
-        "goals": int(np.sum(outcome == 1)),
-        "crashes": int(np.sum(outcome == 2)),
-        "timeouts": int(np.sum(outcome == 3)),
-        "goals_final": int(np.sum(outcome[tail] == 1)),
-        "crashes_final": int(np.sum(outcome[tail] == 2)),
-        "timeouts_final": int(np.sum(outcome[tail] == 3)),
-        "total_updates": int(updates.sum(dtype=np.int64)),
-        "wall_time": float(result.wall_time),
-        "diverged_at": diverged_at,
+        **summarise_run(result, spec.config.trials).model_dump(),
         "onlineq_version": package_version(),
     }
 

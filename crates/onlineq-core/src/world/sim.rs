@@ -235,7 +235,11 @@ impl World {
     /// §5.2 payoffs.
     pub fn step(&mut self, action: usize) -> Result<StepResult> {
         if action >= N_ACTIONS {
-            return Err(Error::argument("action", action, "must be in 0..6"));
+            return Err(Error::argument(
+                "action",
+                action,
+                &format!("must be in 0..{N_ACTIONS}"),
+            ));
         }
         if self.outcome != Outcome::Running {
             return Err(Error::State(format!(
