@@ -32,7 +32,9 @@ def test_train_writes_agent_log_and_summary(tmp_path, capsys):
     summary = json.loads((out / "summary.json").read_text())
     assert len(log) == 40 and summary["trials"] == 40
     assert summary["total_updates"] == int(log["updates"].sum())
-    assert summary["final_payoff"] == pytest.approx(log["payoff"].mean())
+    # the store's measure: over the final window, 20 % of a run shorter than 50,000 trials
+    assert summary["final_window"] == 8 and summary["completed"] is True
+    assert summary["final_payoff"] == pytest.approx(log["payoff"][-8:].mean())
     assert f"{summary['final_payoff']:.4f}" in printed
     assert (out / "agent.npz").exists()
     assert main(["evaluate", str(out / "agent.npz"), "--rooms", "20", "--max-steps", "30"]) == 0

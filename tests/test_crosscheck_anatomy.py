@@ -54,8 +54,8 @@ def test_classes_match_the_reference_on_test_room_trajectories(trained, name):
     kinds = set()
     for k in range(a.rooms):
         tr = onlineq.trajectory(trained, world=world, seed=5, index=k, max_steps=world.max_steps)
-        assert tr["outcome"] == a.outcome[k], k
-        got = ref.classify(rcfg, tr["room"], tr["poses"], tr["outcome"])
+        assert tr.outcome == a.outcome[k], k
+        got = ref.classify(rcfg, tr.room, tr.poses, int(tr.outcome))
         assert KINDS[a.kind[k]] == got["kind"], (k, got)
         assert (bool(a.wall[k]), bool(a.early[k])) == (got["wall"], got["early"]), k
         assert a.seen_by[k] == got["seen_by"] and a.loop_period[k] == got["loop_period"], k

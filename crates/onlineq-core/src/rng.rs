@@ -9,6 +9,8 @@
 //! | `"weights"`   | the initial network weights                                |
 //! | `"exploration"` | the action choices (Boltzmann, eq. 15, or ε-greedy)     |
 //! | `"test-rooms"`| the rooms of an evaluation (never the training rooms)      |
+//! | `"test-exploration"` | the action draws of an evaluation or a trajectory (`train::evaluate`) |
+//! | `"acting"`    | the draws of `Agent.act`/`predict` in Python (never the learner's stream) |
 //!
 //! The algorithms are fixed here (not taken from a crate) so that the same seed gives the same bits on
 //! every platform and in every future version.

@@ -62,7 +62,7 @@ __all__ = [
 TITLE = "Calibration: the world's open choices against the paper's task observables"
 BASE_PRESET = "v0.1"
 """The world every candidate changes (the guesses of version 0.1, frozen by name)."""
-RULES = ("standard", "qlambda", "mcql")
+RULES = paper_data.TABLE_ROWS
 CALIBRATION_CELLS: tuple[tuple[float, float], ...] = ((2.0, 0.25), (1.0, 0.5))
 """(η, λ) of the calibration runs: the Table 3 robot's cell and the Fig. 8 robots' cell."""
 TABLE3_ETA_LAM = (2.0, 0.25)

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -33,6 +33,9 @@ from .result import (
     write_result,
 )
 from .table_3 import TABLE3_CELL, TABLE3_RUNS
+
+if TYPE_CHECKING:
+    from onlineq.training import Trajectory
 
 __all__ = ["figure_7"]
 
@@ -53,7 +56,8 @@ def _circle_world(world: Any) -> Any:
 
 def _first_goal(
     agent: Any, world: Any, seed: int, max_steps: int, tries: int = 50
-) -> dict[str, Any]:
+) -> tuple[int, Trajectory]:
+    """(index, path) of the first test room whose path reaches the goal (else room 0)."""
     import onlineq
 
     first = None
@@ -61,11 +65,10 @@ def _first_goal(
         traj = onlineq.trajectory(
             agent, world=world, seed=seed, index=index, temperature=0.0, max_steps=max_steps
         )
-        traj["index"] = index
         if first is None:
-            first = traj
-        if traj["outcome"] == 1:
-            return traj
+            first = (index, traj)
+        if traj.outcome == onlineq.Outcome.GOAL:
+            return index, traj
     assert first is not None
     return first
 
@@ -89,22 +92,22 @@ def figure_7(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
         [("training room", world, world.max_steps), ("circle world", circle, CIRCLE_STEPS)],
         strict=True,
     ):
-        traj = _first_goal(agent, w, run.seed, steps)
-        poses = np.asarray(traj["poses"])
+        index, traj = _first_goal(agent, w, run.seed, steps)
+        poses = np.asarray(traj.poses)
         draw_room(
             ax,
-            traj["room"],
+            traj.room,
             pose=tuple(poses[-1]) if len(poses) else None,
             robot_radius=w.robot_radius,
             goal_radius=w.goal_radius,
             trail=poses[:, :2] if len(poses) else None,
-            title=f"{label}: test room {traj['index']}, {outcome_names.get(traj['outcome'])}"
+            title=f"{label}: test room {index}, {outcome_names.get(traj.outcome)}"
             f" in {max(0, len(poses) - 1)} steps",
         )
         shown[label] = {
-            "index": traj["index"],
-            "outcome": traj["outcome"],
-            "payoff": traj["payoff"],
+            "index": index,
+            "outcome": int(traj.outcome),
+            "payoff": traj.payoff,
             "steps": max(0, len(poses) - 1),
         }
     save(fig, out / "figure_7.png")

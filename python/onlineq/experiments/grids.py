@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from onlineq.paper_data import SUCCESS_THRESHOLD, TABLE_ROWS
 from onlineq.plots import contour, curves, new_figure, save, smoothing_window
 
 from .registry import Runs
@@ -37,7 +38,6 @@ from .result import (
     summaries,
     write_result,
 )
-from .run import SUCCESS_THRESHOLD
 from .stats import Rate
 from .store import Store
 
@@ -62,8 +62,8 @@ __all__ = [
     "successes",
 ]
 
-RULES: tuple[str, ...] = ("standard", "qlambda", "mcql")
-"""The three update rules, in the order of Tables 1 and 2."""
+RULES: tuple[str, ...] = TABLE_ROWS
+"""The paper's three update rules, in the order of Tables 1 and 2 (`paper_data.TABLE_ROWS`)."""
 RULE_NAMES = {"standard": "Standard", "qlambda": "Q(λ)", "mcql": "MCQ-L"}
 """The rules' names as the paper writes them."""
 PAPER_ETAS: tuple[float, ...] = (0.1, 0.5, 1.0, 2.0, 3.0, 4.0)
