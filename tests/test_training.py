@@ -227,6 +227,7 @@ def test_evaluate_and_trajectory_take_epsilon_or_temperature_at_most_one(tiny_tr
         ({"epsilon": 1.5}, "epsilon"),
         ({"temperature": -1.0}, "temperature"),
         ({"temperature": float("inf")}, "temperature"),
+        ({"seed": -1}, "seed"),
     ]:
         with pytest.raises(ValueError, match=field):
             onlineq.evaluate(agent, rooms=2, **kw)
@@ -317,6 +318,10 @@ def test_outcome_is_the_cores_one_table(tiny_train):
 
     assert {o.label: o.value for o in Outcome} == dict(_core.OUTCOMES)
     assert [o.name for o in Outcome] == ["RUNNING", "GOAL", "CRASH", "TIMEOUT"]
+    # the NumPy oracle (which never imports the core) names the same codes
+    from onlineq import reference
+
+    assert tuple(o.label for o in Outcome) == reference.OUTCOMES
     # the core's codes in a world: a robot turning in place times out
     w = _core.World(onlineq.WorldConfig(max_steps=2).to_core_json(), 0)
     assert w.step(3) == (Outcome.RUNNING, 0.0)

@@ -195,9 +195,9 @@ class TrainResult:
     def mean_payoff(self, last: int) -> float:
         """Mean payoff over the last `last` trials (NaN if none ran). The paper's success
         measure is ``summary().final_payoff``, over the configured final window."""
-        if isinstance(last, bool) or not isinstance(last, int) or last < 1:
+        if isinstance(last, bool) or not isinstance(last, numbers.Integral) or last < 1:
             raise ValueError(f"last = {last!r}: must be an integer >= 1")
-        return float(np.mean(self.payoff[-last:])) if self.trials else float("nan")
+        return float(np.mean(self.payoff[-int(last) :])) if self.trials else float("nan")
 
     def final_payoff(self, last: int = 10_000) -> float:
         """Deprecated: `mean_payoff(last)` (any window) or ``summary().final_payoff`` (the final
@@ -329,6 +329,11 @@ def _eval_policy(
     return (0.0 if temperature is None else float(temperature)), None
 
 
+def _check_seed(seed: int) -> None:
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= seed < 2**64:
+        raise ValueError(f"seed = {seed!r}: must be an integer in [0, 2**64)")
+
+
 @dataclass
 class EvalResult:
     """Counts and per-room arrays of an evaluation without learning (Table 3)."""
@@ -402,6 +407,7 @@ def evaluate(
     that terminated.
     """
     t, e = _eval_policy(temperature, epsilon)
+    _check_seed(seed)
     if env is not None:
         if rooms is not None or max_steps is not None or world is not None:
             raise ValueError(
@@ -504,6 +510,7 @@ def trajectory(
     """The robot's path in room `index` of the "test-rooms" stream of `seed` (Fig. 7), greedy or
     at `temperature` or `epsilon` (at most one), with time-out `max_steps` (None: the world's)."""
     t, e = _eval_policy(temperature, epsilon)
+    _check_seed(seed)
     w = world_from(world, max_steps)
     room_json, poses, outcome, payoff = _core.trajectory(
         agent._core, w.to_core_json(), int(seed), int(index), t, e
