@@ -268,33 +268,16 @@ def test_zero_init_range_and_a_linear_output_give_q_zero_then_unbounded_values()
 
 
 def test_from_config_is_the_learner_of_the_config():
-    cfg = onlineq.TrainConfig(
-        rule="qlambda",
-        architecture="shared",
-        n_hidden=4,
-        eta=0.5,
-        lam=0.7,
-        gamma=0.9,
-        init_range=0.3,
-        seed=12,
-        world={"coding": {"angle_centres_deg": [-90.0, 0.0, 90.0]}},
-    )
+    learner = {"rule": "qlambda", "architecture": "shared", "n_hidden": 4, "eta": 0.5}
+    learner |= {"lam": 0.7, "gamma": 0.9, "init_range": 0.3, "seed": 12}
+    coding = {"angle_centres_deg": [-90.0, 0.0, 90.0]}
+    cfg = onlineq.TrainConfig(**learner, world={"coding": coding})
     ag = onlineq.Agent.from_config(cfg)
     c = ag.config
     assert c["n_inputs"] == cfg.world.n_inputs != 26 and c["n_actions"] == 6
     for field in ("rule", "mode", "architecture", "eta", "lam", "gamma", "n_hidden", "init_range"):
         assert c[field] == getattr(cfg, field), field
-    by_hand = onlineq.Agent(
-        rule="qlambda",
-        architecture="shared",
-        n_hidden=4,
-        eta=0.5,
-        lam=0.7,
-        gamma=0.9,
-        init_range=0.3,
-        seed=12,
-        n_inputs=cfg.world.n_inputs,
-    )
+    by_hand = onlineq.Agent(**learner, n_inputs=cfg.world.n_inputs)
     assert same(snapshot(ag), snapshot(by_hand))
     # (tests/reliability/test_determinism.py drives it through the env: train's bits exactly)
 
