@@ -216,6 +216,7 @@ def reproduce(
     world: str | None = None,
     groups: Sequence[str] = ("paper",),
     experiments: Sequence[str] = (),
+    extend: bool = False,
 ) -> Path | None:
     """Runs the selected experiments as one sweep into ``out/store``, then writes the report.
 
@@ -223,7 +224,8 @@ def reproduce(
     (`onlineq.experiments.select`); a group with nothing registered selects nothing, and says so.
     `world` names a world preset (`onlineq.config.world_from`) every run uses. `out` defaults to
     `default_out`. Returns the path of ``report.md``, or None if nothing was selected. Re-running
-    resumes: complete runs are kept.
+    resumes: complete runs are kept; with `extend`, a store of a smaller selection (fewer seeds,
+    fewer experiments) is grown to this one (`run_sweep`).
     """
     t0 = time.perf_counter()
     chosen = select(groups, experiments)
@@ -236,7 +238,13 @@ def reproduce(
     cfg = experiment_sweep(chosen, quick=quick, seeds=seeds, world=world)
     out = Path(out) if out is not None else default_out(quick, world)
     report = run_sweep(
-        cfg, out / "store", backend=backend, workers=workers, address=address, progress=progress
+        cfg,
+        out / "store",
+        backend=backend,
+        workers=workers,
+        address=address,
+        progress=progress,
+        extend=extend,
     )
     for line in report.lines():
         print(line, flush=True)

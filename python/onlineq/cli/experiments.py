@@ -28,6 +28,12 @@ _ADDED_GROUPS = {"beyond": "beyond", "baselines": "baselines"}
 """`reproduce` flags that add a whole group: flag -> group."""
 
 
+_EXTEND_HELP = (
+    "grow an existing store of another sweep to this one when this one only adds runs (more "
+    "seeds, more cells or experiments): its runs are kept, the new ones run"
+)
+
+
 def _names() -> str:
     return ", ".join(REGISTRY)
 
@@ -68,6 +74,7 @@ def _sweep(args: argparse.Namespace) -> int:
         address=args.address,
         progress=not args.no_progress,
         lock_timeout=args.lock_timeout,
+        extend=args.extend,
     )
     print("\n".join(report.lines()))
     return 0
@@ -130,6 +137,7 @@ def _reproduce(args: argparse.Namespace) -> int:
         world=args.world,
         groups=groups,
         experiments=named,
+        extend=args.extend,
     )
     if path is not None:
         print(f"wrote {path} and {path.with_suffix('.html')}")
@@ -172,6 +180,7 @@ def register(sub: Any) -> None:
         help="give up a run whose lock another live process holds after this long (the run is "
         "reported failed); if omitted: wait for it, saying who holds it",
     )
+    p.add_argument("--extend", action="store_true", help=_EXTEND_HELP)
     p.set_defaults(func=_sweep)
 
     p = sub.add_parser("plot", help="write the figures and tables of a store (PNG, JSON, markdown)")
@@ -241,4 +250,5 @@ def register(sub: Any) -> None:
         "--world, -<group or name> per addition to the paper's experiments)",
     )
     add_backend_options(p)
+    p.add_argument("--extend", action="store_true", help=_EXTEND_HELP)
     p.set_defaults(func=_reproduce)

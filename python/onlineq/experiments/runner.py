@@ -77,6 +77,7 @@ def run_sweep(
     progress: bool = True,
     train_fn: TrainFn | None = None,
     lock_timeout: float | None = None,
+    extend: bool = False,
 ) -> SweepReport:
     """Runs every run of `config` not yet complete in the store at `out`.
 
@@ -85,10 +86,11 @@ def run_sweep(
     reported and redone; diverged runs are recorded and the sweep goes on; a run that raises is
     reported at the end (`SweepError`) after all others finished. A run whose lock another live
     process holds is waited for, with a message naming the holder; with `lock_timeout` (seconds)
-    it is given up after that long and reported failed.
+    it is given up after that long and reported failed. With `extend`, a store of another
+    sweep at `out` is grown to `config` if `config` only adds runs (`Store._extend`).
     """
     t0 = time.perf_counter()
-    store = Store.create_or_open(out, config)
+    store = Store.create_or_open(out, config, extend=extend)
     runner = make_backend(backend, workers=workers, address=address)
     report = SweepReport(store=store.path, total=len(store.runs))
     with store.lock():

@@ -238,18 +238,22 @@ class Store:
             raise NotAStoreError(f"{path / MANIFEST}: invalid manifest ({why})") from None
 
     @classmethod
-    def create_or_open(cls, path: str | os.PathLike[str], sweep: SweepConfig) -> Store:
+    def create_or_open(
+        cls, path: str | os.PathLike[str], sweep: SweepConfig, extend: bool = False
+    ) -> Store:
         """The store of `sweep` at `path`: created if new, checked to be the same sweep if not.
 
         Refuses (before writing anything) a directory holding another sweep's store, a store of
         another format version, or a non-empty directory that is not a store. A directory left
         by a creation killed before its manifest was written (empty own directories, a temporary
-        manifest) counts as empty.
+        manifest) counts as empty. With `extend`, a store of another sweep is *extended* to
+        `sweep` when `sweep`'s runs include every run of the store unchanged (more seeds, more
+        cells): see `_extend`.
         """
         path = Path(path)
         runs = sweep.expand()
         if os.path.lexists(path / MANIFEST):
-            return cls._reopen(path, sweep, runs)
+            return cls._reopen(path, sweep, runs, extend)
         leftovers: list[Path] = []
         if path.exists() or os.path.islink(path):
             found = _leftovers(path) if path.is_dir() else None
@@ -276,13 +280,17 @@ class Store:
         return cls(path, manifest)
 
     @classmethod
-    def _reopen(cls, path: Path, sweep: SweepConfig, runs: list[RunSpec]) -> Store:
+    def _reopen(
+        cls, path: Path, sweep: SweepConfig, runs: list[RunSpec], extend: bool = False
+    ) -> Store:
         store = cls.open(path)
         if store.config.canonical() != sweep.canonical():
+            if extend:
+                return store._extend(sweep, runs)
             raise StoreMismatchError(
                 f"{path}: holds the store of a different sweep "
                 f"({diff(store.config.canonical(), sweep.canonical())}); "
-                "use another output directory"
+                "use another output directory, or --extend if this sweep only adds runs"
             )
         old = [r.model_dump(mode="json") for r in store.runs]
         if old != [r.model_dump(mode="json") for r in runs]:
@@ -298,6 +306,54 @@ class Store:
                 file=sys.stderr,
             )
         return store
+
+    def _extend(self, sweep: SweepConfig, runs: list[RunSpec]) -> Store:
+        """This store grown to `sweep`, whose runs must include every run listed here unchanged
+        (same id, cell, replicate, seed and config): more seeds or more cells of the same base.
+
+        Nothing of the store's runs is touched; only the manifest is replaced (atomically, under
+        the store's lock, so no sweep is running on it), with the sweep it replaces appended to
+        its ``"extended"`` history. A run listed here that `sweep` lacks or changes is refused
+        before anything is written, naming the run. Run seeds do not depend on the number of
+        seeds or cells (`derive_seed`), so an extended store holds the same bits as a store
+        created for `sweep` from the start.
+        """
+        new = {r.run_id: r.model_dump(mode="json") for r in runs}
+        for r in self.runs:
+            mine = r.model_dump(mode="json")
+            if r.run_id not in new:
+                raise StoreMismatchError(
+                    f"{self.path}: cannot extend: run {r.run_id} of the store is not in this "
+                    "sweep (an extension may only add runs); use another output directory"
+                )
+            if new[r.run_id] != mine:
+                raise StoreMismatchError(
+                    f"{self.path}: cannot extend: run {r.run_id} differs in this sweep "
+                    f"({diff(mine, new[r.run_id])}); use another output directory"
+                )
+        history = [*self.manifest.get("extended", [])]
+        history.append(
+            {
+                "at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+                "onlineq_version": package_version(),
+                "sweep": self.config.canonical(),
+                "runs": len(self.runs),
+            }
+        )
+        manifest = {
+            **self.manifest,
+            "sweep": sweep.canonical(),
+            "runs": list(new.values()),
+            "extended": history,
+        }
+        with self.lock():
+            atomic_write_bytes(self.path / MANIFEST, json_bytes(manifest))
+        print(
+            f"note: {self.path} extended from {len(self.runs)} to {len(runs)} runs; "
+            "its complete runs are kept",
+            file=sys.stderr,
+        )
+        return type(self)(self.path, manifest)
 
     # -- runs ----------------------------------------------------------------------------------
 
