@@ -135,3 +135,24 @@ def test_reproduce_flags_and_the_default_output_directory() -> None:
     assert selection("--group", "calibration") == (["paper", "calibration"], [], ["calibration"])
     assert default_out() == Path("out/reproduce")
     assert default_out(True, "circle", ["beyond"]) == Path("out/reproduce-quick-circle-beyond")
+
+
+def test_more_seeds_gives_the_named_full_cells_more_replicates() -> None:
+    from onlineq.experiments.registry import Runs, experiment
+
+    a, b = {"lam": 0.0}, {"lam": 1.0}
+    runs = Runs(full=(a, b), quick=(a,), seeds=2, base={"trials": 20}, more_seeds=((b, 3),))
+    assert runs.cell_seeds(False) == [({"trials": 20, **a}, 2), ({"trials": 20, **b}, 3)]
+    assert runs.cell_seeds(True) == [({"trials": 20, **a}, 2)]  # quick: the least only
+    with pytest.raises(ValueError, match="not one of the full cells"):
+        Runs(full=(a,), quick=(a,), more_seeds=((b, 3),))
+    with pytest.raises(ValueError, match="must be >= seeds"):
+        Runs(full=(a,), quick=(a,), seeds=2, more_seeds=((a, 1),))
+    try:
+        experiment("more_seeds_toy", "toy", group="beyond", runs=runs)(lambda st, out: None)
+        reps = [r.replicate for r in SweepConfig(experiments=["more_seeds_toy"]).expand()]
+        assert reps == [0, 1, 0, 1, 2]
+        # a sweep's own --seeds still raises every cell
+        assert len(SweepConfig(experiments=["more_seeds_toy"], seeds=4).expand()) == 8
+    finally:
+        REGISTRY.pop("more_seeds_toy", None)

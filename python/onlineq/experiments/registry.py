@@ -17,6 +17,7 @@ Rummery & Niranjan (1994), §5.3-§6 (the paper's experiments: group ``"paper"``
 
 from __future__ import annotations
 
+import json
 import re
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
@@ -52,20 +53,38 @@ class Runs:
     - `seeds`: the least number of replicates per cell (a sweep with more `seeds` gives more).
     - `base`: overrides applied to every cell of this experiment on top of the sweep's base
       (they become part of the cell, so of its run id and derived seed).
+    - `more_seeds`: full cells that need more replicates than `seeds`, as (cell, seeds) pairs
+      (e.g. the finalists of a study); each cell must be one of `full`'s.
     """
 
     full: tuple[Cell, ...]
     quick: tuple[Cell, ...]
     seeds: int = 1
     base: Cell = field(default_factory=dict)
+    more_seeds: tuple[tuple[Cell, int], ...] = ()
 
     def __post_init__(self) -> None:
         if self.seeds < 1:
             raise ValueError(f"Runs.seeds = {self.seeds}: must be >= 1")
+        for cell, n in self.more_seeds:
+            if cell not in self.full:
+                raise ValueError(f"Runs.more_seeds: {cell} is not one of the full cells")
+            if n < self.seeds:
+                raise ValueError(f"Runs.more_seeds: {n} seeds for {cell}: must be >= seeds")
 
     def cells(self, quick: bool) -> list[Cell]:
         """The cells of the full or the quick run, each with `base` merged in first."""
         return [{**self.base, **c} for c in (self.quick if quick else self.full)]
+
+    def cell_seeds(self, quick: bool) -> list[tuple[Cell, int]]:
+        """(cell, least replicates) of the full or the quick run, `base` merged in."""
+        if quick:
+            return [(c, self.seeds) for c in self.cells(True)]
+        more = {json.dumps(c, sort_keys=True): n for c, n in self.more_seeds}
+        return [
+            ({**self.base, **c}, more.get(json.dumps(c, sort_keys=True), self.seeds))
+            for c in self.full
+        ]
 
 
 @dataclass(frozen=True)
@@ -100,6 +119,17 @@ class Experiment:
         if self.runs is not None:
             return self.runs.seeds
         return max((REGISTRY[n].seeds() for n in self.uses), default=1)
+
+    def cell_seeds(self, quick: bool) -> list[tuple[Cell, int]]:
+        """(cell, least replicates) of every cell it needs, its own or its uses' (the largest)."""
+        if self.runs is not None:
+            return self.runs.cell_seeds(quick)
+        out: dict[str, tuple[Cell, int]] = {}
+        for name in self.uses:
+            for cell, n in REGISTRY[name].cell_seeds(quick):
+                key = json.dumps(cell, sort_keys=True)
+                out[key] = (cell, max(n, out.get(key, (cell, 0))[1]))
+        return list(out.values())
 
     @property
     def derived(self) -> bool:

@@ -337,9 +337,9 @@ class SweepConfig(BaseModel):
         out: dict[str, tuple[dict[str, Any], int]] = {}
         for name in self.experiment_names:
             exp = REGISTRY[name]
-            for cell in exp.cells(self.quick):
+            for cell, least in exp.cell_seeds(self.quick):
                 key = json.dumps(cell, sort_keys=True)
-                seeds = max(self.seeds, exp.seeds(), out.get(key, (cell, 0))[1])
+                seeds = max(self.seeds, least, out.get(key, (cell, 0))[1])
                 out[key] = (out.get(key, (cell, 0))[0], seeds)
         return list(out.values())
 
