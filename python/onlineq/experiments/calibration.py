@@ -27,13 +27,14 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from onlineq import paper_data
+from onlineq.config import V0_1_WORLD
 
 from .registry import Runs, experiment
 from .result import (
@@ -180,9 +181,28 @@ STAGE_1: tuple[Candidate, ...] = (
     ),
 )
 """Stage 1: one axis at a time around v0.1 (docs/calibration.md §1)."""
-STAGE_2: tuple[Candidate, ...] = ()
-"""Stage 2: combinations of the axes that stage 1 shows to move O1 or O2 (docs/calibration.md)."""
+
+
+def _combo(radius: float, room: float, d: float) -> Candidate:
+    changes: dict[str, Any] = {"robot_radius": radius, "room_size": room}
+    if d != _V01_MOVE:
+        changes["move_distance"] = d
+    label = f"radius {radius:g}, room {room:g}, d {d:g}"
+    return replace(_w("stage 2", label, **changes), online_only=True)
+
+
+_V01_MOVE = float(V0_1_WORLD["move_distance"])
+"""v0.1's move distance d (a stage-2 point with this d leaves d as it is)."""
+STAGE_2: tuple[Candidate, ...] = tuple(
+    _combo(r, room, d) for r in (0.0, 0.05) for room in (12.5, 15.0) for d in (_V01_MOVE, 0.3)
+)
+"""Stage 2: combinations of the axes that stage 1 shows to move O1 or O2 (docs/calibration.md
+§2): robot radius x room size x move distance, 8 points, on-line runs only (the replay runs are
+not scored)."""
 CANDIDATES: tuple[Candidate, ...] = STAGE_1 + STAGE_2
+FINALISTS: tuple[str, ...] = ()
+"""Keys of the finalists (within `NEAR` of the best score after stages 1-2, docs/calibration.md
+§3): their on-line runs get `FINALIST_SEEDS` seeds."""
 
 _QUICK = (BASELINE, STAGE_1[2])
 
@@ -201,7 +221,18 @@ def _quick_cells() -> tuple[dict[str, Any], ...]:
     return tuple(cells)
 
 
-CALIBRATION_RUNS = Runs(full=_full_cells(), quick=_quick_cells(), seeds=SEEDS)
+def _finalist_cells() -> tuple[tuple[dict[str, Any], int], ...]:
+    by_key = {c.key: c for c in CANDIDATES}
+    return tuple(
+        (cell, FINALIST_SEEDS)
+        for key in FINALISTS
+        for cell in by_key[key].cells(("online",), RULES, CALIBRATION_CELLS)
+    )
+
+
+CALIBRATION_RUNS = Runs(
+    full=_full_cells(), quick=_quick_cells(), seeds=SEEDS, more_seeds=_finalist_cells()
+)
 
 
 # -- measuring one candidate ------------------------------------------------------------------
