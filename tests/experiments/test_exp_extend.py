@@ -87,3 +87,31 @@ def test_cli_extend(tmp_path: Path) -> None:
     assert done.returncode == 0, done.stderr
     assert "extended from 2 to 4 runs" in done.stderr
     assert len(Store.open(st).runs) == 4
+
+
+def test_an_experiment_that_declares_more_runs_extends_under_the_same_sweep(
+    tmp_path: Path,
+) -> None:
+    """`--experiment X --extend` after X gained cells: same sweep config, longer run list."""
+    from onlineq.experiments.registry import REGISTRY, Runs, experiment
+
+    a, b = {"lam": 0.0, "trials": 20, "t_trials": 10}, {"lam": 1.0, "trials": 20, "t_trials": 10}
+    st = tmp_path / "st"
+
+    def register(*cells: dict) -> None:
+        REGISTRY.pop("extend_toy", None)
+        experiment("extend_toy", "toy", group="beyond", runs=Runs(full=cells, quick=cells))(
+            lambda s, o: None
+        )
+
+    try:
+        register(a)
+        cfg = SweepConfig(base=tiny(), experiments=["extend_toy"])
+        run_sweep(cfg, st, workers=1, progress=False)
+        register(a, b)
+        with pytest.raises(StoreMismatchError, match="run list differs"):
+            run_sweep(cfg, st, workers=1, progress=False)
+        report = run_sweep(cfg, st, workers=1, progress=False, extend=True)
+        assert len(report.skipped) == 1 and len(report.ran) == 1
+    finally:
+        REGISTRY.pop("extend_toy", None)

@@ -294,10 +294,12 @@ class Store:
             )
         old = [r.model_dump(mode="json") for r in store.runs]
         if old != [r.model_dump(mode="json") for r in runs]:
+            if extend:  # the same experiments, which now declare more runs
+                return store._extend(sweep, runs)
             raise StoreMismatchError(
                 f"{path}: the manifest's run list differs from this sweep's expansion "
                 "(seed derivation or config defaults changed, or the manifest was edited?); "
-                "use another directory"
+                "use another directory, or --extend if the experiments now declare more runs"
             )
         if store.manifest.get("onlineq_version") != package_version():
             print(
