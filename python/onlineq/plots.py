@@ -25,6 +25,8 @@ from .paper_data import SUCCESS_THRESHOLD
 
 __all__ = [
     "CONTOUR_LEVELS",
+    "band",
+    "block_means",
     "contour",
     "curves",
     "draw_room",
@@ -269,3 +271,34 @@ def forest(
     ax.set_ylim(-0.7, len(names) - 0.3)
     ax.grid(axis="x", alpha=0.3)
     ax.tick_params(axis="x", labelsize=8)
+
+
+# -- beyond the paper: curves over seeds with bands ----------------------------------------------
+
+
+def block_means(x: np.ndarray, block: int) -> np.ndarray:
+    """Means of consecutive blocks of `block` values along the last axis (a shorter last block
+    is dropped, unless it is the only one)."""
+    x = np.asarray(x, dtype=np.float64)
+    if block < 1:
+        raise ValueError(f"block = {block}: must be >= 1")
+    n = x.shape[-1] // block
+    if n == 0:
+        return x.mean(axis=-1, keepdims=True) if x.shape[-1] else x
+    return x[..., : n * block].reshape(*x.shape[:-1], n, block).mean(axis=-1)
+
+
+def band(
+    ax: Any,
+    x: np.ndarray,
+    mean: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    label: str = "",
+    color: str | None = None,
+    ls: str = "-",
+) -> None:
+    """A curve (the mean over seeds) with its band (e.g. a pointwise 95 % interval) shaded."""
+    (line,) = ax.plot(x, mean, ls, color=color, lw=1.3, label=label or None)
+    ax.fill_between(x, lo, hi, color=line.get_color(), alpha=0.2, lw=0)
+    ax.grid(alpha=0.3)

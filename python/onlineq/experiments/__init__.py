@@ -35,6 +35,9 @@ from .figure_8 import figure_8 as figure_8
 from .statistics import statistics as statistics
 from .findings import findings as findings
 from .calibration import calibration as calibration
+from .replay_momentum import replay_momentum as replay_momentum
+from .continuing_world import continuing_world as continuing_world
+from .modern_rules import modern_rules as modern_rules
 # isort: on
 
 from .registry import REGISTRY, Experiment, Runs, experiment, select

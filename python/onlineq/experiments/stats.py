@@ -10,6 +10,12 @@ the fraction of robots (cells × seeds) whose final payoff exceeds 0.95. Interva
 
 A comparison is stated as *measured*: "A − B = +0.31 [0.12, 0.47]"; it is called a difference only
 when the interval excludes 0.
+
+`judge` is the verdict rule of docs/results.md ("How each finding is judged"): for a claim
+"Δ > 0" with margin m, *holds* if the interval lies above 0, *does not hold* if it lies below 0 or
+inside [−m, m], *inconclusive* otherwise, and *not judged* with fewer than `MIN_JUDGED_SEEDS` seeds.
+`by_cell` bootstraps any statistic of the per-cell means of (cells, seeds) arrays (the spread of a
+grid, differences of spreads); `pointwise_band` gives the bands of curves over seeds.
 """
 
 from __future__ import annotations
@@ -20,19 +26,32 @@ from dataclasses import dataclass
 from typing import Any
 
 __all__ = [
+    "BOOTSTRAP_BATCH",
     "BOOTSTRAP_RESAMPLES",
     "BOOTSTRAP_SEED",
+    "MIN_JUDGED_SEEDS",
     "Z95",
     "Comparison",
     "Estimate",
     "Rate",
+    "by_cell",
+    "cell_mean",
+    "cell_means",
     "compare",
+    "judge",
+    "judge_noninferior",
     "mean_by_cell",
+    "mean_diff_by_cell",
     "mean_over_seeds",
     "newcombe_diff",
     "paired_by_cell",
+    "paired_diff",
+    "pointwise_band",
     "replicate_bootstrap",
+    "replicate_bootstrap_batched",
     "seed_bootstrap",
+    "spread_by_cell",
+    "spread_diff_by_cell",
     "wilson",
 ]
 
@@ -211,6 +230,14 @@ def seed_bootstrap(samples: Sequence[Sequence[float]], statistic: Callable[..., 
     return Estimate(value, min(lo, value), max(hi, value), n)
 
 
+def paired_diff(a: Sequence[float], b: Sequence[float]) -> Estimate:
+    """The mean over seeds of ``a[k] − b[k]`` (paired by seed k) with its bootstrap interval
+    (seeds where either is NaN are left out)."""
+    import numpy as np
+
+    return seed_bootstrap([a, b], lambda x, y, axis: np.mean(x - y, axis=axis))
+
+
 def mean_over_seeds(values: Sequence[float]) -> Estimate:
     """The mean over seeds with its bootstrap interval."""
     import numpy as np
@@ -289,6 +316,14 @@ def mean_by_cell(a: Any) -> Estimate:
     return replicate_bootstrap(a.shape[1], stat)
 
 
+def cell_means(a: Any) -> Any:
+    """The mean of each row (cell) of a (cells, seeds) array over its finite entries (NaN for a
+    cell without one), without warnings."""
+    import numpy as np
+
+    return _nanmean_rows(np.asarray(a, dtype=np.float64))
+
+
 def _nanmean_rows(x: Any) -> Any:
     """Row means over the finite entries (NaN for a row without one), without warnings."""
     import numpy as np
@@ -297,3 +332,192 @@ def _nanmean_rows(x: Any) -> Any:
     n = ok.sum(axis=1)
     s = np.where(ok, x, 0.0).sum(axis=1)
     return np.divide(s, n, out=np.full(len(x), np.nan), where=n > 0)
+
+
+def replicate_bootstrap_batched(n: int, statistic: Callable[[Any], Any]) -> Estimate:
+    """`replicate_bootstrap` for a vectorised statistic: ``statistic(indices)`` takes an integer
+    array of shape (resamples, n) of replicate indices and returns one value per resample. The
+    same resamples (`scipy.stats.bootstrap`, `BOOTSTRAP_SEED`), so the same interval, in a few
+    array operations instead of one Python call per resample."""
+    import numpy as np
+    from scipy import stats as sps
+
+    if n == 0:
+        return Estimate(math.nan, math.nan, math.nan, 0)
+    idx = np.arange(n)
+    value = float(np.asarray(statistic(idx[None, :]))[0])
+    if n == 1:
+        return Estimate(value, value, value, 1)
+
+    def stat(i: Any, axis: int = -1) -> Any:
+        i = np.moveaxis(np.asarray(i, dtype=np.intp), axis, -1)
+        return np.asarray(statistic(i.reshape(-1, n)), dtype=np.float64).reshape(i.shape[:-1])
+
+    res = sps.bootstrap(
+        (idx,),
+        stat,
+        vectorized=True,
+        batch=BOOTSTRAP_BATCH,
+        n_resamples=BOOTSTRAP_RESAMPLES,
+        confidence_level=0.95,
+        method="percentile",
+        rng=np.random.default_rng(BOOTSTRAP_SEED),
+    )
+    lo, hi = (float(x) for x in res.confidence_interval)
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        lo = hi = value
+    return Estimate(value, min(lo, value), max(hi, value), n)
+
+
+BOOTSTRAP_BATCH = 1000
+"""Resamples evaluated at once by `replicate_bootstrap_batched` (bounds its memory)."""
+
+
+def by_cell(arrays: Sequence[Any], statistic: Callable[[list[Any]], Any]) -> Estimate:
+    """`statistic` of the per-cell means of equally shaped (cells, seeds) arrays, with its 95 %
+    bootstrap interval over seeds (one draw of replicate indices serves every cell of every
+    array, as in `replicate_bootstrap`). `statistic` gets one (cells, resamples) array of cell
+    means per array (NaN where a cell has no finite value) and returns one value per resample."""
+    import numpy as np
+
+    arrs = [np.asarray(a, dtype=np.float64) for a in arrays]
+    if not arrs or arrs[0].ndim != 2 or any(a.shape != arrs[0].shape for a in arrs):
+        raise ValueError(
+            f"by_cell: need equally shaped (cells, seeds) arrays, got {[a.shape for a in arrs]}"
+        )
+
+    def stat(i: Any) -> Any:  # i: (resamples, seeds)
+        return statistic([_nanmean_last(a[:, i]) for a in arrs])
+
+    return replicate_bootstrap_batched(arrs[0].shape[1], stat)
+
+
+def _nanmean_last(x: Any) -> Any:
+    """Means over the last axis of the finite entries (NaN where there is none)."""
+    import numpy as np
+
+    ok = np.isfinite(x)
+    n = ok.sum(axis=-1)
+    s = np.where(ok, x, 0.0).sum(axis=-1)
+    return np.divide(s, n, out=np.full(n.shape, np.nan), where=n > 0)
+
+
+def _mean_cells(m: Any) -> Any:
+    """Mean over the finite cells (axis 0) of (cells, resamples) cell means."""
+    return _nanmean_last(m.T)
+
+
+def _sd_cells(m: Any) -> Any:
+    """Standard deviation (ddof = 0) over the finite cells (axis 0); NaN with fewer than two."""
+    import numpy as np
+
+    ok = np.isfinite(m)
+    k = ok.sum(axis=0)
+    mean = _mean_cells(m)
+    dev = np.where(ok, m - mean, 0.0)
+    var = np.divide((dev**2).sum(axis=0), k, out=np.full(k.shape, np.nan), where=k > 1)
+    return np.sqrt(var)
+
+
+def mean_diff_by_cell(a: Any, b: Any) -> Estimate:
+    """`paired_by_cell` (the mean over cells of the per-cell difference of seed means, cells
+    where either side has no finite value left out), vectorised (`by_cell`): the same value and
+    interval."""
+    return by_cell([a, b], lambda m: _mean_cells(m[0] - m[1]))
+
+
+def cell_mean(a: Any) -> Estimate:
+    """`mean_by_cell` (the mean over cells of the seed means), vectorised: the same numbers."""
+    return by_cell([a], lambda m: _mean_cells(m[0]))
+
+
+def spread_by_cell(a: Any) -> Estimate:
+    """The spread of a grid: the standard deviation over cells (ddof = 0) of the cells' mean
+    values, for a (cells, seeds) array, with its 95 % bootstrap interval over seeds."""
+    return by_cell([a], lambda m: _sd_cells(m[0]))
+
+
+def spread_diff_by_cell(a: Any, b: Any) -> Estimate:
+    """``spread(a) − spread(b)`` (see `spread_by_cell`) for two grids of the same cells, with its
+    95 % bootstrap interval over seeds (the same resample of replicate indices for both)."""
+    return by_cell([a, b], lambda m: _sd_cells(m[0]) - _sd_cells(m[1]))
+
+
+MIN_JUDGED_SEEDS = 5
+"""Fewer seeds than this: a finding is shown but not judged (docs/results.md)."""
+
+
+def judge(e: Estimate, claim: str, margin: float, min_seeds: int = MIN_JUDGED_SEEDS) -> str:
+    """The verdict on a claim about a measured difference Δ (`e`), by the rule of docs/results.md:
+
+    for ``claim = ">"`` (Δ > 0) *"holds"* if the interval lies above 0; *"does not hold"* if it
+    lies below 0 (reversed) or inside [−margin, margin] (no difference of practical size);
+    *"inconclusive"* otherwise. ``claim = "<"`` flips the signs. *"not judged"* with fewer than
+    `min_seeds` seeds or no finite interval.
+    """
+    if claim not in (">", "<"):
+        raise ValueError(f"claim = {claim!r}: must be '>' or '<'")
+    if margin < 0:
+        raise ValueError(f"margin = {margin}: must be >= 0")
+    if e.n < min_seeds or not (math.isfinite(e.lo) and math.isfinite(e.hi)):
+        return "not judged"
+    lo, hi = (e.lo, e.hi) if claim == ">" else (-e.hi, -e.lo)
+    if lo > 0:
+        return "holds"
+    if hi < 0 or (lo >= -margin and hi <= margin):
+        return "does not hold"
+    return "inconclusive"
+
+
+def judge_noninferior(
+    e: Estimate, claim: str, margin: float, min_seeds: int = MIN_JUDGED_SEEDS
+) -> str:
+    """The verdict on a *non-inferiority* claim about Δ (`e`): for ``claim = ">"`` ("Δ is not
+    below −margin": A is at most `margin` worse than B) *"holds"* if the interval lies above
+    −margin, *"does not hold"* if it lies below −margin, *"inconclusive"* otherwise; for
+    ``claim = "<"`` ("Δ is not above +margin") the signs flip. *"not judged"* as in `judge`."""
+    if claim not in (">", "<"):
+        raise ValueError(f"claim = {claim!r}: must be '>' or '<'")
+    if margin < 0:
+        raise ValueError(f"margin = {margin}: must be >= 0")
+    if e.n < min_seeds or not (math.isfinite(e.lo) and math.isfinite(e.hi)):
+        return "not judged"
+    lo, hi = (e.lo, e.hi) if claim == ">" else (-e.hi, -e.lo)
+    if lo > -margin:
+        return "holds"
+    if hi < -margin:
+        return "does not hold"
+    return "inconclusive"
+
+
+BAND_RESAMPLES = 2000
+"""Resamples of a curve's pointwise band (a picture, not a reported interval)."""
+
+
+def pointwise_band(y: Any) -> tuple[Any, Any, Any]:
+    """Mean over seeds of curves ``y[seed, point]`` with a pointwise 95 % percentile-bootstrap band
+    over seeds (`scipy.stats.bootstrap` along axis 0, `BAND_RESAMPLES` resamples): (mean, lo, hi).
+    With one seed the band is the curve itself."""
+    import numpy as np
+    from scipy import stats as sps
+
+    y = np.asarray(y, dtype=np.float64)
+    if y.ndim != 2 or y.shape[0] == 0:
+        raise ValueError(f"pointwise_band: need a (seeds, points) array, got {y.shape}")
+    mean = y.mean(axis=0)
+    if y.shape[0] == 1 or np.all(y == y[0]):
+        return mean, mean.copy(), mean.copy()
+    res = sps.bootstrap(
+        (y,),
+        np.mean,
+        axis=0,
+        vectorized=True,
+        n_resamples=BAND_RESAMPLES,
+        confidence_level=0.95,
+        method="percentile",
+        rng=np.random.default_rng(BOOTSTRAP_SEED),
+    )
+    lo, hi = (np.asarray(x, dtype=np.float64) for x in res.confidence_interval)
+    flat = ~(np.isfinite(lo) & np.isfinite(hi))  # points where every seed agrees
+    lo[flat], hi[flat] = mean[flat], mean[flat]
+    return mean, np.minimum(lo, mean), np.maximum(hi, mean)

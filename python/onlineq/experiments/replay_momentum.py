@@ -1,0 +1,173 @@
+"""Beyond the paper (§6.2): does backward replay with momentum close the gap to on-line updates?
+
+§6.2 guesses that on-line learning wins because "the eligibilities act in a similar way to a
+momentum term", and that "providing a momentum term for the updates performed during backward
+replay could help achieve the same effect". The test: Fig. 4's grid (backward replay, the three
+rules, η ∈ {0.1, 0.5, 1, 2, 3, 4} × λ ∈ {0, 0.25, 0.5, 0.75, 0.85, 1}) with momentum μ ∈ {0.5, 0.9}
+(`momentum`, docs/algorithms.md) as new cells, beside μ = 0 (Fig. 4's own runs) and on-line
+updates (Fig. 5's own runs), ≥ 10 seeds per cell (`grid_variants` computes the measures).
+
+Measured, each paired by (rule, η, λ) cell, pooled over the three rules and per rule, with 95 %
+bootstrap intervals over seeds:
+
+- help(μ) = success rate (replay, μ) − success rate (replay, μ = 0); claim > 0, margin 0.05;
+- gap(μ) = success rate (on-line) − success rate (replay, μ); gap(0) is §6.2's own finding;
+  claim > 0, margin 0.05: "holds" means on-line is still ahead;
+- the spread of the final payoffs over the grid, spread(replay, μ = 0) − spread(replay, μ)
+  (claim > 0: momentum makes replay less sensitive to η and λ; margin 0.01), and the rate of
+  robots above 0.95 within 1.5 M updates (Fig. 6's measure), replay μ − replay μ = 0 (> 0, 0.05).
+
+**Verdict rule** (each Δ judged by `stats.judge`: the rule of docs/results.md), on the pooled
+success rates: *not judged* with fewer than 5 seeds; *inconclusive* ("no gap to close") unless
+gap(0) holds; else *holds* if for some μ help(μ) holds and gap(μ) does not hold (momentum helps
+and on-line is no longer ahead by more than the margin); *does not hold* if for every μ help(μ)
+does not hold or gap(μ) holds (momentum does not help, or on-line stays ahead); *inconclusive*
+otherwise.
+
+# References
+Rummery & Niranjan (1994), §6.2, Figs. 4-5, Tables 1-2; the momentum option: docs/algorithms.md.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+from .grid_variants import (
+    Comparison,
+    GridDesign,
+    Variant,
+    axes_text,
+    comparison_rows,
+    grid_arrays,
+    ours_md,
+    values_text,
+    variant_figure,
+    variant_rows,
+)
+from .registry import experiment
+from .result import ExperimentResult, StoreLike, claims, open_store, write_result
+
+__all__ = ["DESIGN", "MOMENTA", "SEEDS", "replay_momentum", "verdict"]
+
+TITLE = "Beyond the paper (§6.2): backward replay with momentum"
+NAME = "replay_momentum"
+MOMENTA: tuple[float, ...] = (0.5, 0.9)
+"""The momenta μ of the new cells (μ = 0 is Fig. 4's grid)."""
+SEEDS = 10
+"""Least replicates per cell."""
+PAPER = [
+    "On-line updating performs much more successfully over a wider range of training parameters "
+    "for all 3 update rules (§6.2; Tables 1-2: 27 vs 64 successful robots of 108).",
+    "The eligibilities act in a similar way to a momentum term; a momentum term for the updates "
+    "of backward replay could help achieve the same effect, but adds a heuristic parameter "
+    "(§6.2, a guess the paper does not test).",
+]
+DESIGN = GridDesign(
+    variants=(
+        Variant("replay", "replay, μ = 0", "replay"),
+        *(
+            Variant(f"replay-mu{m:g}", f"replay, μ = {m:g}", "replay", {"momentum": m})
+            for m in MOMENTA
+        ),
+        Variant("online", "on-line", "online"),
+    ),
+    quick_rules=("mcql",),
+)
+"""μ = 0 and on-line are the cells of Figs. 4 and 5 (no `momentum` key: the same runs)."""
+
+
+def _comparisons(rules: tuple[str, ...], tag: str = "") -> list[Comparison]:
+    """The comparisons over `rules` (pooled); `tag` prefixes labels, and only the pooled ones
+    (no tag) carry the keys of the verdict."""
+    key = (lambda k: k) if not tag else (lambda k: "")
+    out = [Comparison(f"{tag}on-line − replay μ = 0", "online", "replay", rules, key=key("gap0"))]
+    for m in MOMENTA:
+        mu = f"replay-mu{m:g}"
+        out += [
+            Comparison(
+                f"{tag}replay μ = {m:g} − replay μ = 0", mu, "replay", rules, key=key(f"help{m:g}")
+            ),
+            Comparison(
+                f"{tag}on-line − replay μ = {m:g}", "online", mu, rules, key=key(f"gap{m:g}")
+            ),
+        ]
+    if tag:
+        return out
+    for m in MOMENTA:
+        mu = f"replay-mu{m:g}"
+        out += [
+            Comparison(
+                f"spread: replay μ = 0 − replay μ = {m:g}", "replay", mu, rules, "spread", ">", 0.01
+            ),
+            Comparison(
+                f"> 0.95 at 1.5 M updates: replay μ = {m:g} − μ = 0", mu, "replay", rules, "early"
+            ),
+        ]
+    return out
+
+
+def verdict(judged: dict[str, str]) -> tuple[str, bool | None]:
+    """The overall verdict (module docstring) from the pooled judgements, keyed ``"gap0"``,
+    ``"help<μ>"``, ``"gap<μ>"``; returns (word, holds)."""
+    if "not judged" in judged.values():
+        return "not judged", None
+    if judged["gap0"] != "holds":
+        return "inconclusive (no gap to close)", None
+    helps = [judged[f"help{m:g}"] for m in MOMENTA]
+    gaps = [judged[f"gap{m:g}"] for m in MOMENTA]
+    if any(h == "holds" and g == "does not hold" for h, g in zip(helps, gaps, strict=True)):
+        return "holds", True
+    if all(h == "does not hold" or g == "holds" for h, g in zip(helps, gaps, strict=True)):
+        return "does not hold", False
+    return "inconclusive", None
+
+
+@experiment(NAME, TITLE, group="beyond", runs=DESIGN.runs(SEEDS), paper=PAPER)
+def replay_momentum(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
+    """Replay with momentum μ ∈ {0.5, 0.9} beside replay (Fig. 4) and on-line (Fig. 5)."""
+    st, out = open_store(store), Path(out)
+    quick = st.config.quick
+    arrays = grid_arrays(st, DESIGN, quick)
+    rules = DESIGN.rules(DESIGN.variants[0], quick)
+    comparisons = _comparisons(rules)
+    for r in rules if len(rules) > 1 else ():
+        comparisons += _comparisons((r,), tag=f"{r}: ")
+    rows, cmp_data, done = comparison_rows(comparisons, arrays)
+    keyed = {c.key: (c, e, j) for c, e, j in done if c.key}
+    judged = {k: j for k, (_, _, j) in keyed.items()}
+    word, holds = verdict(judged)
+    png = variant_figure(out, NAME, DESIGN, arrays, [d for d in done if d[0].key], quick, TITLE)
+    vrows, vdata = variant_rows(DESIGN, arrays, quick)
+    n = next(iter(arrays.values()))["success"].shape[1]
+    text = "; ".join(f"{c.label} {e.text(2)} ({j})" for c, e, j in keyed.values())
+    sentence = (
+        f"Momentum closing the gap to on-line: {word}. Success rates pooled over "
+        f"{', '.join(rules)}, paired by cell, {n} seed(s): {text}."
+    )
+    etas, lams = DESIGN.axes(quick)
+    trials = st.spec(arrays[("replay", rules[0])]["run_ids"][0][0]).config.trials
+    setting = (
+        f"Backward replay with momentum μ ∈ {values_text(MOMENTA)} (new cells) beside μ = 0 "
+        f"(Fig. 4's runs) and on-line updates (Fig. 5's runs), rules {', '.join(rules)}, "
+        f"{axes_text(DESIGN, quick)}, {n} seed(s) per cell, {trials} trials per robot, the "
+        "paper's other settings. Success: final payoff > 0.95; differences paired by cell with "
+        "95 % bootstrap intervals over seeds; verdict rule in the module docstring."
+    )
+    ours = ours_md(png, vrows, rows)
+    data: dict[str, Any] = {
+        "momenta": list(MOMENTA),
+        "rules": list(rules),
+        "etas": list(etas),
+        "lams": list(lams),
+        "seeds": n,
+        "variants": vdata,
+        "comparisons": cmp_data,
+        "judged": judged,
+        "verdict": word,
+    }
+    result = ExperimentResult(
+        NAME, TITLE, setting, ours, claims(PAPER), sentence, holds, [png], data
+    )
+    return write_result(out, NAME, result)
