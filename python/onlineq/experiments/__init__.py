@@ -37,7 +37,9 @@ from .findings import findings as findings
 from .calibration import calibration as calibration
 from .replay_momentum import replay_momentum as replay_momentum
 from .continuing_world import continuing_world as continuing_world
+from .tabular_rules import tabular_rules as tabular_rules
 from .modern_rules import modern_rules as modern_rules
+from .dqn_baseline import dqn_baseline as dqn_baseline
 # isort: on
 
 from .registry import REGISTRY, Experiment, Runs, experiment, select

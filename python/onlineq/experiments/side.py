@@ -192,10 +192,9 @@ def run_side(
         failed = _run_all(d, todo, fn, n, str(store.path))
         print(f"{experiment}: side runs done in {time.perf_counter() - t0:.1f} s", flush=True)
         if failed:
-            raise SideRunError(
-                f"{experiment}: {len(failed)} side run(s) failed: "
-                + "; ".join(f"{k}: {e}" for k, e in failed)
-            )
+            shown = "; ".join(f"{k}: {e}" for k, e in failed[:3])
+            more = f"; and {len(failed) - 3} more" if len(failed) > 3 else ""
+            raise SideRunError(f"{experiment}: {len(failed)} side run(s) failed: {shown}{more}")
     return {r.key: load_side(d, r) for r in runs}
 
 
