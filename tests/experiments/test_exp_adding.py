@@ -77,12 +77,12 @@ def test_groups_select_from_the_registry(
     # --beyond adds the toy to the paper's experiments: one sweep with both their runs
     cfg = SweepConfig(experiments=["all", "robot_size"], quick=True)
     assert "robot_size" in cfg.experiment_names and len(cfg.expand()) == 57 + 4
-    # --baselines selects nothing (nothing is registered there), says so, exits 0
+    # a group with nothing registered selects nothing, says so, exits 0
     out = tmp_path / "none"
-    args = ["reproduce", "--quick", "--baselines", "--experiment", "robot_size", "--out", str(out)]
-    assert main([*args, "--workers", "1", "--no-progress"]) == 0
+    args = ["reproduce", "--quick", "--group", "nothing", "--experiment", "robot_size"]
+    assert main([*args, "--out", str(out), "--workers", "1", "--no-progress"]) == 0
     printed = capsys.readouterr().out
-    assert "no experiment registered in group 'baselines'" in printed
+    assert "no experiment registered in group 'nothing'" in printed
     assert "Beyond the paper: robot size" in (out / "report.md").read_text()
 
 

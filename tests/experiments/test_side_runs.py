@@ -1,0 +1,125 @@
+"""Side runs (`onlineq.experiments.side`): computed once, kept with the store, recomputed when
+their spec or their file changes, the same bits for any number of workers, failures reported
+after the others are kept."""
+
+from __future__ import annotations
+
+import importlib
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from onlineq.experiments.side import SideRun, SideRunError, load_side, run_side, side_dir
+from onlineq.experiments.store import Store, StoreError
+from onlineq.experiments.sweep import SweepConfig
+
+CALLS: list[str] = []
+
+
+def square(spec: dict[str, Any], store_dir: Path) -> dict[str, np.ndarray]:
+    """A side function that counts its calls (inline runs only)."""
+    CALLS.append(spec["name"])
+    if spec.get("fail"):
+        raise RuntimeError(f"{spec['name']} fails")
+    x = np.arange(spec["n"], dtype=np.float64)
+    return {"x": x, "square": x**2, "total": np.asarray(float((x**2).sum()))}
+
+
+@pytest.fixture
+def store(tmp_path: Path) -> Store:
+    return Store.create_or_open(tmp_path / "store", SweepConfig(cells=[{"trials": 2}]))
+
+
+def _runs(*ns: int) -> list[SideRun]:
+    return [SideRun(f"r{n}", {"name": f"r{n}", "n": n}) for n in ns]
+
+
+def test_side_runs_are_computed_once_and_kept_with_the_store(store: Store) -> None:
+    CALLS.clear()
+    out = run_side(store, "toy", _runs(3, 4), square, workers=1)
+    assert CALLS == ["r3", "r4"]
+    assert np.array_equal(out["r4"]["square"], [0.0, 1.0, 4.0, 9.0]) and out["r4"]["total"] == 14.0
+    assert out["r4"]["total"].shape == ()  # 0-d arrays stay 0-d
+    d = side_dir(store, "toy")
+    assert sorted(p.name for p in d.iterdir()) == ["r3.json", "r3.npz", "r4.json", "r4.npz"]
+    record = json.loads((d / "r3.json").read_text())
+    assert record["spec"] == {"name": "r3", "n": 3} and len(record["sha256"]) == 64
+    again = run_side(Store.open(store.path), "toy", _runs(3, 4, 5), square, workers=1)
+    assert CALLS == ["r3", "r4", "r5"]  # only the new one
+    assert np.array_equal(again["r3"]["x"], out["r3"]["x"])
+
+
+def test_a_changed_spec_or_file_is_recomputed_never_reused(store: Store) -> None:
+    CALLS.clear()
+    run_side(store, "toy", _runs(3), square, workers=1)
+    d = side_dir(store, "toy")
+    # another spec under the same key: recomputed
+    changed = [SideRun("r3", {"name": "r3", "n": 5})]
+    assert len(run_side(store, "toy", changed, square, workers=1)["r3"]["x"]) == 5
+    # a flipped byte in the result: recomputed
+    data = bytearray((d / "r3.npz").read_bytes())
+    data[-10] ^= 0xFF
+    (d / "r3.npz").write_bytes(bytes(data))
+    with pytest.raises(StoreError, match="stale"):
+        load_side(d, changed[0])
+    run_side(store, "toy", changed, square, workers=1)
+    # a result without its record (interrupted before the commit marker): recomputed
+    (d / "r3.json").unlink()
+    run_side(store, "toy", changed, square, workers=1)
+    assert CALLS == ["r3", "r3", "r3", "r3"]
+    assert load_side(d, changed[0])["total"] == 30.0
+
+
+def test_failures_are_reported_after_the_others_are_kept(store: Store) -> None:
+    CALLS.clear()
+    runs = [*_runs(2), SideRun("bad", {"name": "bad", "n": 1, "fail": True}), *_runs(6)]
+    with pytest.raises(SideRunError, match=r"1 side run.*bad: RuntimeError: bad fails"):
+        run_side(store, "toy", runs, square, workers=1)
+    assert CALLS == ["r2", "bad", "r6"]
+    CALLS.clear()
+    out = run_side(store, "toy", _runs(2, 6), square, workers=1)
+    assert CALLS == [] and out["r6"]["total"] == 55.0
+
+
+def test_keys_and_names_are_checked() -> None:
+    with pytest.raises(ValueError, match="key"):
+        SideRun("../x", {})
+    with pytest.raises(ValueError, match="key"):
+        SideRun(".hidden", {})
+
+
+def test_duplicate_keys_are_refused(store: Store) -> None:
+    with pytest.raises(ValueError, match="duplicate"):
+        run_side(store, "toy", [*_runs(2), *_runs(2)], square, workers=1)
+
+
+def test_the_same_bits_for_one_and_two_workers(tmp_path: Path) -> None:
+    """Real side runs (tiny continuing learners) in a process pool and inline."""
+    cw = importlib.import_module("onlineq.experiments.continuing_world")
+    import onlineq
+
+    runs = [
+        SideRun(
+            f"{rule}-s{seed}",
+            {
+                "config": onlineq.TrainConfig(rule=rule, seed=seed).model_dump(mode="json"),
+                "steps": 1500,
+                "window": 500,
+                "t_steps": 600,
+                "continuing": cw.CONTINUING,
+            },
+        )
+        for rule in ("mcql", "standard")
+        for seed in (1, 2)
+    ]
+    got = []
+    for k, workers in enumerate((1, 2)):
+        st = Store.create_or_open(tmp_path / f"s{k}", SweepConfig(cells=[{"trials": 2}]))
+        got.append(run_side(st, "cw", runs, cw._learn, workers=workers))
+    for key in got[0]:
+        for name in ("goals", "crashes", "payoff", "updates"):
+            assert np.array_equal(got[0][key][name], got[1][key][name]), (key, name)
+    assert not np.array_equal(got[0]["mcql-s1"]["payoff"], got[0]["standard-s1"]["payoff"])
