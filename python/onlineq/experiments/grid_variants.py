@@ -28,7 +28,7 @@ Rummery & Niranjan (1994), §5.3 (the grids, the 0.95 criterion), Fig. 6 (update
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -40,7 +40,7 @@ from onlineq.plots import contour, forest, new_figure, save, smoothing_window
 from .figure_6 import FIG6_UPDATES, FIG6_WINDOW, _converged_updates, payoff_at_updates
 from .grids import PAPER_ETAS, PAPER_LAMS, RULE_NAMES
 from .registry import Runs
-from .result import find_runs, md_table
+from .result import ExperimentResult, claims, find_runs, md_table, write_result
 from .run import SUCCESS_THRESHOLD
 from .stats import (
     Estimate,
@@ -60,12 +60,14 @@ __all__ = [
     "QUICK_BUDGET",
     "Comparison",
     "GridDesign",
+    "Study",
     "Variant",
     "axes_text",
     "compare",
     "comparison_rows",
     "grid_arrays",
     "ours_md",
+    "run_study",
     "values_text",
     "variant_figure",
     "variant_rows",
@@ -406,3 +408,65 @@ def ours_md(png: str, variant_table: list[list[str]], comparison_table: list[lis
         f"![{png}]({png})\n\n{md_table(VARIANT_HEADER, variant_table)}\n\n"
         f"{md_table(COMPARISON_HEADER, comparison_table)}"
     )
+
+
+@dataclass(frozen=True)
+class Study:
+    """A variants study: its design, comparisons and verdict, and the words of its section."""
+
+    name: str
+    title: str
+    design: GridDesign
+    comparisons: Callable[[tuple[str, ...]], list[Comparison]]
+    """The comparisons over the study's rules; the keyed ones feed `verdict` and the forest."""
+    verdict: Callable[[dict[str, str], tuple[str, ...]], tuple[str, bool | None]]
+    claim: str
+    """Opens the verdict sentence."""
+    setting: Callable[[tuple[str, ...]], str]
+    """Opens the setting paragraph."""
+    paper: list[str]
+    extra: dict[str, Any] = field(default_factory=dict)
+    """Added to the JSON."""
+
+
+def run_study(study: Study, st: Store, out: Path) -> ExperimentResult:
+    """A whole variants study: its arrays, its comparisons judged, the overall verdict from the
+    judgements of the keyed comparisons, the figure (the keyed comparisons in its forest), the
+    tables, and the result written (``<name>.png/.json/.md``)."""
+    design, name = study.design, study.name
+    quick = st.config.quick
+    arrays = grid_arrays(st, design, quick)
+    rules = design.rules(design.variants[0], quick)
+    rows, cmp_data, done = comparison_rows(study.comparisons(rules), arrays)
+    keyed = [d for d in done if d[0].key]
+    judged = {c.key: j for c, _, j in keyed}
+    word, holds = study.verdict(judged, rules)
+    png = variant_figure(out, name, design, arrays, keyed, quick, study.title)
+    vrows, vdata = variant_rows(design, arrays, quick)
+    n = next(iter(arrays.values()))["success"].shape[1]
+    first = arrays[(design.variants[0].key, rules[0])]["run_ids"][0][0]
+    text = "; ".join(f"{c.label} {e.text(2)} ({j})" for c, e, j in keyed)
+    sentence = f"{study.claim}: {word}. Paired by cell, {n} seed(s): {text}."
+    where = (
+        f"{study.setting(rules)}, {axes_text(design, quick)}, {n} seed(s) per cell, "
+        f"{st.spec(first).config.trials} trials per robot, the paper's other settings. Success: "
+        "final payoff > 0.95; differences paired by cell with 95 % bootstrap intervals over "
+        "seeds; the verdict rule is in the module docstring."
+    )
+    etas, lams = design.axes(quick)
+    data: dict[str, Any] = {
+        **study.extra,
+        "rules": list(rules),
+        "etas": list(etas),
+        "lams": list(lams),
+        "seeds": n,
+        "variants": vdata,
+        "comparisons": cmp_data,
+        "judged": judged,
+        "verdict": word,
+    }
+    ours = ours_md(png, vrows, rows)
+    result = ExperimentResult(
+        name, study.title, where, ours, claims(study.paper), sentence, holds, [png], data
+    )
+    return write_result(out, name, result)

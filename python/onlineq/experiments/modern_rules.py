@@ -34,23 +34,18 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any
 
 from .grid_variants import (
     NAMES,
     Comparison,
     GridDesign,
+    Study,
     Variant,
-    axes_text,
-    comparison_rows,
-    grid_arrays,
-    ours_md,
+    run_study,
     values_text,
-    variant_figure,
-    variant_rows,
 )
 from .registry import experiment
-from .result import ExperimentResult, StoreLike, claims, open_store, write_result
+from .result import ExperimentResult, StoreLike, open_store
 
 __all__ = ["DESIGN", "KAPPAS", "OBGD_RULES", "SEEDS", "modern_rules", "verdict"]
 
@@ -121,6 +116,7 @@ def _comparisons(rules: tuple[str, ...]) -> list[Comparison]:
                     "fixed",
                     ("expected",),
                     b_rules=(other,),
+                    key=f"expected-{other}",
                 )
             )
     return out
@@ -139,46 +135,27 @@ def verdict(judged: dict[str, str], rules: tuple[str, ...]) -> tuple[str, bool |
     return "inconclusive", None
 
 
+def _setting(rules: tuple[str, ...]) -> str:
+    return (
+        f"On-line updates, rules {', '.join(rules)}, with the fixed step η (standard and MCQ-L: "
+        f"Fig. 5's runs) and with ObGD's bounded step, κ ∈ {values_text(KAPPAS)}"
+    )
+
+
+STUDY = Study(
+    NAME,
+    TITLE,
+    DESIGN,
+    _comparisons,
+    verdict,
+    "The bounded step as a cure for the sensitivity to η and λ (success rates)",
+    _setting,
+    PAPER,
+    {"kappas": list(KAPPAS)},
+)
+
+
 @experiment(NAME, TITLE, group="beyond", runs=DESIGN.runs(SEEDS), paper=PAPER)
 def modern_rules(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
     """Expected SARSA(λ) and ObGD (κ ∈ {1, 2, 4}) on the on-line η × λ grid of Fig. 5."""
-    st, out = open_store(store), Path(out)
-    quick = st.config.quick
-    arrays = grid_arrays(st, DESIGN, quick)
-    rules = DESIGN.rules(DESIGN.variants[0], quick)
-    rows, cmp_data, done = comparison_rows(_comparisons(rules), arrays)
-    judged = {c.key: j for c, _, j in done if c.key}
-    word, holds = verdict(judged, rules)
-    png = variant_figure(out, NAME, DESIGN, arrays, done, quick, TITLE)
-    vrows, vdata = variant_rows(DESIGN, arrays, quick)
-    n = next(iter(arrays.values()))["success"].shape[1]
-    text = "; ".join(f"{c.label} {e.text(2)} ({j})" for c, e, j in done if c.key)
-    sentence = (
-        f"The bounded step as a cure for the sensitivity to η and λ: {word}. Success rates "
-        f"paired by cell, {n} seed(s): {text}."
-    )
-    etas, lams = DESIGN.axes(quick)
-    trials = st.spec(arrays[("fixed", rules[0])]["run_ids"][0][0]).config.trials
-    setting = (
-        f"On-line updates, rules {', '.join(rules)}, with the fixed step η (standard and MCQ-L: "
-        f"Fig. 5's runs) and with ObGD's bounded step, κ ∈ {values_text(KAPPAS)}; "
-        f"{axes_text(DESIGN, quick)}, {n} seed(s) per cell, {trials} trials per robot, the "
-        "paper's other settings. Differences paired by cell with 95 % bootstrap intervals over "
-        "seeds; verdict rule in the module docstring."
-    )
-    ours = ours_md(png, vrows, rows)
-    data: dict[str, Any] = {
-        "kappas": list(KAPPAS),
-        "rules": list(rules),
-        "etas": list(etas),
-        "lams": list(lams),
-        "seeds": n,
-        "variants": vdata,
-        "comparisons": cmp_data,
-        "judged": judged,
-        "verdict": word,
-    }
-    result = ExperimentResult(
-        NAME, TITLE, setting, ours, claims(PAPER), sentence, holds, [png], data
-    )
-    return write_result(out, NAME, result)
+    return run_study(STUDY, open_store(store), Path(out))

@@ -32,22 +32,17 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Any
 
 from .grid_variants import (
     Comparison,
     GridDesign,
+    Study,
     Variant,
-    axes_text,
-    comparison_rows,
-    grid_arrays,
-    ours_md,
+    run_study,
     values_text,
-    variant_figure,
-    variant_rows,
 )
 from .registry import experiment
-from .result import ExperimentResult, StoreLike, claims, open_store, write_result
+from .result import ExperimentResult, StoreLike, open_store
 
 __all__ = ["DESIGN", "MOMENTA", "SEEDS", "replay_momentum", "verdict"]
 
@@ -124,50 +119,35 @@ def verdict(judged: dict[str, str]) -> tuple[str, bool | None]:
     return "inconclusive", None
 
 
+def _all_comparisons(rules: tuple[str, ...]) -> list[Comparison]:
+    """The pooled comparisons (keyed: the verdict's) and, with several rules, each rule's."""
+    out = _comparisons(rules)
+    for r in rules if len(rules) > 1 else ():
+        out += _comparisons((r,), tag=f"{r}: ")
+    return out
+
+
+def _setting(rules: tuple[str, ...]) -> str:
+    return (
+        f"Backward replay with momentum μ ∈ {values_text(MOMENTA)} (new cells) beside μ = 0 "
+        f"(Fig. 4's runs) and on-line updates (Fig. 5's runs), rules {', '.join(rules)}"
+    )
+
+
+STUDY = Study(
+    NAME,
+    TITLE,
+    DESIGN,
+    _all_comparisons,
+    lambda judged, rules: verdict(judged),
+    "Momentum closing the gap to on-line (success rates pooled over the rules)",
+    _setting,
+    PAPER,
+    {"momenta": list(MOMENTA)},
+)
+
+
 @experiment(NAME, TITLE, group="beyond", runs=DESIGN.runs(SEEDS), paper=PAPER)
 def replay_momentum(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
     """Replay with momentum μ ∈ {0.5, 0.9} beside replay (Fig. 4) and on-line (Fig. 5)."""
-    st, out = open_store(store), Path(out)
-    quick = st.config.quick
-    arrays = grid_arrays(st, DESIGN, quick)
-    rules = DESIGN.rules(DESIGN.variants[0], quick)
-    comparisons = _comparisons(rules)
-    for r in rules if len(rules) > 1 else ():
-        comparisons += _comparisons((r,), tag=f"{r}: ")
-    rows, cmp_data, done = comparison_rows(comparisons, arrays)
-    keyed = {c.key: (c, e, j) for c, e, j in done if c.key}
-    judged = {k: j for k, (_, _, j) in keyed.items()}
-    word, holds = verdict(judged)
-    png = variant_figure(out, NAME, DESIGN, arrays, [d for d in done if d[0].key], quick, TITLE)
-    vrows, vdata = variant_rows(DESIGN, arrays, quick)
-    n = next(iter(arrays.values()))["success"].shape[1]
-    text = "; ".join(f"{c.label} {e.text(2)} ({j})" for c, e, j in keyed.values())
-    sentence = (
-        f"Momentum closing the gap to on-line: {word}. Success rates pooled over "
-        f"{', '.join(rules)}, paired by cell, {n} seed(s): {text}."
-    )
-    etas, lams = DESIGN.axes(quick)
-    trials = st.spec(arrays[("replay", rules[0])]["run_ids"][0][0]).config.trials
-    setting = (
-        f"Backward replay with momentum μ ∈ {values_text(MOMENTA)} (new cells) beside μ = 0 "
-        f"(Fig. 4's runs) and on-line updates (Fig. 5's runs), rules {', '.join(rules)}, "
-        f"{axes_text(DESIGN, quick)}, {n} seed(s) per cell, {trials} trials per robot, the "
-        "paper's other settings. Success: final payoff > 0.95; differences paired by cell with "
-        "95 % bootstrap intervals over seeds; verdict rule in the module docstring."
-    )
-    ours = ours_md(png, vrows, rows)
-    data: dict[str, Any] = {
-        "momenta": list(MOMENTA),
-        "rules": list(rules),
-        "etas": list(etas),
-        "lams": list(lams),
-        "seeds": n,
-        "variants": vdata,
-        "comparisons": cmp_data,
-        "judged": judged,
-        "verdict": word,
-    }
-    result = ExperimentResult(
-        NAME, TITLE, setting, ours, claims(PAPER), sentence, holds, [png], data
-    )
-    return write_result(out, NAME, result)
+    return run_study(STUDY, open_store(store), Path(out))

@@ -192,6 +192,30 @@ class Estimate:
         return {"value": self.value, "ci95": [self.lo, self.hi], "n": self.n}  # type: ignore[dict-item]
 
 
+def _percentile_interval(
+    data: Sequence[Any], statistic: Any, value: float, n: int, **kw: Any
+) -> Estimate:
+    """`value` with the 95 % percentile-bootstrap interval of `scipy.stats.bootstrap` over `data`
+    (`BOOTSTRAP_RESAMPLES` resamples from `BOOTSTRAP_SEED`; `kw` as SciPy takes them); degenerate
+    resamples give the point itself."""
+    import numpy as np
+    from scipy import stats as sps
+
+    res = sps.bootstrap(
+        data,
+        statistic,
+        n_resamples=BOOTSTRAP_RESAMPLES,
+        confidence_level=0.95,
+        method="percentile",
+        rng=np.random.default_rng(BOOTSTRAP_SEED),
+        **kw,
+    )
+    lo, hi = (float(x) for x in res.confidence_interval)
+    if not (math.isfinite(lo) and math.isfinite(hi)):  # degenerate resamples
+        lo = hi = value
+    return Estimate(value, min(lo, value), max(hi, value), n)
+
+
 def seed_bootstrap(samples: Sequence[Sequence[float]], statistic: Callable[..., Any]) -> Estimate:
     """`statistic(*samples)` with a 95 % interval from resampling the seeds jointly.
 
@@ -201,7 +225,6 @@ def seed_bootstrap(samples: Sequence[Sequence[float]], statistic: Callable[..., 
     indices serves every sample.
     """
     import numpy as np
-    from scipy import stats as sps
 
     arrays = [np.asarray(s, dtype=np.float64) for s in samples]
     if len({len(a) for a in arrays}) != 1:
@@ -214,20 +237,7 @@ def seed_bootstrap(samples: Sequence[Sequence[float]], statistic: Callable[..., 
     value = float(statistic(*arrays, axis=-1))
     if n == 1 or all(np.all(a == a[0]) for a in arrays):
         return Estimate(value, value, value, n)
-    res = sps.bootstrap(
-        arrays,
-        statistic,
-        paired=True,
-        vectorized=True,
-        n_resamples=BOOTSTRAP_RESAMPLES,
-        confidence_level=0.95,
-        method="percentile",
-        rng=np.random.default_rng(BOOTSTRAP_SEED),
-    )
-    lo, hi = (float(x) for x in res.confidence_interval)
-    if not (math.isfinite(lo) and math.isfinite(hi)):  # degenerate resamples
-        lo = hi = value
-    return Estimate(value, min(lo, value), max(hi, value), n)
+    return _percentile_interval(arrays, statistic, value, n, paired=True, vectorized=True)
 
 
 def paired_diff(a: Sequence[float], b: Sequence[float]) -> Estimate:
@@ -255,7 +265,6 @@ def replicate_bootstrap(n: int, statistic: Callable[[Any], float]) -> Estimate:
     indices across cells is arbitrary and harmless).
     """
     import numpy as np
-    from scipy import stats as sps
 
     if n == 0:
         return Estimate(math.nan, math.nan, math.nan, 0)
@@ -263,19 +272,9 @@ def replicate_bootstrap(n: int, statistic: Callable[[Any], float]) -> Estimate:
     value = float(statistic(idx))
     if n == 1:
         return Estimate(value, value, value, 1)
-    res = sps.bootstrap(
-        (idx,),
-        lambda i: statistic(np.asarray(i, dtype=np.intp)),
-        vectorized=False,
-        n_resamples=BOOTSTRAP_RESAMPLES,
-        confidence_level=0.95,
-        method="percentile",
-        rng=np.random.default_rng(BOOTSTRAP_SEED),
+    return _percentile_interval(
+        (idx,), lambda i: statistic(np.asarray(i, dtype=np.intp)), value, n, vectorized=False
     )
-    lo, hi = (float(x) for x in res.confidence_interval)
-    if not (math.isfinite(lo) and math.isfinite(hi)):
-        lo = hi = value
-    return Estimate(value, min(lo, value), max(hi, value), n)
 
 
 def paired_by_cell(a: Any, b: Any) -> Estimate:
@@ -340,7 +339,6 @@ def replicate_bootstrap_batched(n: int, statistic: Callable[[Any], Any]) -> Esti
     same resamples (`scipy.stats.bootstrap`, `BOOTSTRAP_SEED`), so the same interval, in a few
     array operations instead of one Python call per resample."""
     import numpy as np
-    from scipy import stats as sps
 
     if n == 0:
         return Estimate(math.nan, math.nan, math.nan, 0)
@@ -353,20 +351,7 @@ def replicate_bootstrap_batched(n: int, statistic: Callable[[Any], Any]) -> Esti
         i = np.moveaxis(np.asarray(i, dtype=np.intp), axis, -1)
         return np.asarray(statistic(i.reshape(-1, n)), dtype=np.float64).reshape(i.shape[:-1])
 
-    res = sps.bootstrap(
-        (idx,),
-        stat,
-        vectorized=True,
-        batch=BOOTSTRAP_BATCH,
-        n_resamples=BOOTSTRAP_RESAMPLES,
-        confidence_level=0.95,
-        method="percentile",
-        rng=np.random.default_rng(BOOTSTRAP_SEED),
-    )
-    lo, hi = (float(x) for x in res.confidence_interval)
-    if not (math.isfinite(lo) and math.isfinite(hi)):
-        lo = hi = value
-    return Estimate(value, min(lo, value), max(hi, value), n)
+    return _percentile_interval((idx,), stat, value, n, vectorized=True, batch=BOOTSTRAP_BATCH)
 
 
 BOOTSTRAP_BATCH = 1000
@@ -447,6 +432,17 @@ MIN_JUDGED_SEEDS = 5
 """Fewer seeds than this: a finding is shown but not judged (docs/results.md)."""
 
 
+def _oriented(e: Estimate, claim: str, margin: float, min_seeds: int) -> tuple[float, float] | None:
+    """The interval turned so that the claim reads "Δ > …" (None: not to be judged)."""
+    if claim not in (">", "<"):
+        raise ValueError(f"claim = {claim!r}: must be '>' or '<'")
+    if margin < 0:
+        raise ValueError(f"margin = {margin}: must be >= 0")
+    if e.n < min_seeds or not (math.isfinite(e.lo) and math.isfinite(e.hi)):
+        return None
+    return (e.lo, e.hi) if claim == ">" else (-e.hi, -e.lo)
+
+
 def judge(e: Estimate, claim: str, margin: float, min_seeds: int = MIN_JUDGED_SEEDS) -> str:
     """The verdict on a claim about a measured difference Δ (`e`), by the rule of docs/results.md:
 
@@ -455,13 +451,10 @@ def judge(e: Estimate, claim: str, margin: float, min_seeds: int = MIN_JUDGED_SE
     *"inconclusive"* otherwise. ``claim = "<"`` flips the signs. *"not judged"* with fewer than
     `min_seeds` seeds or no finite interval.
     """
-    if claim not in (">", "<"):
-        raise ValueError(f"claim = {claim!r}: must be '>' or '<'")
-    if margin < 0:
-        raise ValueError(f"margin = {margin}: must be >= 0")
-    if e.n < min_seeds or not (math.isfinite(e.lo) and math.isfinite(e.hi)):
+    ci = _oriented(e, claim, margin, min_seeds)
+    if ci is None:
         return "not judged"
-    lo, hi = (e.lo, e.hi) if claim == ">" else (-e.hi, -e.lo)
+    lo, hi = ci
     if lo > 0:
         return "holds"
     if hi < 0 or (lo >= -margin and hi <= margin):
@@ -476,13 +469,10 @@ def judge_noninferior(
     below −margin": A is at most `margin` worse than B) *"holds"* if the interval lies above
     −margin, *"does not hold"* if it lies below −margin, *"inconclusive"* otherwise; for
     ``claim = "<"`` ("Δ is not above +margin") the signs flip. *"not judged"* as in `judge`."""
-    if claim not in (">", "<"):
-        raise ValueError(f"claim = {claim!r}: must be '>' or '<'")
-    if margin < 0:
-        raise ValueError(f"margin = {margin}: must be >= 0")
-    if e.n < min_seeds or not (math.isfinite(e.lo) and math.isfinite(e.hi)):
+    ci = _oriented(e, claim, margin, min_seeds)
+    if ci is None:
         return "not judged"
-    lo, hi = (e.lo, e.hi) if claim == ">" else (-e.hi, -e.lo)
+    lo, hi = ci
     if lo > -margin:
         return "holds"
     if hi < -margin:
