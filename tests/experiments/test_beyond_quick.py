@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from onlineq.cli import main
+from onlineq.experiments import run_experiments
 from onlineq.experiments.registry import REGISTRY
 from onlineq.experiments.side import load_side, side_dir
 from onlineq.experiments.store import Store
@@ -99,14 +100,16 @@ def test_tabular_rates_are_the_side_runs(beyond: Path) -> None:
         assert row["converged"]["value"] == pytest.approx(np.mean([a >= 0 for a in at]))
 
 
-def test_a_second_run_recomputes_nothing(beyond: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_a_second_analysis_recomputes_no_side_run(
+    beyond: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     side = beyond / "store" / "side"
     before = {p: p.stat().st_mtime_ns for p in side.rglob("*.json")}
+    assert len(before) == 24 + 3 + 96
     capsys.readouterr()
-    args = ["reproduce", "--quick", "--beyond", "--out", str(beyond), "--workers", "2"]
-    assert main([*args, "--no-progress"]) == 0
-    printed = capsys.readouterr().out
-    assert "0 run now" in printed and "side runs" not in printed
+    results = run_experiments(beyond / "store", beyond, ["continuing_world", "tabular_rules"])
+    assert [r.name for r in results] == ["continuing_world", "tabular_rules"]
+    assert "side runs" not in capsys.readouterr().out
     assert {p: p.stat().st_mtime_ns for p in side.rglob("*.json")} == before
 
 

@@ -10,8 +10,9 @@ Table 3 robot (a Fig. 5 run, 50,000 trials) is measured on the same stream with 
 frozen. ≥ 10 seeds: learner k uses the seed of episodic robot k, so its initial weights and its
 stream of rooms are robot k's (paired by seed).
 
-Choices (all measured by a first look of 3 seeds × 3 M steps, MCQ-L, before this module was
-written; numbers per 1,000 steps over the last 10 %):
+Choices, made after a first look (MCQ-L, η = 2, λ = 0.25, default rules, 3 seeds × 3 M steps per
+γ; rates per 1,000 steps over the last 10 %; one episodic robot of 50,000 trials, frozen and
+greedy, for 500,000 steps of the stream):
 
 - **Steps**: 3,000,000 per learner: at least what the episodic 50,000 trials take (1.85 M steps
   for a Table 3 robot here; 2.4 M updates for the paper's MCQ-L robots, Table 2). The temperature
@@ -21,7 +22,7 @@ written; numbers per 1,000 steps over the last 10 %):
   1 / (1 − γ^n) at the goal, 3.5 for γ = 0.99 (the network saturates and cannot tell good states
   from better ones), 1.04 for γ = 0.9. So `CHOSEN_GAMMA` = 0.9, the largest round γ for which the
   return of the episodic robot's goal rate stays within 5 % of the output's range
-  (0.9^30 = 0.04). The paper's γ = 0.99 is run beside it. First look: γ = 0.99: 6 goals and 77
+  (0.9^30 = 0.04). The paper's γ = 0.99 is run beside it. First look: γ = 0.99: 6 goals and 78
   crashes; γ = 0.95: 29 and 74; γ = 0.9: 29 and 72; the frozen episodic robot: 30 and 2.
 - **Rules** (`ContinuingConfig`), the defaults: 5 goals per room (a robot that works in one room
   for a while), then the next room; after a crash or a time-out (200 steps without an event) the
