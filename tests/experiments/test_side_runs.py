@@ -123,3 +123,28 @@ def test_the_same_bits_for_one_and_two_workers(tmp_path: Path) -> None:
         for name in ("goals", "crashes", "payoff", "updates"):
             assert np.array_equal(got[0][key][name], got[1][key][name]), (key, name)
     assert not np.array_equal(got[0]["mcql-s1"]["payoff"], got[0]["standard-s1"]["payoff"])
+
+
+def test_nothing_is_read_through_a_link(store: Store, tmp_path: Path) -> None:
+    from onlineq.experiments.store import LayoutError
+
+    CALLS.clear()
+    run_side(store, "toy", _runs(3), square, workers=1)
+    d = side_dir(store, "toy")
+    # a result replaced by a link to a planted file with the same bytes: stale, recomputed
+    planted = tmp_path / "planted.npz"
+    planted.write_bytes((d / "r3.npz").read_bytes())
+    (d / "r3.npz").unlink()
+    (d / "r3.npz").symlink_to(planted)
+    with pytest.raises(StoreError, match="stale"):
+        load_side(d, _runs(3)[0])
+    run_side(store, "toy", _runs(3), square, workers=1)
+    assert CALLS == ["r3", "r3"] and not (d / "r3.npz").is_symlink()
+    assert planted.read_bytes()  # the link's target untouched
+    # an experiment's directory that is a link out of the store: refused
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    (store.path / "side" / "linked").symlink_to(outside)
+    with pytest.raises(LayoutError, match="not a directory of the store"):
+        run_side(store, "linked", _runs(2), square, workers=1)
+    assert not any(outside.iterdir())

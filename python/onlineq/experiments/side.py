@@ -15,7 +15,9 @@ beside the store's runs, under ``<store>/side/<experiment>/``:
   wall time. It is written last (atomically, `onlineq.atomic`), so it is the commit marker.
 
 A side run is *complete* iff its record parses, holds exactly the spec asked for, and the
-SHA-256 of its ``.npz`` matches; anything else is recomputed (a changed spec is never answered with
+SHA-256 of its ``.npz`` matches; the directories must be real ones and the files regular files
+under a size cap, never read through a link (`onlineq.safe_read`, as the store's own files);
+anything else is recomputed (a changed spec is never answered with
 an old result). Each result depends on its spec alone, so the bits do not depend on the number of
 workers, on the order or on interruptions; re-running resumes. A side run holds the store's
 per-run lock (`store.run_lock`, under the name ``side-<experiment>-<key>``) while it writes.
@@ -30,6 +32,7 @@ they belong to, so `onlineq plot` and the report re-read them without recomputin
 from __future__ import annotations
 
 import hashlib
+import io
 import json
 import multiprocessing as mp
 import os
@@ -45,8 +48,10 @@ from typing import Any
 import numpy as np
 
 from onlineq.atomic import atomic_write, atomic_write_bytes
+from onlineq.safe_read import read_bytes, read_json, sha256
 
-from .store import Store, StoreError, package_version, run_lock, sha256_file
+from .store import Store, StoreError, package_version, run_lock
+from .store.layout import own_dir
 
 __all__ = [
     "SIDE",
@@ -61,6 +66,10 @@ __all__ = [
 
 SIDE = "side"
 """The directory of side runs inside a store."""
+MAX_RECORD_BYTES = 1 << 20
+"""Largest side-run record read (one is a few KiB)."""
+MAX_RESULT_BYTES = 256 << 20
+"""Largest side-run result read (the largest here, a DQN's 2 M steps, is a few MiB)."""
 _KEY = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._+-]*$")
 
 SideFn = Callable[[dict[str, Any], Path], dict[str, np.ndarray]]
@@ -91,11 +100,12 @@ def spec_digest(spec: dict[str, Any]) -> str:
     return hashlib.sha256(_canonical(spec).encode("utf-8")).hexdigest()
 
 
-def side_dir(store: Store, experiment: str) -> Path:
-    """``<store>/side/<experiment>``."""
+def side_dir(store: Store, experiment: str, create: bool = False) -> Path:
+    """``<store>/side/<experiment>``: real directories (created if `create`), never links."""
     if not _KEY.match(experiment):
         raise ValueError(f"experiment {experiment!r}: not a safe directory name")
-    return store.path / SIDE / experiment
+    own_dir(store.path, SIDE, create)
+    return own_dir(store.path, f"{SIDE}/{experiment}", create)
 
 
 def side_state(directory: Path, run: SideRun) -> tuple[str, str]:
@@ -105,12 +115,12 @@ def side_state(directory: Path, run: SideRun) -> tuple[str, str]:
     if not record.exists():
         return ("stale", "result without a record") if data.exists() else ("missing", "")
     try:
-        rec = json.loads(record.read_text("utf-8"))
+        rec = read_json(record, MAX_RECORD_BYTES)
         if rec["spec_sha256"] != spec_digest(run.spec) or _canonical(rec["spec"]) != _canonical(
             run.spec
         ):
             return "stale", "recorded for another spec"
-        if not data.is_file() or sha256_file(data) != rec["sha256"]:
+        if not data.exists() or sha256(data, MAX_RESULT_BYTES) != rec["sha256"]:
             return "stale", "result file missing or changed"
     except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError) as e:
         return "stale", f"unreadable record ({type(e).__name__})"
@@ -136,7 +146,7 @@ def _compute(directory: str, key: str, spec: dict[str, Any], fn: SideFn, lock_ro
             "key": key,
             "spec": spec,
             "spec_sha256": spec_digest(spec),
-            "sha256": sha256_file(data),
+            "sha256": sha256(data, MAX_RESULT_BYTES),
             "onlineq_version": package_version(),
             "wall_time": wall,
         }
@@ -149,7 +159,11 @@ def load_side(directory: Path, run: SideRun) -> dict[str, np.ndarray]:
     state, why = side_state(directory, run)
     if state != "complete":
         raise StoreError(f"side run {directory.name}/{run.key}: {state} {why}".strip())
-    with np.load(directory / f"{run.key}.npz", allow_pickle=False) as z:
+    data = read_bytes(directory / f"{run.key}.npz", MAX_RESULT_BYTES)
+    rec = read_json(directory / f"{run.key}.json", MAX_RECORD_BYTES)
+    if hashlib.sha256(data).hexdigest() != rec["sha256"]:  # changed since it was checked
+        raise StoreError(f"side run {directory.name}/{run.key}: result changed while read")
+    with np.load(io.BytesIO(data), allow_pickle=False) as z:
         return {k: z[k] for k in z.files}
 
 
@@ -178,8 +192,7 @@ def run_side(
     keys = [r.key for r in runs]
     if len(set(keys)) != len(keys):
         raise ValueError(f"side runs of {experiment}: duplicate keys")
-    d = side_dir(store, experiment)
-    d.mkdir(parents=True, exist_ok=True)
+    d = side_dir(store, experiment, create=True)
     todo = [r for r in runs if side_state(d, r)[0] != "complete"]
     if todo:
         n = _workers(workers, len(todo))
