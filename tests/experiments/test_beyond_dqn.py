@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import importlib
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -67,3 +68,17 @@ def test_dqn_trains_a_few_hundred_steps() -> None:
     assert int(out["params"]) == (26 * 64 + 64) + (64 * 64 + 64) + (64 * 6 + 6)
     again = dq.train_dqn(spec)
     assert np.array_equal(again["payoff"], out["payoff"])  # seeded: the same episodes
+
+
+def test_without_the_extra_the_section_says_so(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    from onlineq.experiments.store import Store
+    from onlineq.experiments.sweep import SweepConfig
+
+    monkeypatch.setitem(sys.modules, "stable_baselines3", None)
+    st = Store.create_or_open(tmp_path / "s", SweepConfig(experiments=["dqn_baseline"]))
+    result = dq.dqn_baseline(st, tmp_path / "out")
+    assert result.holds is None and "pip install 'onlineq[baselines]'" in result.verdict
+    md = (tmp_path / "out" / "dqn_baseline.md").read_text()
+    assert "Not run" in md and "**Verdict.**" in md
