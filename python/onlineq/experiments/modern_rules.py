@@ -136,9 +136,10 @@ def verdict(judged: dict[str, str], rules: tuple[str, ...]) -> tuple[str, bool |
 
 
 def _setting(rules: tuple[str, ...]) -> str:
+    names = ", ".join(NAMES[r] for r in rules)
     return (
-        f"On-line updates, rules {', '.join(rules)}, with the fixed step η (standard and MCQ-L: "
-        f"Fig. 5's runs) and with ObGD's bounded step, κ ∈ {values_text(KAPPAS)}"
+        f"On-line updates, rules {names}, with the fixed step η (standard and MCQ-L: Fig. 5's "
+        f"runs) and with ObGD's bounded step, κ ∈ {values_text(KAPPAS)}"
     )
 
 

@@ -34,6 +34,7 @@ import os
 from pathlib import Path
 
 from .grid_variants import (
+    NAMES,
     Comparison,
     GridDesign,
     Study,
@@ -128,9 +129,10 @@ def _all_comparisons(rules: tuple[str, ...]) -> list[Comparison]:
 
 
 def _setting(rules: tuple[str, ...]) -> str:
+    names = ", ".join(NAMES[r] for r in rules)
     return (
         f"Backward replay with momentum μ ∈ {values_text(MOMENTA)} (new cells) beside μ = 0 "
-        f"(Fig. 4's runs) and on-line updates (Fig. 5's runs), rules {', '.join(rules)}"
+        f"(Fig. 4's runs) and on-line updates (Fig. 5's runs), rules {names}"
     )
 
 
