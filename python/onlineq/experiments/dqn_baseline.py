@@ -76,7 +76,6 @@ FINAL = 0.1
 """The final payoff is over the episodes ending in the last 10 % of the steps."""
 MARGIN = 0.02
 MIN_SEEDS = 3
-OUTCOMES = {"goal": 1, "crash": 2, "timeout": 3}
 PAPER = [
     "The MCQ-L trained robot with 3 hidden units per action network reaches the goal in 98 % of "
     "new rooms (§5.4, Table 3); no deep baseline existed in 1994: this one is for scale.",
@@ -153,7 +152,7 @@ class _EpisodeLog(gym.Wrapper):  # type: ignore[type-arg]
         if terminated or truncated:
             e = self.episodes
             e["payoff"].append(float(r))
-            e["outcome"].append(OUTCOMES[info["outcome"]])
+            e["outcome"].append(int(info["outcome"]))  # an onlineq.Outcome (1, 2, 3)
             e["steps"].append(self.length)
             e["env_steps"].append(self.total)
             e["time"].append(time.perf_counter() - self.t0)
