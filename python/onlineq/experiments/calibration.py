@@ -200,7 +200,11 @@ STAGE_2: tuple[Candidate, ...] = tuple(
 §2): robot radius x room size x move distance, 8 points, on-line runs only (the replay runs are
 not scored)."""
 CANDIDATES: tuple[Candidate, ...] = STAGE_1 + STAGE_2
-FINALISTS: tuple[str, ...] = ()
+FINALISTS: tuple[str, ...] = (
+    "stage 2 = radius 0, room 12.5, d 0.25",
+    "stage 2 = radius 0, room 15, d 0.25",
+    "stage 2 = radius 0, room 15, d 0.3",
+)
 """Keys of the finalists (within `NEAR` of the best score after stages 1-2, docs/calibration.md
 §3): their on-line runs get `FINALIST_SEEDS` seeds."""
 
