@@ -5,9 +5,10 @@
 is an error, never silently ignored. Every default is the paper's value where the paper gives one
 (§5.2), and otherwise the default named in the issue; see `docs/world.md` and `docs/algorithms.md`.
 
-The named worlds (`WORLD_PRESETS`: `"paper"`, the default; the frozen `"v0.1"`; Fig. 7's
-`"circle"` and `"circle-v0.1"`) are defined once here: `V0_1_WORLD` (frozen) and `PAPER_CHANGES`,
-**the one table** of the default world (the calibrated world's changes from v0.1 go there). Every
+The named worlds (`WORLD_PRESETS`: `"paper"`, the default; the frozen `"v0.1"` and `"v0.2"`; Fig.
+7's `"circle"` and `"circle-v0.1"`) are defined once here: `V0_1_WORLD` (frozen), `V0_2_CHANGES`
+(frozen: the world calibrated in docs/calibration.md, as changes from v0.1) and `PAPER_CHANGES`,
+**the one table** of the default world (today `V0_2_CHANGES`). Every
 field default of `WorldConfig` and its sub-configs is read from them. Rust's mirror
 (`WorldConfig::paper()` in `crates/onlineq-core/src/world/presets.rs`) is kept equal by
 `tests/test_world_options.py`. `world_from(name)` and `WorldConfig.preset(name)` know every name.
@@ -29,6 +30,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 __all__ = [
     "PAPER_CHANGES",
     "V0_1_WORLD",
+    "V0_2_CHANGES",
     "WORLD_PRESETS",
     "CirclesConfig",
     "CodingConfig",
@@ -104,10 +106,16 @@ V0_1_WORLD: dict[str, Any] = {
 }
 """Version 0.1's world, every field written out: frozen forever (old stores load and re-run)."""
 
-PAPER_CHANGES: dict[str, Any] = {}
+V0_2_CHANGES: dict[str, Any] = {"robot_radius": 0.0, "room_size": 15.0}
+"""Version 0.2's world, frozen: the world calibrated on the paper's task observables (trial
+length, the Table 3 robot's failures; docs/calibration.md §1 rule, §4 choice) as its changes from
+`V0_1_WORLD`: a point robot (crashes when its centre, where the rays start, enters an obstacle or
+leaves the room) in a 15 × 15 room."""
+
+PAPER_CHANGES: dict[str, Any] = V0_2_CHANGES
 """**The one table** of the default world `"paper"`: the fields in which it differs from
-`V0_1_WORLD` (sub-configs `obstacles` and `coding` key by key). Empty for now: "paper" is v0.1.
-The calibrated world of issue 10 goes here, and into Rust's `WorldConfig::paper()`."""
+`V0_1_WORLD` (sub-configs `obstacles` and `coding` key by key); today version 0.2's calibrated
+world. Rust's `WorldConfig::paper()` mirrors it (`tests/test_world_options.py`)."""
 
 CIRCLE_ROOM_SCALE = 2.5
 """Fig. 7: the circle world's room is "2.5 times larger" than the training room."""
@@ -146,11 +154,13 @@ _PAPER = _merged(V0_1_WORLD, PAPER_CHANGES)
 _PRESETS: dict[str, dict[str, Any]] = {
     "paper": _PAPER,
     "v0.1": V0_1_WORLD,
+    "v0.2": _merged(V0_1_WORLD, V0_2_CHANGES),
     "circle": _circle_of(_PAPER),
     "circle-v0.1": _circle_of(V0_1_WORLD),
 }
 WORLD_PRESETS: tuple[str, ...] = tuple(_PRESETS)
-"""The named worlds, the default first: "paper", "v0.1" (frozen), "circle", "circle-v0.1"."""
+"""The named worlds, the default first: "paper", "v0.1" and "v0.2" (frozen), "circle",
+"circle-v0.1"."""
 
 
 def _known_worlds() -> str:

@@ -94,7 +94,7 @@ class RobotNavEnv(gym.Env[np.ndarray, np.int64]):
     ## Arguments
     `gym.make("onlineq/RobotNav-v0", observation="coded", render_mode=None, world=None,
     max_steps=None, continuing=False, seeding="np_random")`; `world` is a `WorldConfig`, a dict
-    of its fields, or a named world ("paper", "v0.1", "circle", "circle-v0.1"; see
+    of its fields, or a named world ("paper", "v0.1", "v0.2", "circle", "circle-v0.1"; see
     `onlineq.config.WORLD_PRESETS`).
 
     ## Version History

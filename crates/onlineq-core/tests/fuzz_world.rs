@@ -668,7 +668,7 @@ fn fuzz_any_room() {
         prop::collection::vec(0usize..N_ACTIONS, 1..STEPS),
     );
     let (tally, _) = fuzz("fuzz_any_room", CASES_ROOM, strategy, |(room, actions)| {
-        let cfg = WorldConfig::paper();
+        let cfg = WorldConfig::v0_1(); // arbitrary_room draws rooms for its 10 x 10 room
         match World::new(cfg.clone(), room.clone()) {
             Err(e) => {
                 let field = config_field(&e);

@@ -15,25 +15,25 @@ fn config_field(e: Error) -> String {
 
 #[test]
 fn validate_rejects_negative_nan_and_oversized_values() {
-    let mut c = WorldConfig::paper();
+    let mut c = WorldConfig::v0_1();
     c.goal_radius = -1.0;
     assert_eq!(config_field(c.validate().unwrap_err()), "world.goal_radius");
-    let mut c = WorldConfig::paper();
+    let mut c = WorldConfig::v0_1();
     c.room_size = f64::NAN;
     assert_eq!(config_field(c.validate().unwrap_err()), "world.room_size");
-    let mut c = WorldConfig::paper();
+    let mut c = WorldConfig::v0_1();
     c.coding.angle_scale_deg = f64::NAN;
     assert_eq!(
         config_field(c.validate().unwrap_err()),
         "world.coding.angle_scale_deg"
     );
-    let mut c = WorldConfig::paper();
+    let mut c = WorldConfig::v0_1();
     c.robot_radius = 5.0; // 2r = L: the disc does not fit.
     let e = c.validate().unwrap_err();
     let text = e.to_string();
     assert_eq!(config_field(e), "world.robot_radius");
     assert!(text.contains("5") && text.contains("[0, 5)"), "{text}");
-    let mut c = WorldConfig::paper();
+    let mut c = WorldConfig::v0_1();
     c.room_tries = 0;
     assert_eq!(config_field(c.validate().unwrap_err()), "world.room_tries");
 }
@@ -49,7 +49,7 @@ fn validate_rejects_count_min_above_count_max() {
 
 #[test]
 fn too_dense_obstacles_give_a_generation_error() {
-    let mut c = WorldConfig::paper();
+    let mut c = WorldConfig::v0_1();
     c.obstacles = ObstacleConfig::polygons(200, 200, 6, 1.5, 2.5);
     c.validate().unwrap();
     for seed in 0..3 {
@@ -65,7 +65,7 @@ fn too_dense_obstacles_give_a_generation_error() {
 
 #[test]
 fn invalid_action_and_ended_trial_leave_the_world_unchanged() {
-    let cfg = WorldConfig::paper();
+    let cfg = WorldConfig::v0_1();
     let room = RoomSequence::new(5).next(&cfg).unwrap();
     let mut w = World::new(cfg.clone(), room).unwrap();
     w.step(3).unwrap();
@@ -91,7 +91,7 @@ fn invalid_action_and_ended_trial_leave_the_world_unchanged() {
 
 #[test]
 fn world_new_rejects_bad_config_and_bad_room() {
-    let cfg = WorldConfig::paper();
+    let cfg = WorldConfig::v0_1();
     let room = RoomSequence::new(9).next(&cfg).unwrap();
     let mut bad = cfg.clone();
     bad.max_range = Some(-1.0);
@@ -120,7 +120,7 @@ fn world_new_rejects_bad_config_and_bad_room() {
 #[test]
 #[should_panic(expected = "n_inputs")]
 fn observe_with_a_wrong_buffer_length_panics() {
-    let cfg = WorldConfig::paper();
+    let cfg = WorldConfig::v0_1();
     let room = RoomSequence::new(2).next(&cfg).unwrap();
     let w = World::new(cfg, room).unwrap();
     let mut short = [0.0; 25];
@@ -131,7 +131,7 @@ fn observe_with_a_wrong_buffer_length_panics() {
 fn a_polygon_that_revisits_a_vertex_is_not_convex() {
     // Found by `fuzz_any_room`: consecutive turns are all left, yet the outline winds twice
     // (it returns to its first vertex and sets off again), so the swept test does not apply.
-    let cfg = WorldConfig::paper();
+    let cfg = WorldConfig::v0_1();
     let mut room = RoomSequence::new(2).next(&cfg).unwrap();
     let a = [2.95, 5.15];
     room.obstacles = vec![onlineq_core::world::Obstacle::Polygon {
@@ -153,7 +153,7 @@ fn a_polygon_that_revisits_a_vertex_is_not_convex() {
 
 #[test]
 fn obstacles_larger_than_any_room_are_refused() {
-    let mut c = WorldConfig::paper();
+    let mut c = WorldConfig::v0_1();
     c.obstacles = ObstacleConfig::polygons(1, 2, 3, 1e300, 1e300);
     assert_eq!(
         config_field(c.validate().unwrap_err()),

@@ -391,7 +391,7 @@ fn presets_are_named_in_errors_and_default_is_paper() {
     for name in PRESET_NAMES {
         WorldConfig::preset(name).unwrap().validate().unwrap();
     }
-    let e = WorldConfig::preset("v0.2").unwrap_err().to_string();
+    let e = WorldConfig::preset("v9.9").unwrap_err().to_string();
     for name in PRESET_NAMES {
         assert!(e.contains(name), "{e}");
     }

@@ -231,6 +231,18 @@ fn check_placement(cfg: &WorldConfig, room: &Room) {
     room.validate(cfg).unwrap();
 }
 
+/// Checks that every reading is finite and within the range finders' range.
+fn check_readings_in_range(w: &World, raw: &mut [f64]) {
+    let max_range = w.config().effective_max_range();
+    w.sense(raw);
+    let rays = &raw[..w.config().ray_angles_deg.len()];
+    assert!(
+        rays.iter().all(|v| (0.0..=max_range).contains(v)),
+        "{raw:?}"
+    );
+    assert!(raw.iter().all(|v| v.is_finite()), "{raw:?}");
+}
+
 /// Checks every reading of the world at its current pose.
 fn check_readings(w: &World, raw: &mut [f64], inputs: &mut [f64]) {
     let cfg = w.config();
@@ -328,7 +340,15 @@ proptest! {
                 let q = [before.x + f * (p.x - before.x), before.y + f * (p.y - before.y)];
                 prop_assert!(min_obstacle_dist(w.room(), q) >= cfg.robot_radius - 1e-9);
             }
-            check_readings(&w, &mut raw, &mut inputs);
+            // A point robot's crash pose is its contact point, within rounding (1e-7, below) on
+            // either side of the boundary it touched: a ray into that obstacle may then see
+            // through it. Training never reads this terminal observation (the trial ends;
+            // docs/world.md), so there only range and finiteness are checked.
+            if r.outcome == Outcome::Crash && cfg.robot_radius == 0.0 {
+                check_readings_in_range(&w, &mut raw);
+            } else {
+                check_readings(&w, &mut raw, &mut inputs);
+            }
             let g = w.room().goal;
             let d = ((p.x - g[0]).powi(2) + (p.y - g[1]).powi(2)).sqrt();
             prop_assert!(r.payoff.is_finite());

@@ -654,7 +654,7 @@ mod tests {
 
     #[test]
     fn defaults_are_valid_and_give_26_inputs() {
-        let c = WorldConfig::paper();
+        let c = WorldConfig::v0_1();
         c.validate().unwrap();
         assert_eq!(c.n_raw(), 7);
         assert_eq!(c.n_inputs(), 26);
@@ -664,7 +664,7 @@ mod tests {
 
     #[test]
     fn rejects_negative_nan_and_too_large() {
-        let mut c = WorldConfig::paper();
+        let mut c = WorldConfig::v0_1();
         c.robot_radius = -0.1;
         assert_eq!(field_of(c.validate().unwrap_err()), "world.robot_radius");
         c.robot_radius = f64::NAN;
@@ -674,32 +674,32 @@ mod tests {
         assert!(e.to_string().contains("room_size/2"), "{e}");
         c.robot_radius = 0.0;
         c.validate().unwrap();
-        let mut c = WorldConfig::paper();
+        let mut c = WorldConfig::v0_1();
         c.move_distance = f64::INFINITY;
         assert_eq!(field_of(c.validate().unwrap_err()), "world.move_distance");
-        let mut c = WorldConfig::paper();
+        let mut c = WorldConfig::v0_1();
         c.coding.range_centres[1] = 0.0;
         assert_eq!(
             field_of(c.validate().unwrap_err()),
             "world.coding.range_centres[1]"
         );
-        let mut c = WorldConfig::paper();
+        let mut c = WorldConfig::v0_1();
         c.ray_angles_deg.clear();
         assert_eq!(field_of(c.validate().unwrap_err()), "world.ray_angles_deg");
-        let mut c = WorldConfig::paper();
+        let mut c = WorldConfig::v0_1();
         c.max_range = Some(0.0);
         assert_eq!(field_of(c.validate().unwrap_err()), "world.max_range");
-        let mut c = WorldConfig::paper();
+        let mut c = WorldConfig::v0_1();
         c.min_start_goal = 15.0;
         assert_eq!(field_of(c.validate().unwrap_err()), "world.min_start_goal");
-        let mut c = WorldConfig::paper();
+        let mut c = WorldConfig::v0_1();
         c.max_steps = 0;
         assert_eq!(field_of(c.validate().unwrap_err()), "world.max_steps");
     }
 
     #[test]
     fn clearances_and_reach_are_checked_against_the_room() {
-        let mut c = WorldConfig::paper();
+        let mut c = WorldConfig::v0_1();
         c.start_clearance = -0.1;
         assert_eq!(field_of(c.validate().unwrap_err()), "world.start_clearance");
         c.start_clearance = 4.8; // 0.2 + 4.8 = L/2: the start's free disc does not fit.
@@ -708,15 +708,15 @@ mod tests {
         c.start_clearance = 4.7;
         c.min_start_goal = 0.0;
         c.validate().unwrap();
-        let mut c = WorldConfig::paper();
+        let mut c = WorldConfig::v0_1();
         c.goal_clearance = Some(f64::NAN);
         assert_eq!(field_of(c.validate().unwrap_err()), "world.goal_clearance");
         c.goal_clearance = Some(0.0);
         c.validate().unwrap();
         assert_eq!(c.effective_goal_clearance(), 0.0);
-        assert_eq!(WorldConfig::paper().effective_goal_clearance(), 0.5);
+        assert_eq!(WorldConfig::v0_1().effective_goal_clearance(), 0.5);
         // Start in [0.2, 9.8]², goal in [0.5, 9.5]²: at most sqrt(2)·9.3 apart.
-        let mut c = WorldConfig::paper();
+        let mut c = WorldConfig::v0_1();
         c.min_start_goal = 2f64.sqrt() * 9.3;
         assert_eq!(field_of(c.validate().unwrap_err()), "world.min_start_goal");
         c.min_start_goal = 2f64.sqrt() * 9.3 - 1e-9;
@@ -725,7 +725,7 @@ mod tests {
 
     #[test]
     fn separate_obstacles_are_bounded_and_must_fit() {
-        let mut c = WorldConfig::paper();
+        let mut c = WorldConfig::v0_1();
         c.obstacles = ObstacleConfig::polygons(3, MAX_SEPARATE_OBSTACLES + 1, 6, 0.5, 1.5);
         c.validate().unwrap();
         c.obstacles = c.obstacles.with_overlap(false, true);
@@ -743,7 +743,7 @@ mod tests {
 
     #[test]
     fn rejects_bad_obstacle_config() {
-        let mut c = WorldConfig::paper();
+        let mut c = WorldConfig::v0_1();
         c.obstacles = ObstacleConfig::polygons(6, 5, 6, 0.5, 1.5);
         assert_eq!(
             field_of(c.validate().unwrap_err()),
@@ -771,7 +771,7 @@ mod tests {
             serde_json::from_str(r#"{"room_size": 12.0, "obstacles": {"kind": "circles"}}"#)
                 .unwrap();
         assert_eq!(partial.room_size, 12.0);
-        assert_eq!(partial.robot_radius, 0.2);
+        assert_eq!(partial.robot_radius, WorldConfig::paper().robot_radius); // serde defaults: paper()
         assert!(matches!(
             partial.obstacles,
             ObstacleConfig::Circles { count_min: 3, .. }

@@ -298,7 +298,7 @@ mod tests {
     use crate::world::room::Obstacle;
 
     fn cfg() -> WorldConfig {
-        WorldConfig::paper()
+        WorldConfig::v0_1()
     }
 
     #[test]

@@ -1,11 +1,12 @@
 //! The named worlds: `"paper"` (the default), `"v0.1"` (version 0.1's guesses, frozen forever so
-//! that old stores still load and re-run), and Fig. 7's circle world built on each of them.
+//! that old stores still load and re-run), `"v0.2"` (the world calibrated on the paper's task
+//! observables, docs/calibration.md; frozen too), and Fig. 7's circle world.
 //!
 //! **The one table.** [`WorldConfig::paper`] is the only Rust definition of the default world:
 //! [`Default`] and the `"circle"` world follow it. Python's one table is `PAPER_CHANGES` (over the
 //! frozen `V0_1_WORLD`) in `python/onlineq/config.py`, from which every `WorldConfig()` default is
-//! read; `tests/test_world_options.py` holds the two equal, preset by preset. The calibrated world
-//! of issue 10 changes both; `v0_1` must never change.
+//! read; `tests/test_world_options.py` holds the two equal, preset by preset. `v0_1` and `v0_2`
+//! must never change; a newly calibrated world is a new preset, and `paper` follows it.
 //!
 //! # References
 //! §5.1–5.2 (the room, robot and payoffs), §5.4 and Fig. 7 (the circle world: "a novel
@@ -15,7 +16,7 @@ use super::config::{CodingConfig, ObstacleConfig, WorldConfig};
 use crate::error::{Error, Result};
 
 /// The preset names [`WorldConfig::preset`] knows, in the order error messages list them.
-pub const PRESET_NAMES: [&str; 4] = ["paper", "v0.1", "circle", "circle-v0.1"];
+pub const PRESET_NAMES: [&str; 5] = ["paper", "v0.1", "v0.2", "circle", "circle-v0.1"];
 
 /// How much larger than the training room the circle world is (Fig. 7: "2.5 times larger").
 pub const CIRCLE_ROOM_SCALE: f64 = 2.5;
@@ -58,15 +59,27 @@ impl WorldConfig {
         }
     }
 
+    /// Version 0.2's world: version 0.1's with the changes the calibration chose
+    /// (docs/calibration.md): a point robot (radius 0: it crashes when its centre, where the
+    /// rays start, enters an obstacle or leaves the room) in a 15 × 15 room. Frozen.
+    ///
+    /// # References
+    /// §5.1–5.2; Table 2's trial lengths and Table 3's failures (the calibration's observables).
+    pub fn v0_2() -> Self {
+        WorldConfig {
+            robot_radius: 0.0,
+            room_size: 15.0,
+            ..Self::v0_1()
+        }
+    }
+
     /// The paper's world, the default: **the one table** of the default world (see the module
-    /// docs). For now version 0.1's world; the calibrated world of issue 10 goes here, written as
-    /// the fields it changes, e.g. `WorldConfig { robot_radius: 0.05, ..Self::v0_1() }`.
+    /// docs); today version 0.2's calibrated world.
     ///
     /// # References
     /// §5.1–5.2.
     pub fn paper() -> Self {
-        // The calibrated world replaces this line.
-        Self::v0_1()
+        Self::v0_2()
     }
 
     /// Fig. 7's circle world on `base`: a room [`CIRCLE_ROOM_SCALE`] times larger, with 10–20
@@ -102,6 +115,7 @@ impl WorldConfig {
         match name {
             "paper" => Ok(Self::paper()),
             "v0.1" => Ok(Self::v0_1()),
+            "v0.2" => Ok(Self::v0_2()),
             "circle" => Ok(Self::circle_world()),
             "circle-v0.1" => Ok(Self::circle_world_of(Self::v0_1())),
             _ => Err(Error::config(
@@ -130,7 +144,7 @@ mod tests {
             WorldConfig::preset(name).unwrap().validate().unwrap();
         }
         let e = WorldConfig::preset("papr").unwrap_err().to_string();
-        assert!(e.contains("paper, v0.1, circle, circle-v0.1"), "{e}");
+        assert!(e.contains("paper, v0.1, v0.2, circle, circle-v0.1"), "{e}");
     }
 
     #[test]

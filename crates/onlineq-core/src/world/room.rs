@@ -464,7 +464,7 @@ mod tests {
 
     #[test]
     fn sequence_is_random_access_and_reproducible() {
-        let cfg = WorldConfig::paper();
+        let cfg = WorldConfig::v0_1();
         let mut s = RoomSequence::new(42);
         let r0 = s.next(&cfg).unwrap();
         let r1 = s.next(&cfg).unwrap();
@@ -485,7 +485,7 @@ mod tests {
 
     #[test]
     fn generated_room_validates_and_bad_rooms_are_rejected() {
-        let cfg = WorldConfig::paper();
+        let cfg = WorldConfig::v0_1();
         let room = RoomSequence::new(3).next(&cfg).unwrap();
         room.validate(&cfg).unwrap();
         let mut bad = room.clone();
@@ -519,7 +519,7 @@ mod tests {
 
     #[test]
     fn too_dense_config_fails_with_generation_error() {
-        let mut cfg = WorldConfig::paper();
+        let mut cfg = WorldConfig::v0_1();
         cfg.obstacles = ObstacleConfig::polygons(200, 200, 6, 2.0, 3.0);
         cfg.validate().unwrap();
         let e = generate_room(&cfg, &mut Rng::from_seed(1)).unwrap_err();

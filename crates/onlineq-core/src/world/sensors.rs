@@ -103,7 +103,7 @@ mod tests {
 
     #[test]
     fn sense_gives_rays_goal_distance_and_wrapped_angle() {
-        let cfg = WorldConfig::paper();
+        let cfg = WorldConfig::v0_1();
         let r = room(vec![]);
         let mut out = [0.0; 7];
         let pose = Pose {

@@ -347,7 +347,7 @@ mod tests {
 
     #[test]
     fn action_table_turns_then_moves() {
-        let cfg = WorldConfig::paper();
+        let cfg = WorldConfig::v0_1();
         let room = empty_room([9.0, 9.0]);
         let p = room.start;
         let d = 0.25;
@@ -377,7 +377,7 @@ mod tests {
 
     #[test]
     fn payoff_values() {
-        let cfg = WorldConfig::paper();
+        let cfg = WorldConfig::v0_1();
         assert_eq!(payoff(&cfg, Outcome::Running, 3.0), 0.0);
         assert_eq!(payoff(&cfg, Outcome::Goal, 3.0), 1.0);
         assert!((payoff(&cfg, Outcome::Crash, 0.0) - 0.5).abs() < 1e-15);
@@ -387,7 +387,7 @@ mod tests {
 
     #[test]
     fn thin_obstacle_crashes_instead_of_tunnelling() {
-        let mut cfg = WorldConfig::paper();
+        let mut cfg = WorldConfig::v0_1();
         cfg.robot_radius = 0.05;
         // A 0.02-thick sliver between the start and end discs of a 0.25 move.
         let sliver = Obstacle::Polygon {
@@ -419,7 +419,7 @@ mod tests {
 
     #[test]
     fn move_ending_exactly_at_goal_radius_reaches_goal() {
-        let cfg = WorldConfig::paper();
+        let cfg = WorldConfig::v0_1();
         let mut w = World::new(cfg.clone(), empty_room([5.75, 5.0])).unwrap();
         let r = w.step(1).unwrap();
         assert_eq!(
@@ -435,7 +435,7 @@ mod tests {
 
     #[test]
     fn timeout_after_max_steps_and_bad_action_changes_nothing() {
-        let mut cfg = WorldConfig::paper();
+        let mut cfg = WorldConfig::v0_1();
         cfg.max_steps = 3;
         let mut w = World::new(cfg.clone(), empty_room([9.0, 9.0])).unwrap();
         let before = format!("{w:?}");
@@ -454,7 +454,7 @@ mod tests {
 
     #[test]
     fn observe_matches_sense_then_code() {
-        let cfg = WorldConfig::paper();
+        let cfg = WorldConfig::v0_1();
         let mut w = World::new(cfg.clone(), empty_room([9.0, 9.0])).unwrap();
         w.step(0).unwrap();
         let mut raw = [0.0; 7];
