@@ -4,6 +4,8 @@ error naming it, by Python and by Rust alike (Hypothesis: both accept exactly th
 
 from __future__ import annotations
 
+import re
+
 import json
 from pathlib import Path
 from typing import Any
@@ -74,14 +76,16 @@ def test_circle_world_is_built_on_the_paper_world():
 @pytest.mark.parametrize(
     "call",
     [
-        lambda: world_from("v0.2"),
-        lambda: onlineq.WorldConfig.preset("v0.2"),
-        lambda: onlineq.evaluate(onlineq.Agent(), rooms=1, world="v0.2"),
-        lambda: onlineq.trajectory(onlineq.Agent(), world="v0.2"),
+        lambda: world_from("v9.9"),
+        lambda: onlineq.WorldConfig.preset("v9.9"),
+        lambda: onlineq.evaluate(onlineq.Agent(), rooms=1, world="v9.9"),
+        lambda: onlineq.trajectory(onlineq.Agent(), world="v9.9"),
     ],
 )
 def test_unknown_names_list_the_known_ones(call):
-    with pytest.raises(ValueError, match=r"'paper', 'v0\.1', 'circle', 'circle-v0\.1'"):
+    listed = ", ".join(repr(n) for n in WORLD_PRESETS)  # every name, in order
+    assert "'v0.1', 'v0.2'" in listed
+    with pytest.raises(ValueError, match=re.escape(listed)):
         call()
 
 
@@ -117,14 +121,13 @@ BAD = [
 def test_bad_new_fields_are_refused_by_python_and_by_rust(fields, name):
     """Python names the field; so does Rust's own validation (a value of the wrong JSON type,
     or one JSON cannot carry, is refused by the parser with its position instead)."""
+    # the limits are those of v0.1's room (10 x 10) and robot (radius 0.2)
+    v01 = world_from("v0.1").model_dump(mode="json")
     with pytest.raises(ValidationError, match=name):
-        onlineq.WorldConfig(**fields)
-    raw = {**onlineq.WorldConfig().model_dump(mode="json"), **fields}
+        onlineq.WorldConfig(**{**v01, **fields})
+    raw = {**v01, **fields}
     if "obstacles" in fields:
-        raw["obstacles"] = {
-            **onlineq.WorldConfig().model_dump(mode="json")["obstacles"],
-            **fields["obstacles"],
-        }
+        raw["obstacles"] = {**v01["obstacles"], **fields["obstacles"]}
         if fields["obstacles"]["kind"] == "circles":
             raw["obstacles"].pop("points")
     wrong_type = any(

@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as hs
 from pydantic import ValidationError
 
-from onlineq.config import TrainConfig
+from onlineq.config import CIRCLE_ROOM_SCALE, TrainConfig, world_from
 from onlineq.experiments import EXPERIMENTS
 from onlineq.experiments.grids import PAPER_ETAS, PAPER_LAMS, RULES
 from onlineq.experiments.sweep import SweepConfig, derive_seed, make_run_id
@@ -180,8 +180,9 @@ def test_a_world_preset_changes_every_run_world_but_no_id_or_seed() -> None:
     paper = SweepConfig(experiments=["table_3", "figure_8"]).expand()
     circle = SweepConfig(experiments=["table_3", "figure_8"], world="circle").expand()
     assert [(r.run_id, r.seed) for r in circle] == [(r.run_id, r.seed) for r in paper]
-    assert {r.config.world.room_size for r in circle} == {25.0}
-    assert {r.config.world.room_size for r in paper} == {10.0}
+    room = world_from("paper").room_size
+    assert {r.config.world.room_size for r in circle} == {CIRCLE_ROOM_SCALE * room}
+    assert {r.config.world.room_size for r in paper} == {room}
     with pytest.raises(ValidationError, match="world: world = 'nowhere'"):
         SweepConfig(experiments=["table_3"], world="nowhere")
     with pytest.raises(ValidationError, match="not both"):
