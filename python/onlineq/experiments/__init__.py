@@ -35,6 +35,7 @@ from .figure_8 import figure_8 as figure_8
 from .statistics import statistics as statistics
 from .findings import findings as findings
 from .calibration import calibration as calibration
+from .replay_targets import replay_targets as replay_targets
 from .replay_momentum import replay_momentum as replay_momentum
 from .continuing_world import continuing_world as continuing_world
 from .tabular_rules import tabular_rules as tabular_rules
