@@ -4,9 +4,8 @@ error naming it, by Python and by Rust alike (Hypothesis: both accept exactly th
 
 from __future__ import annotations
 
-import re
-
 import json
+import re
 from pathlib import Path
 from typing import Any
 

@@ -36,6 +36,7 @@ from .statistics import statistics as statistics
 from .findings import findings as findings
 from .calibration import calibration as calibration
 from .replay_targets import replay_targets as replay_targets
+from .robustness import robustness as robustness
 from .replay_momentum import replay_momentum as replay_momentum
 from .continuing_world import continuing_world as continuing_world
 from .tabular_rules import tabular_rules as tabular_rules

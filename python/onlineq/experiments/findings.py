@@ -177,15 +177,24 @@ def judge(est: Estimate, sign: int, margin: float, seeds: int) -> str:
 # -- the data -----------------------------------------------------------------------------------
 
 
-def _pinned(cell: dict[str, Any], world: str | None) -> dict[str, Any]:
-    return cell if world is None else {"world": world, **cell}
+World = str | dict[str, Any] | None
+"""Where the findings are measured: None (the sweep's own cells), a preset name (cells pinned to
+it, ``{"world": name}``) or the pinning cell keys themselves (``{"world": "v0.1",
+"world.room_size": 15.0}``)."""
+
+
+def _pinned(cell: dict[str, Any], world: World) -> dict[str, Any]:
+    if world is None:
+        return cell
+    pin = {"world": world} if isinstance(world, str) else world
+    return {**pin, **cell}
 
 
 def _replicates(st: Any, cell: dict[str, Any]) -> list[Any]:
     return sorted(find_runs(st, cell), key=lambda r: r.replicate)
 
 
-def _grid(st: Any, mode: str, rule: str, world: str | None, fig6: bool) -> dict[str, np.ndarray]:
+def _grid(st: Any, mode: str, rule: str, world: World, fig6: bool) -> dict[str, np.ndarray]:
     """(cells, seeds) arrays of one rule's grid: success, final payoff, updates, and (on-line)
     whether the payoff at 1.5 M updates exceeds the threshold (Fig. 6)."""
     etas, lams = axes(st)
@@ -314,7 +323,7 @@ def _diff(a: list[float], b: list[float]) -> Estimate:
     return seed_bootstrap([a, b], lambda x, y, axis: np.mean(x, axis=axis) - np.mean(y, axis=axis))
 
 
-def measure_findings(st: Any, world: str | None = None, learning: bool = True) -> dict[str, Any]:
+def measure_findings(st: Any, world: World = None, learning: bool = True) -> dict[str, Any]:
     """Every finding's Δ with its interval and verdict, plus the Table 3 robots' tests."""
     quick = st.config.quick
     rooms = 100 if quick else paper_data.TABLE_3_ROOMS

@@ -1,0 +1,112 @@
+"""Robustness across worlds (issue 10, point 7): every finding of the paper × three plausible
+worlds, each cell the verdict over ≥ 5 seeds.
+
+The worlds: the calibrated one (the default, "paper" = v0.2: its cells are the paper
+experiments' own), version 0.1's (`world = "v0.1"`), and one more from the calibration study:
+v0.1 with the calibrated room (15 × 15) but v0.1's 0.2 disc, the best single change of stage 1
+(docs/calibration.md §2: O1 on target, crashes left). It was picked before any finding was
+measured on it, to separate the room's effect from the robot's.
+
+Each world's findings are measured by `findings.measure_findings` on that world's runs (the same
+Δ, intervals and verdict rule as docs/results.md). A finding that holds in one world only is
+reported as such; the experiment's verdict lists the findings by how many worlds they hold in.
+
+# References
+Rummery & Niranjan (1994), §5.3-§6.3, Figs. 4-8, Tables 1-3; docs/calibration.md.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+from .findings import FINDINGS, MIN_SEEDS, World, measure_findings
+from .registry import REGISTRY, Runs, experiment
+from .result import ExperimentResult, StoreLike, md_table, open_store, write_result
+
+__all__ = ["SEEDS", "WORLDS", "robustness"]
+
+TITLE = "Robustness across worlds: the paper's findings on three plausible worlds"
+NAME = "robustness"
+SEEDS = 5
+"""Least replicates per cell (the issue asks for ≥ 5)."""
+WORLDS: dict[str, World] = {
+    "calibrated (v0.2)": None,
+    "v0.1": {"world": "v0.1"},
+    "v0.1 with a 15 × 15 room": {"world": "v0.1", "world.room_size": 15.0},
+}
+"""label -> where the findings are measured (`findings.World`); None is the default world's own
+cells (the paper experiments' runs)."""
+USES = ("figure_4", "figure_5", "table_3", "figure_8")
+"""The experiments whose cells the findings read (those of `findings`)."""
+
+
+def _cells(quick: bool) -> tuple[dict[str, Any], ...]:
+    base = [c for name in USES for c in REGISTRY[name].cells(quick)]
+    out: list[dict[str, Any]] = []
+    for pin in WORLDS.values():
+        out += [c if pin is None else {**pin, **c} for c in base]
+    return tuple(out)
+
+
+RUNS = Runs(full=_cells(False), quick=_cells(True), seeds=SEEDS)
+
+
+@experiment(NAME, TITLE, group="calibration", runs=RUNS, paper=FINDINGS)
+def robustness(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
+    """Every finding's verdict on each of `WORLDS`."""
+    st, out = open_store(store), Path(out)
+    measured = {label: measure_findings(st, world=w, learning=False) for label, w in WORLDS.items()}
+    labels = list(WORLDS)
+    rows = []
+    held: dict[str, list[str]] = {}
+    for i, f in enumerate(FINDINGS):
+        cells = []
+        for label in labels:
+            r = measured[label]["results"][i]
+            cells.append(f"{r['verdict']}: {r['estimate'].text(2)}")
+            if r["verdict"] == "holds":
+                held.setdefault(f.key, []).append(label)
+        rows.append([f.key, f.claim, *cells])
+    table = md_table(["#", "finding", *labels], rows)
+    seeds = min(m["seeds"] for m in measured.values())
+    everywhere = [k for k, w in held.items() if len(w) == len(labels)]
+    some = [k for k, w in held.items() if 0 < len(w) < len(labels)]
+    nowhere = [f.key for f in FINDINGS if f.key not in held]
+    partly = ", ".join(f"{k} ({'; '.join(held[k])})" for k in some) or "none"
+    verdict = (
+        f"Over {seeds} seed(s) per world: holds in every world: {', '.join(everywhere) or 'none'};"
+        f" in some worlds only: {partly};"
+        f" in none: {', '.join(nowhere) or 'none'}"
+        + (" (fewer than 5 seeds: not judged)." if seeds < MIN_SEEDS else ".")
+    )
+    data = {
+        "seeds": seeds,
+        "worlds": {label: w for label, w in WORLDS.items()},
+        "verdicts": {
+            label: {r["finding"].key: r["verdict"] for r in m["results"]}
+            for label, m in measured.items()
+        },
+        "estimates": {
+            label: {r["finding"].key: r["estimate"].as_dict() for r in m["results"]}
+            for label, m in measured.items()
+        },
+    }
+    return write_result(
+        out,
+        NAME,
+        ExperimentResult(
+            NAME,
+            TITLE,
+            "The runs of Figs. 4, 5 and 8 and Table 3 on each world (the calibrated world's are "
+            f"the paper experiments' own), ≥ {SEEDS} seeds per cell; each cell: verdict and Δ "
+            '[95 % interval] by the rule of docs/results.md, "How each finding is judged".',
+            table,
+            "The claims of §5.3-§6.3, on the paper's one (unspecified) world.",
+            verdict,
+            None,
+            [],
+            data,
+        ),
+    )
