@@ -10,6 +10,7 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
+import onlineq
 from onlineq.cli import build_parser, main
 
 
@@ -111,7 +112,7 @@ def test_options_are_never_taken_by_prefix_and_a_typo_gets_a_suggestion(tmp_path
         (["--eta", "x"], "--eta: expected a number (got 'x')"),
         (["--max-steps", "0"], "--max-steps: must be >= 1 (got 0)"),
         (["--world", "nowhere"], "--world: unknown world preset 'nowhere'; known: 'paper'"),
-        (["--robot-radius", "6"], "--robot-radius = 6.0 must be < --room-size/2"),
+        (["--robot-radius", "8"], "--robot-radius = 8.0 must be < --room-size/2"),
     ],
 )
 def test_a_bad_value_is_one_line_in_cli_terms_and_nothing_is_written(tmp_path, args, line):
@@ -197,7 +198,12 @@ def test_a_config_file_toml_or_json_with_options_on_top(tmp_path):
         ["train", "--config", str(tmp_path / "run.toml"), "--world", "circle", "--max-steps", "50"]
     )
     cfg = train_cli.train_config(args, args.options)
-    assert (cfg.world.room_size, cfg.world.max_steps, cfg.world.robot_radius) == (25.0, 50, 0.2)
+    circle = onlineq.WorldConfig.preset("circle")
+    assert (cfg.world.room_size, cfg.world.max_steps, cfg.world.robot_radius) == (
+        circle.room_size,
+        50,
+        circle.robot_radius,
+    )
     # errors in the file name the file and its key
     (tmp_path / "bad.toml").write_text("lam = 5\netaa = 1\n")
     r = _run("train", "--config", str(tmp_path / "bad.toml"), "--out", str(tmp_path / "o"))

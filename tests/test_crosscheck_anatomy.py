@@ -16,6 +16,12 @@ from onlineq.reference import anatomy as ref
 from onlineq.reference import world as ref_world
 
 
+def _v01(**changes: object) -> onlineq.WorldConfig:
+    """Version 0.1's world with `changes`: the hand-built rooms below are 10 x 10 rooms for its
+    0.2 disc."""
+    return onlineq.WorldConfig(**{**onlineq.WorldConfig.preset("v0.1").model_dump(), **changes})
+
+
 def _ref_config(w: onlineq.WorldConfig) -> dict:
     return ref_world.make_config(w.model_dump(mode="json"))
 
@@ -117,7 +123,7 @@ HAND_BUILT = [
 
 @pytest.mark.parametrize(("room", "action", "kind", "wall", "early", "period"), HAND_BUILT)
 def test_hand_built_rooms_get_their_known_class(room, action, kind, wall, early, period):
-    world = onlineq.WorldConfig(max_steps=60)
+    world = _v01(max_steps=60)
     a = onlineq.anatomy(_forced(action), rooms=[room], world=world)
     assert a.kinds == [kind]
     assert (bool(a.wall[0]), bool(a.early[0]), int(a.loop_period[0])) == (wall, early, period)
@@ -160,13 +166,13 @@ def test_counts_and_table_add_up(trained):
 def test_tolerances_change_what_counts_as_a_loop():
     room = _room([], 5.0, 5.0, 0.3)
     spin = _forced(3)
-    world = onlineq.WorldConfig(max_steps=60)
+    world = _v01(max_steps=60)
     assert onlineq.anatomy(spin, rooms=[room], world=world).loop_period[0] == 24
     # A heading tolerance of a full turn makes the previous pose a revisit.
     a = onlineq.anatomy(spin, rooms=[room], world=world, loop_heading_deg=20.0)
     assert a.loop_period[0] == 1
     # Driving ahead until the time-out: no revisit, unless the distance tolerance spans a move.
-    ahead = onlineq.WorldConfig(max_steps=10)
+    ahead = _v01(max_steps=10)
     start = _room([], 1.0, 5.0)
     assert onlineq.anatomy(_forced(1), rooms=[start], world=ahead).kinds == ["no_loop"]
     a = onlineq.anatomy(_forced(1), rooms=[start], world=ahead, loop_distance=0.3)

@@ -183,7 +183,7 @@ def test_training_run_matches_reference_agent_in_reference_world():
     res = onlineq.train(cfg)
     init = onlineq.Agent(rule="qlambda", eta=1.5, lam=0.5, init_range=0.5, seed=8)
     ref = reference.Agent(rule="qlambda", eta=1.5, lam=0.5, weights=init.weights)
-    rcfg = rw.make_config({"max_steps": 60})
+    rcfg = rw.make_config(cfg.world.model_dump(mode="json"))  # the world trained in
     for k in range(3):
         room = json.loads(_core.generate_room(cfg.world.to_core_json(), 8, k))
         world = rw.World(rcfg, room)

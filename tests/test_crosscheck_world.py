@@ -155,7 +155,7 @@ def test_reference_and_rust_agree_on_hand_placed_thin_obstacle():
             },
         ],
     }
-    w = onlineq.WorldConfig(move_distance=1.0, robot_radius=0.05)
+    w = onlineq.WorldConfig(move_distance=1.0, robot_radius=0.05, room_size=10.0)  # the room's
     core = _core.World(w.to_core_json(), 0)
     core.set_room(json.dumps(room))
     oracle = ref.World(ref_config(w), room)

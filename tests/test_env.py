@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import pickle
+import re
 
 import gymnasium as gym
 import numpy as np
@@ -213,7 +214,7 @@ def test_bad_action_is_rejected_and_changes_nothing():
 @pytest.mark.parametrize(
     ("kwargs", "field"),
     [
-        ({"world": {"robot_radius": 6.0}}, "robot_radius"),
+        ({"world": {"robot_radius": 6.0, "room_size": 10.0}}, "robot_radius"),
         ({"world": {"move_distance": -1.0}}, "move_distance"),
         ({"world": {"goal_radius": float("nan")}}, "goal_radius"),
         ({"world": {"robt_radius": 0.1}}, "robt_radius"),
@@ -230,6 +231,8 @@ def test_too_many_obstacles_fail_in_bounded_time():
         "obstacles": {"kind": "polygons", "count_min": 300, "count_max": 300},
         "room_tries": 3,
         "placement_tries": 50,
+        "room_size": 10.0,  # v0.1's room and disc: 300 obstacles leave no free start
+        "robot_radius": 0.2,
     }
     with pytest.raises(onlineq.GenerationError, match="obstacle"):
         gym.make("onlineq/RobotNav-v0", world=dense)
@@ -328,5 +331,6 @@ def test_env_accepts_every_named_world(name):
 
 
 def test_env_names_the_known_worlds_for_an_unknown_one():
-    with pytest.raises(ValueError, match=r"'paper', 'v0\.1', 'circle', 'circle-v0\.1'"):
+    listed = ", ".join(repr(n) for n in onlineq.WORLD_PRESETS)
+    with pytest.raises(ValueError, match=re.escape(listed)):
         gym.make("onlineq/RobotNav-v0", world="paper2")

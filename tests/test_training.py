@@ -189,7 +189,8 @@ def test_trajectory_follows_the_world(tiny_train):
     assert isinstance(tr, onlineq.Trajectory) and isinstance(tr.outcome, Outcome)
     poses = tr.poses
     assert poses.shape[1] == 3 and 2 <= len(poses) <= 61
-    assert tr.room["size"] == 25.0 == tr.world.room_size
+    circle = onlineq.config.CIRCLE_ROOM_SCALE * onlineq.WorldConfig().room_size
+    assert tr.room["size"] == circle == tr.world.room_size
     assert all(ob["kind"] == "circle" for ob in tr.room["obstacles"])
     start = tr.room["start"]
     np.testing.assert_allclose(poses[0], [start["x"], start["y"], start["heading"]])

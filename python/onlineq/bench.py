@@ -84,7 +84,7 @@ def _reference_ns(updates: int) -> float:
 
     cfg = TrainConfig(rule="mcql", eta=2.0, lam=0.25, seed=1)
     wj = cfg.world.to_core_json()
-    rcfg = rw.make_config({})
+    rcfg = rw.make_config(cfg.world.model_dump(mode="json"))  # the world the core trains in
     agent = reference.Agent(rule="mcql", eta=2.0, lam=0.25, rng=np.random.default_rng(1))
     done, k = 0, 0
     t0 = time.perf_counter()

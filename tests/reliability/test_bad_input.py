@@ -370,11 +370,11 @@ def test_a_results_directory_that_is_not_a_store_is_refused_and_nothing_is_writt
 @pytest.mark.parametrize(
     ("world", "field"),
     [
-        ({"robot_radius": 5.0}, "robot_radius"),
+        ({"room_size": 10.0, "robot_radius": 5.0}, "robot_radius"),
         ({"robot_radius": 50.0}, "robot_radius"),
-        ({"goal_radius": 6.0}, "goal_radius"),
+        ({"room_size": 10.0, "goal_radius": 6.0}, "goal_radius"),
         ({"room_size": 0.3, "robot_radius": 0.2}, "robot_radius"),
-        ({"min_start_goal": 15.0}, "min_start_goal"),
+        ({"room_size": 10.0, "min_start_goal": 15.0}, "min_start_goal"),
     ],
 )
 def test_a_world_whose_robot_cannot_fit_is_refused_naming_the_field(
@@ -394,7 +394,7 @@ def test_a_robot_that_fits_but_cannot_be_placed_gives_a_bounded_generation_error
     gives up after room_tries x placement_tries draws (the defaults) with an error naming the
     limits. (Radii whose start and goal can never be min_start_goal apart are refused by
     validation, naming world.min_start_goal.)"""
-    world = {"robot_radius": 4.9, "goal_radius": 4.9, "min_start_goal": 0.28284}
+    world = {"room_size": 10.0, "robot_radius": 4.9, "goal_radius": 4.9, "min_start_goal": 0.28284}
     with pytest.raises(onlineq.GenerationError, match=r"100 obstacle layouts x 1000 placements"):
         onlineq.train({**TINY, "world": {**TINY["world"], **world}})
     with pytest.raises(onlineq.GenerationError, match=r"robot_radius 4\.9"):
