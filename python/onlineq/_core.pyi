@@ -224,6 +224,9 @@ def train(
     config_json: str,
     callback: Callable[[_TrialBatch], object] | None = None,
     every: int = 1000,
+    agent: Agent | None = None,
+    start: int = 0,
+    end: int | None = None,
 ) -> _TrainOutput: ...
 def evaluate(
     agent: Agent,

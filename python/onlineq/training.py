@@ -235,6 +235,10 @@ def _batch_callback(callback: Callback, cfg: TrainConfig) -> Callable[[_core._Tr
     return call
 
 
+Checkpoint = Callable[["TrainResult"], object]
+"""`train`'s checkpoint hook: receives the run so far (``completed=False, stopped_by=None``)."""
+
+
 @_positional_deprecated("progress", "every")
 def train(
     config: TrainConfig | Mapping[str, object] | None = None,
@@ -242,11 +246,15 @@ def train(
     callback: Callback | None = None,
     every: int = 1000,
     progress: Callable[[int, int], object] | None = None,
+    resume: TrainResult | None = None,
+    checkpoint: Checkpoint | None = None,
+    checkpoint_every: int | None = None,
 ) -> TrainResult:
     """Trains a robot for `config.trials` trials, each in a fresh room (§5.3).
 
     Args:
-        config: a `TrainConfig` (or a dict validated into one). Defaults: the paper's setting.
+        config: a `TrainConfig` (or a dict validated into one). Defaults: the paper's setting,
+            or with `resume` that run's config.
         callback: called as ``callback(batch)`` with a `TrialBatch` of the new trials, every
             `every` trials and once at the end with the rest (so the batches cover the run
             exactly once), with the GIL held. Returning False stops the run: the result keeps
@@ -255,11 +263,24 @@ def train(
         every: trials between callback calls.
         progress: deprecated: ``progress(done, total)``; use
             ``callback=lambda b: progress(b.done, b.total)``.
+        resume: a `TrainResult` of this run that stopped before `config.trials` (Ctrl-C, a
+            callback, a checkpoint, or a shorter run of the same config): the run continues
+            from its agent at trial ``resume.trials``. The result is that of an uninterrupted run
+            of `config.trials` trials, bit for bit (the log, the weights, the update count, the
+            exploration stream); only `wall_time` adds up. Its config must equal `config` except
+            for ``trials``. `resume` itself is not changed.
+        checkpoint: called as ``checkpoint(result)`` with the run so far after every
+            `checkpoint_every` trials (counted from trial 0; not after the last), e.g. to save
+            it: a run killed between two checkpoints loses at most `checkpoint_every` trials.
+        checkpoint_every: trials between checkpoints (with `checkpoint`).
 
-    Ctrl-C (SIGINT) during the run, or a `KeyboardInterrupt` raised by the callback, stops it
-    within 100 trials and returns the partial result (``stopped_by="interrupt"``), not a
-    traceback.
+    Ctrl-C (SIGINT) during the run, or a `KeyboardInterrupt` raised by the callback or the
+    checkpoint, stops it within 100 trials and returns the partial result
+    (``stopped_by="interrupt"``), not a traceback. The callback's batches also end where a
+    checkpoint is taken.
     """
+    if config is None and resume is not None:
+        config = resume.config
     cfg = _config(config)
     if isinstance(every, bool) or not isinstance(every, int) or every < 1:
         raise ValueError(f"every = {every!r}: must be an integer >= 1")
@@ -272,23 +293,136 @@ def train(
         def callback(b: TrialBatch) -> None:
             report(b.done, b.total)
 
+    step = _checkpoint_every(checkpoint, checkpoint_every)
+    if resume is not None:
+        _check_resume(resume, cfg)
     hook = None if callback is None else _batch_callback(callback, cfg)
-    t0 = time.perf_counter()
-    out = _core.train(cfg.to_core_json(), hook, every)
-    wall = time.perf_counter() - t0
-    return TrainResult(
-        config=cfg,
-        payoff=out["payoff"],
-        outcome=out["outcome"],
-        steps=out["steps"],
-        updates=out["updates"],
-        temperature=out["temperature"],
-        agent=Agent._wrap(out["agent"]),
-        wall_time=wall,
-        diverged_at=out["diverged_at"],
-        completed=out["completed"],
-        stopped_by=_STOPPED_BY[out["stopped_by"]],
-    )
+    return _Run(cfg, hook, every, resume).go(checkpoint, step)
+
+
+def _checkpoint_every(checkpoint: Checkpoint | None, n: int | None) -> int | None:
+    if n is None:
+        if checkpoint is not None:
+            raise ValueError("checkpoint_every: give it with checkpoint= (trials between two)")
+        return None
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise ValueError(f"checkpoint_every = {n!r}: must be an integer >= 1")
+    if checkpoint is None:
+        raise ValueError("checkpoint: give the function to call every checkpoint_every trials")
+    return n
+
+
+def _check_resume(resume: TrainResult, cfg: TrainConfig) -> None:
+    """Refuses a `resume` that is not a run of `cfg` at a trial boundary it can go on from."""
+    if not isinstance(resume, TrainResult):
+        raise TypeError(f"resume: expected a TrainResult, got {type(resume).__name__}")
+    same = resume.config.model_copy(update={"trials": cfg.trials})
+    if same != cfg:
+        old, new = same.model_dump(mode="json"), cfg.model_dump(mode="json")
+        key = next(k for k in new if old[k] != new[k])
+        raise ValueError(
+            f"resume: a run of another config ({key}: {old[key]!r}, asked {new[key]!r}); only "
+            "trials may change"
+        )
+    if resume.diverged_at is not None:
+        raise ValueError(f"resume: the run diverged at trial {resume.diverged_at}; it cannot go on")
+    if resume.trials > cfg.trials:
+        raise ValueError(f"resume: holds {resume.trials} trials, more than trials = {cfg.trials}")
+    if resume.agent.updates != resume.total_updates:
+        raise ValueError(
+            f"resume: its agent has {resume.agent.updates} updates, its log "
+            f"{resume.total_updates}: not the agent of this log"
+        )
+
+
+class _Run:
+    """One call of `train`: the core's run, in chunks between checkpoints, continuing from
+    `resume` if given; the trials done so far are one list of the core's outputs."""
+
+    def __init__(
+        self,
+        cfg: TrainConfig,
+        hook: Callable[[_core._TrialBatch], bool] | None,
+        every: int,
+        resume: TrainResult | None,
+    ) -> None:
+        self.cfg, self.hook, self.every = cfg, hook, every
+        self.resume = resume
+        self.json = cfg.to_core_json()
+        self.t0 = time.perf_counter()
+        self.parts: list[_core._TrainOutput] = []
+
+    @property
+    def done(self) -> int:
+        base = 0 if self.resume is None else self.resume.trials
+        return base + sum(len(p["payoff"]) for p in self.parts)
+
+    def _agent(self) -> _core.Agent | None:
+        if self.parts:
+            return self.parts[-1]["agent"]
+        return None if self.resume is None else self.resume.agent._core
+
+    def go(self, checkpoint: Checkpoint | None, step: int | None) -> TrainResult:
+        stopped: str | None = None
+        try:
+            while self.done < self.cfg.trials:
+                start = self.done
+                end = (
+                    self.cfg.trials
+                    if step is None
+                    else min(self.cfg.trials, (start // step + 1) * step)
+                )
+                agent = self._agent()
+                if agent is None and end < self.cfg.trials:
+                    agent = Agent.from_config(self.cfg)._core
+                if agent is None:
+                    out = _core.train(self.json, self.hook, self.every)
+                else:
+                    out = _core.train(self.json, self.hook, self.every, agent, start, end)
+                self.parts = [*self.parts, out]  # one assignment: a Ctrl-C leaves it whole
+                if not out["completed"] or out["diverged_at"] is not None:
+                    stopped = out["stopped_by"]
+                    break
+                if checkpoint is not None and end < self.cfg.trials:
+                    checkpoint(self.result(None))
+        except KeyboardInterrupt:
+            stopped = "interrupt"
+        return self.result(stopped)
+
+    def result(self, stopped: str | None) -> TrainResult:
+        """The run so far (`stopped`: why it ended early, None if it goes on or completed)."""
+        parts: list[Mapping[str, np.ndarray]] = [_EMPTY_LOG]
+        if self.resume is not None:
+            parts.append({k: getattr(self.resume, k) for k in _EMPTY_LOG})
+        parts += [{k: p[k] for k in _EMPTY_LOG} for p in self.parts]
+        agent = self._agent()
+        if agent is None:  # nothing ran: a Ctrl-C before the first trial, or resumed at its end
+            agent = Agent.from_config(self.cfg)._core
+        elif not self.parts:
+            agent = copy.copy(agent)  # the result never shares `resume`'s agent
+        diverged = self.parts[-1]["diverged_at"] if self.parts else None
+        # a diverged run is complete (it ran to its end), as it has always been
+        completed = diverged is not None or (stopped is None and self.done == self.cfg.trials)
+        previous = 0.0 if self.resume is None else self.resume.wall_time
+        return TrainResult(
+            config=self.cfg,
+            **{k: np.concatenate([p[k] for p in parts]) for k in _EMPTY_LOG},
+            agent=Agent._wrap(agent),
+            wall_time=previous + time.perf_counter() - self.t0,
+            diverged_at=diverged,
+            completed=completed,
+            stopped_by=None if completed else _STOPPED_BY[stopped],
+        )
+
+
+_EMPTY_LOG: dict[str, np.ndarray] = {
+    "payoff": np.zeros(0, np.float64),
+    "outcome": np.zeros(0, np.uint8),
+    "steps": np.zeros(0, np.uint32),
+    "updates": np.zeros(0, np.uint32),
+    "temperature": np.zeros(0, np.float64),
+}
+"""The per-trial arrays of a run (the core's output, `TrainResult`'s fields), with none yet."""
 
 
 def _config(config: TrainConfig | Mapping[str, object] | None) -> TrainConfig:

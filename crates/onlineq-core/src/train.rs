@@ -349,11 +349,45 @@ pub fn train(
     every: u64,
 ) -> Result<TrainResult> {
     cfg.validate()?;
-    let mut agent = Agent::new(cfg.agent_config(), cfg.seed)?;
+    let agent = Agent::new(cfg.agent_config(), cfg.seed)?;
+    train_from(cfg, agent, 0..cfg.trials, on_batch, every)
+}
+
+/// Continues a training run: trials `trials` (`start..end`, `end <= cfg.trials`) of the run of
+/// `cfg`, from `agent` as it was after trial `start − 1` (weights, exploration stream, update
+/// count: an agent of a run stopped, or checkpointed, at that trial boundary).
+///
+/// Between two trials a run carries nothing but its agent: trial `k` is room `k` of the run's
+/// room sequence (random access, [`RoomSequence::set_next_index`]) at the schedule's value of
+/// trial `k`, and every learner starts a trial afresh (traces, replay buffers and momentum are
+/// reset by `begin`/`end`). So `train_from(cfg, a, k..n)` after a run stopped at `k` yields the
+/// trials and the agent of an uninterrupted run of `n` trials, bit for bit.
+///
+/// The log holds the new trials only (`log[i]` is trial `start + i`; `on_batch`'s ranges index
+/// it), batches end at trials that are multiples of `every` (counted from trial 0), and
+/// `completed` means trial `end − 1` was reached. `train(cfg, ..)` is
+/// `train_from(cfg, Agent::new(..), 0..cfg.trials, ..)`.
+///
+/// # Errors
+/// An agent of another configuration than `cfg`'s learner, or trials outside `0..=cfg.trials`.
+///
+/// # References
+/// §5.3 (a run of trials in fresh rooms), §5.2 (the schedule).
+pub fn train_from(
+    cfg: &TrainConfig,
+    mut agent: Agent,
+    trials: Range<u64>,
+    on_batch: &mut dyn FnMut(&TrialLog, Range<usize>) -> bool,
+    every: u64,
+) -> Result<TrainResult> {
+    cfg.validate()?;
+    check_resume(cfg, &agent, &trials)?;
+    let start = trials.start;
     let mut rooms = RoomSequence::new(cfg.seed);
+    rooms.set_next_index(start);
     let mut world = World::new(cfg.world.clone(), rooms.next(&cfg.world)?)?;
     let mut obs = vec![0.0; cfg.world.n_inputs()];
-    let cap = usize::try_from(cfg.trials)
+    let cap = usize::try_from(trials.end - start)
         .unwrap_or(usize::MAX)
         .min(1 << 26);
     let mut log = TrialLog::with_capacity(cap);
@@ -361,8 +395,8 @@ pub fn train(
     let mut diverged_at = None;
     let mut completed = true;
     let mut seen = 0;
-    for trial in 0..cfg.trials {
-        if trial > 0 {
+    for trial in trials.clone() {
+        if trial > start {
             world.reset(rooms.next(&cfg.world)?);
         }
         run_logged_trial(cfg, trial, &mut agent, &mut world, &mut obs, &mut log)?;
@@ -374,7 +408,7 @@ pub fn train(
             let go_on = on_batch(&log, seen..log.len());
             seen = log.len();
             if !go_on {
-                completed = trial + 1 == cfg.trials;
+                completed = trial + 1 == trials.end;
                 break;
             }
         }
@@ -388,6 +422,33 @@ pub fn train(
         diverged_at,
         completed,
     })
+}
+
+/// Checks that `agent` is a learner of `cfg` and `trials` a part of its run.
+fn check_resume(cfg: &TrainConfig, agent: &Agent, trials: &Range<u64>) -> Result<()> {
+    if *agent.config() != cfg.agent_config() {
+        return Err(Error::argument(
+            "agent",
+            "another configuration",
+            "must be a learner of this run's config (rule, mode, eta, lam, shape, ...)",
+        ));
+    }
+    if agent.in_trial() {
+        return Err(Error::argument(
+            "agent",
+            "in a trial",
+            "must be at a trial boundary (between end and begin)",
+        ));
+    }
+    if trials.start >= trials.end || trials.end > cfg.trials {
+        let expected = format!("must be start < end <= trials ({})", cfg.trials);
+        return Err(Error::argument(
+            "trials",
+            format!("{}..{}", trials.start, trials.end),
+            &expected,
+        ));
+    }
+    Ok(())
 }
 
 /// Runs trial `trial` of a training run (its policy from the schedule) and appends it to `log`.

@@ -46,14 +46,16 @@ fn check_interval(every: u64) -> u64 {
         .unwrap_or(1)
 }
 
-/// Trials `range` of `log` as the dict the callback receives.
+/// Trials `range` of `log` as the dict the callback receives; `log[0]` is trial `first` of the
+/// run (0, or where a continued run starts).
 fn batch<'py>(
     py: Python<'py>,
     log: &TrialLog,
     range: Range<usize>,
+    first: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("start", range.start)?;
+    d.set_item("start", first + range.start as u64)?;
     d.set_item(
         "payoff",
         PyArray1::from_slice(py, &log.payoff[range.clone()]),
@@ -80,8 +82,9 @@ fn deliver(
     callback: &Py<PyAny>,
     log: &TrialLog,
     range: Range<usize>,
+    first: u64,
 ) -> PyResult<bool> {
-    let r = callback.call1(py, (batch(py, log, range)?,))?;
+    let r = callback.call1(py, (batch(py, log, range, first)?,))?;
     let r = r.bind(py);
     Ok(r.is_none() || r.is_truthy()?)
 }
@@ -94,21 +97,38 @@ fn deliver(
 /// the callback, stops it too (`"interrupt"`): either way the partial result is returned, with
 /// `completed = False`. Any other exception of the callback stops the run and propagates.
 /// Returns a dict of per-trial arrays plus `agent`, `diverged_at`, `completed`, `stopped_by`.
+///
+/// With `agent` (a learner at a trial boundary, e.g. a stopped run's) the run continues from it:
+/// trials `start..end` (`end` defaults to the config's `trials`) of the run, as the core's
+/// `train_from`; the arrays hold those trials, the batches' `start` counts from trial 0, and the
+/// agent passed is not changed (the run continues from a copy).
 #[pyfunction]
-#[pyo3(signature = (config_json, callback = None, every = 1000))]
+#[pyo3(signature = (config_json, callback = None, every = 1000, agent = None, start = 0, end = None))]
 pub fn train<'py>(
     py: Python<'py>,
     config_json: &str,
     callback: Option<Py<PyAny>>,
     every: u64,
+    agent: Option<PyRef<'_, Agent>>,
+    start: u64,
+    end: Option<u64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let cfg: TrainConfig = parse_json("train config", config_json)?;
     if every == 0 {
         return Err(to_py(Error::argument("every", 0, "must be >= 1")));
     }
+    if agent.is_none() && (start != 0 || end.is_some()) {
+        return Err(to_py(Error::argument(
+            "start, end",
+            format!("{start}, {end:?}"),
+            "apply with agent= (a run continued from its agent)",
+        )));
+    }
+    let learner = agent.map(|a| a.inner.clone());
+    let end = end.unwrap_or(cfg.trials);
     // NumPy's API is loaded now, not first inside a run, where a pending Ctrl-C would fail it.
     PyArray1::<f64>::zeros(py, 0, false);
-    let total = usize::try_from(cfg.trials).unwrap_or(usize::MAX);
+    let total = end;
     let mut stop: Option<Stop> = None;
     let mut delivered = 0usize;
     let result = py.detach(|| {
@@ -118,11 +138,12 @@ pub fn train<'py>(
                     stop = Some(Stop::of(py, e));
                     return false;
                 }
-                let due = new.end as u64 % every == 0 || new.end == total;
+                let done = start + new.end as u64;
+                let due = done % every == 0 || done == total;
                 let Some(f) = callback.as_ref().filter(|_| due) else {
                     return true;
                 };
-                let answer = deliver(py, f, log, delivered..new.end);
+                let answer = deliver(py, f, log, delivered..new.end, start);
                 delivered = new.end;
                 match answer {
                     Ok(true) => true,
@@ -137,7 +158,11 @@ pub fn train<'py>(
                 }
             })
         };
-        guard(|| t::train(&cfg, &mut on_batch, check_interval(every)))
+        let interval = check_interval(every);
+        guard(|| match learner {
+            None => t::train(&cfg, &mut on_batch, interval),
+            Some(a) => t::train_from(&cfg, a, start..end, &mut on_batch, interval),
+        })
     });
     if let Some(Stop::Error(e)) = stop.take_if(|s| matches!(s, Stop::Error(_))) {
         return Err(e);
@@ -145,7 +170,7 @@ pub fn train<'py>(
     let r = result?;
     if let Some(f) = callback.as_ref().filter(|_| delivered < r.log.len()) {
         // the rest (after a divergence or an interrupt): the batches cover the whole log
-        if let Err(e) = deliver(py, f, &r.log, delivered..r.log.len()) {
+        if let Err(e) = deliver(py, f, &r.log, delivered..r.log.len(), start) {
             match Stop::of(py, e) {
                 Stop::Error(e) => return Err(e),
                 s => stop = stop.or(Some(s)),
