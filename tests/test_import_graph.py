@@ -47,9 +47,10 @@ LAYERS: dict[str, int] = {
 """Layer of each module (the longest matching prefix decides): 0 config, 1 core, 2 training,
 3 store (the sweep, the store, running runs), 4 experiments, 5 report, 6 CLI."""
 
-ALLOWED_UPWARD = {("onlineq.experiments", "onlineq.report")}
-"""The one upward edge: ``onlineq.experiments.reproduce``, a lazy forward (PEP 562
-``__getattr__``) to `onlineq.report.reproduce`, kept for the historical public name."""
+ALLOWED_UPWARD = {("onlineq.experiments", "onlineq.report"), ("onlineq", "onlineq.results")}
+"""The upward edges, each a lazy forward (PEP 562 ``__getattr__``): ``onlineq.experiments.
+reproduce`` to `onlineq.report.reproduce`, kept for the historical public name, and
+``onlineq.results`` after ``import onlineq`` (issue 14)."""
 
 
 def _module(path: Path) -> str:

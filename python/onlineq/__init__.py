@@ -5,7 +5,8 @@ front: typed configs and named worlds, `train` (with a callback that can stop it
 (also in any Gymnasium env), `trajectory`, the run summary (`RunSummary`), the trial `Outcome`
 codes, the failure `anatomy`, the continuing world (`onlineq.continuing`), the step-level `Agent`
 (`act`/`predict` without learning), Gymnasium environments (registered by ``import onlineq``),
-plots, experiments and the CLI. See docs/api.md.
+a store's results in pandas (`onlineq.results`, imported on first use), plots, experiments and
+the CLI. See docs/api.md.
 
 >>> import onlineq
 >>> res = onlineq.train(onlineq.TrainConfig(trials=20, seed=1))
@@ -76,11 +77,22 @@ __all__ = [
     "anatomy",
     "continuing",
     "evaluate",
+    "results",
     "format_anatomy",
     "train",
     "trajectory",
     "world_from",
 ]
+
+
+def __getattr__(name: str) -> object:
+    """``onlineq.results`` after ``import onlineq`` (imported on first use: it loads pandas and
+    the store)."""
+    if name == "results":
+        import importlib
+
+        return importlib.import_module(".results", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def _register_envs() -> None:

@@ -22,7 +22,7 @@ import contextlib
 import json
 import os
 import zipfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any, TypedDict, get_args
 
@@ -33,10 +33,13 @@ from .atomic import atomic_write
 from .config import MAX_PARAMS
 from .safe_read import loads_json, open_regular
 
-__all__ = ["AGENT_FORMAT", "RULES", "Agent", "AgentConfigDict"]
+__all__ = ["AGENT_FORMAT", "AGENT_FORMATS_READ", "RULES", "Agent", "AgentConfigDict", "read_run"]
 
-AGENT_FORMAT = 1
-"""Version of the agent file format (an .npz of plain arrays: no pickle, no code on load)."""
+AGENT_FORMAT = 2
+"""Version of the agent file format written (an .npz of plain arrays: no pickle, no code on
+load). Format 2 adds the optional ``run`` record (`read_run`); format 1 files have none."""
+AGENT_FORMATS_READ = (1, 2)
+"""The agent file formats `Agent.load` reads."""
 
 RULES: tuple[str, ...] = get_args(config.Rule)
 MODES: tuple[str, ...] = get_args(config.Mode)
@@ -366,8 +369,16 @@ class Agent:
         self._core.end(float(reward), boot, t, e)
 
     # --- files ---------------------------------------------------------------------------------
-    def save(self, path: str | os.PathLike[str]) -> Path:
-        """Writes weights + config (+ exploration state) to an .npz file, atomically."""
+    def save(
+        self, path: str | os.PathLike[str], *, run: Mapping[str, object] | None = None
+    ) -> Path:
+        """Writes weights + config + exploration state + update count to an .npz file,
+        atomically: all a learner carries from one trial to the next.
+
+        `run` (optional, JSON values) records the training run the agent is part of, e.g.
+        ``{"trials": 1200, "config": train_config.model_dump(mode="json")}`` (what `onlineq
+        train` writes, so a run can be continued from its agent file); `read_run` reads it.
+        """
         path = Path(path)
         meta = {
             "format": AGENT_FORMAT,
@@ -375,6 +386,7 @@ class Agent:
             "config": self.config,
             "rng": json.loads(self._core.rng_json()),
             "updates": self.updates,
+            "run": None if run is None else dict(run),
         }
         params = self._core.params()
 
@@ -394,14 +406,7 @@ class Agent:
         """
         try:
             with _npz(path) as npz:
-                meta = npz.meta()
-                if not isinstance(meta, dict) or meta.get("kind") != "onlineq-agent":
-                    raise _NotAnAgentError(f"{path}: not an onlineq agent file")
-                if meta.get("format") != AGENT_FORMAT:
-                    raise _NotAnAgentError(
-                        f"{path}: agent file format {str(meta.get('format'))[:20]}, this onlineq "
-                        f"reads {AGENT_FORMAT}"
-                    )
+                meta = _meta(path, npz)
                 core = _core.Agent(json.dumps(meta["config"]), 0)  # validates the config
                 params = npz.params(len(core.params()))
             core.set_params(params)  # checks the length against the architecture
@@ -409,7 +414,9 @@ class Agent:
             core.set_updates(int(meta.get("updates", 0)))
         except _NotAnAgentError:
             raise
-        except (zipfile.BadZipFile, KeyError, TypeError, ValueError, OSError, EOFError) as e:
+        except zipfile.BadZipFile:
+            raise ValueError(f"{path}: {_what_is(path)}, not an onlineq agent file") from None
+        except (KeyError, TypeError, ValueError, OSError, EOFError) as e:
             raise ValueError(f"{path}: not a readable onlineq agent file ({e})") from e
         return cls._wrap(core)
 
@@ -421,6 +428,68 @@ class Agent:
             f"architecture={c['architecture']!r}, output={c['output']!r}, bias={c['bias']}, "
             f"updates={self.updates})"
         )
+
+
+def read_run(path: str | os.PathLike[str]) -> dict[str, Any] | None:
+    """The ``run`` record an agent file was saved with (`Agent.save`'s `run`), or None (none
+    given, or a format 1 file). Raises `ValueError` like `Agent.load` for a file that is not an
+    agent file."""
+    try:
+        with _npz(path) as npz:
+            run = _meta(path, npz).get("run")
+    except _NotAnAgentError:
+        raise
+    except zipfile.BadZipFile:
+        raise ValueError(f"{path}: {_what_is(path)}, not an onlineq agent file") from None
+    except (KeyError, TypeError, ValueError, OSError, EOFError) as e:
+        raise ValueError(f"{path}: not a readable onlineq agent file ({e})") from e
+    if run is not None and not isinstance(run, dict):
+        raise ValueError(f"{path}: its run record is not a JSON object")
+    return run
+
+
+def _meta(path: str | os.PathLike[str], npz: _Members) -> dict[str, Any]:
+    """The metadata of an agent file of a format this onlineq reads."""
+    meta = npz.meta()
+    if not isinstance(meta, dict) or meta.get("kind") != "onlineq-agent":
+        raise _NotAnAgentError(f"{path}: not an onlineq agent file")
+    if meta.get("format") not in AGENT_FORMATS_READ or isinstance(meta.get("format"), bool):
+        raise _NotAnAgentError(
+            f"{path}: agent file format {str(meta.get('format'))[:20]}, this onlineq reads "
+            f"{' and '.join(map(str, AGENT_FORMATS_READ))}"
+        )
+    return meta
+
+
+_MAGIC: tuple[tuple[bytes, str], ...] = (
+    (b"\x93NUMPY", "a NumPy .npy array"),
+    (b"PAR1", "a Parquet file"),
+    (b"\x80", "pickled data"),
+    (b"\x89PNG", "a PNG image"),
+    (b"\x1f\x8b", "a gzip file"),
+)
+"""Leading bytes of files mistaken for an agent file, and what each is."""
+
+
+def _what_is(path: str | os.PathLike[str]) -> str:
+    """What a file that is not a zip archive holds, for the message (``a text file``)."""
+    try:
+        with open_regular(path, 8 * MAX_PARAMS + 2 * MAX_META_BYTES, follow=True) as fd:
+            head = os.pread(fd, 512, 0)
+    except OSError:
+        return "an unreadable file"
+    if not head:
+        return "an empty file"
+    for magic, what in _MAGIC:
+        if head.startswith(magic):
+            return what
+    try:
+        text = head.decode("utf-8")
+    except UnicodeDecodeError:
+        return "binary data of an unknown kind"
+    if not all(c.isprintable() or c in "\n\r\t" for c in text):
+        return "binary data of an unknown kind"
+    return "a JSON file" if text.lstrip()[:1] in ("{", "[") else "a text file"
 
 
 def _named(field: str, value: object, allowed: tuple[str, ...]) -> str:

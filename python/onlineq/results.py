@@ -1,9 +1,18 @@
 """Loading a results store into pandas: `load(dir)` and, on request, the per-trial logs.
 
->>> import onlineq.results
+>>> import onlineq
 >>> df = onlineq.results.load("out/reproduce/store")                    # doctest: +SKIP
 >>> df, logs = onlineq.results.load("out/reproduce/store", logs=True)   # doctest: +SKIP
 >>> logs["online-mcql-eta2-lam0.25-s0"].payoff.rolling(500).mean()      # doctest: +SKIP
+
+Every run's log in one frame, joined with its summary on ``run_id``:
+
+>>> files = onlineq.results.log_files("out/reproduce/store")           # doctest: +SKIP
+>>> trials = pd.read_parquet(files)                # or pl.read_parquet(files)  # doctest: +SKIP
+>>> trials.merge(df, on="run_id")                                      # doctest: +SKIP
+
+`logs(dir)` gives that frame for a store of either format (a format 1 store's logs lack the
+``run_id`` and ``trial`` columns on disk; `logs` adds them).
 
 Every file is verified against the checksums in its run's summary before use. A run that is not
 complete (missing, partial or corrupt) is never silently used: it keeps its row, with its
@@ -15,12 +24,13 @@ from __future__ import annotations
 import os
 from typing import Any, Literal, overload
 
+import numpy as np
 import pandas as pd
 
-from onlineq.experiments.store import RunCheck, Store, StoreError
+from onlineq.experiments.store import LOG, LOG_COLUMNS, OUTCOME_LABELS, RunCheck, Store, StoreError
 from onlineq.summary import RunSummary
 
-__all__ = ["load"]
+__all__ = ["load", "log_files", "logs"]
 
 _SUMMARY_COLUMNS: tuple[str, ...] = (*RunSummary.model_fields, "attempt")
 """The summary columns: the fields of `RunSummary` (the one definition of a run's measures), then
@@ -59,7 +69,8 @@ def load(
     (``rule``, ``mode``, ``eta``, ``lam``, ``gamma``, ..., ``world.max_steps``, ...).
 
     With ``logs=True`` returns ``(summaries, logs)``, where `logs` maps each complete run's id to
-    its per-trial DataFrame (columns payoff, outcome, steps, updates, temperature; index = trial).
+    its per-trial DataFrame (columns payoff, outcome (`onlineq.Outcome` codes), steps, updates,
+    temperature; index = trial).
 
     Raises `onlineq.experiments.store.NotAStoreError` if `store_dir` is not a store (or its
     manifest is damaged), `StoreVersionError` if it was written in an incompatible format, and
@@ -75,7 +86,7 @@ def load(
         chk = st.check(spec.run_id, refresh=True)
         if chk.state == "complete" and logs:
             try:
-                per_run[spec.run_id] = pd.DataFrame(st.log(spec.run_id))
+                per_run[spec.run_id] = _frame(st.log(spec.run_id))
             except StoreError as e:  # changed since it was checked
                 chk = RunCheck(spec.run_id, "corrupt", str(e))
         row: dict[str, Any] = {
@@ -97,3 +108,46 @@ def load(
     df.attrs["incomplete"] = incomplete
     df.attrs["store"] = str(st.path)
     return (df, per_run) if logs else df
+
+
+def _frame(log: dict[str, Any]) -> pd.DataFrame:
+    df = pd.DataFrame(log)
+    df.index.name = "trial"
+    return df
+
+
+def log_files(store_dir: str | os.PathLike[str]) -> list[str]:
+    """The log files (``runs/<run_id>/log.parquet``) of a store's complete runs, in run order,
+    each verified against its summary's checksum: ``pd.read_parquet(log_files(store))`` (or
+    ``pl.read_parquet``) reads them in one call. In a format 2 store each log carries its
+    ``run_id`` and ``trial``; for a format 1 store use `logs`."""
+    st = Store.open(store_dir)
+    return [str(st.run_dir(r.run_id) / LOG) for r in st.complete()]
+
+
+def logs(store_dir: str | os.PathLike[str]) -> pd.DataFrame:
+    """Every complete run's per-trial log in one DataFrame, in run order: ``run_id`` and
+    ``trial`` (categorical and int64), then payoff, ``outcome`` (a categorical of the
+    `onlineq.Outcome` labels: goal, crash, timeout), steps, updates, temperature. The same frame
+    for a store of format 1 or 2; each log verified against its checksum (`StoreError` if one
+    changed since)."""
+    st = Store.open(store_dir)
+    ids = [r.run_id for r in st.complete()]
+    parts = {run_id: st.log(run_id) for run_id in ids}
+    sizes = [len(log["payoff"]) for log in parts.values()]
+    columns = {
+        k: np.concatenate([log[k] for log in parts.values()]) if parts else np.zeros(0, t)
+        for k, t in LOG_COLUMNS.items()
+    }
+    run_codes = np.repeat(np.arange(len(ids)), sizes)
+    trial = np.concatenate([np.arange(n, dtype=np.int64) for n in sizes]) if sizes else []
+    return pd.DataFrame(
+        {
+            "run_id": pd.Categorical.from_codes(run_codes, categories=ids),
+            "trial": np.asarray(trial, dtype=np.int64),
+            **columns,
+            "outcome": pd.Categorical.from_codes(
+                columns["outcome"].astype(np.int64), categories=list(OUTCOME_LABELS)
+            ),
+        }
+    )

@@ -29,6 +29,7 @@ from .store import (
     AGENT,
     LOG,
     check_run,
+    log_version,
     package_version,
     run_dir,
     run_lock,
@@ -118,6 +119,7 @@ def _run_one(store_dir: Path, spec: RunSpec, fn: TrainFn) -> dict[str, Any]:
     own_dir(store_dir, RUNS, create=True)
     remove_entry(d)
     d.mkdir()
+    version = log_version(store_dir)
     result = fn(spec.config)
     summary = summarise(result, spec)
     write_log(
@@ -129,6 +131,8 @@ def _run_one(store_dir: Path, spec: RunSpec, fn: TrainFn) -> dict[str, Any]:
             "updates": result.updates,
             "temperature": result.temperature,
         },
+        run_id=spec.run_id,
+        version=version,
     )
     result.agent.save(d / AGENT)  # atomic itself (`onlineq.atomic`)
     summary["files"] = {LOG: sha256_file(d / LOG), AGENT: sha256_file(d / AGENT)}

@@ -4,7 +4,8 @@ Layout::
 
     <store>/manifest.json          sweep config, package version, store format, the run list
     <store>/sessions/<stamp>.json  one record per invocation of the sweep (backend, wall time)
-    <store>/runs/<run_id>/log.parquet   per-trial log: payoff, outcome, steps, updates, temperature
+    <store>/runs/<run_id>/log.parquet   per-trial log: run_id, trial, payoff, outcome, steps,
+                                        updates, temperature (format 1: no run_id, trial)
     <store>/runs/<run_id>/agent.npz     the trained agent (`onlineq.Agent.save`)
     <store>/runs/<run_id>/summary.json  totals + SHA-256 of the two files above; written LAST
     <store>/locks/<run_id>.lock         held while a run is written (see `run_lock`)
@@ -29,11 +30,18 @@ Guarantees:
   wrong kind is refused with a one-line `StoreError` naming the entry.
 - Run ids are plain names (`runfiles.run_dir`); a manifest listing an unsafe or a repeated id is
   refused.
+
+Store formats: 2 (written now) and 1 (before issue 14) differ only in the per-trial logs
+(`runfiles.LOG_VERSION`): format 2 logs carry ``run_id`` and ``trial`` and a labelled
+``outcome``. A format 1 store is read, reported and resumed as it is, never migrated: the runs
+a resume adds are written in format 1 too, so every log of a store has one layout.
+Every log of a store is ``<store>/runs/*/log.parquet`` (`LOG_GLOB`).
 """
 
 from __future__ import annotations
 
 import contextlib
+import functools
 import json
 import os
 import re
@@ -72,12 +80,15 @@ from .layout import (
 from .locks import LockBusyError, file_lock
 from .runfiles import (
     LOG_COLUMNS,
+    LOG_VERSION,
+    OUTCOME_LABELS,
     SUMMARY_DIGEST,
     RunCheck,
     RunState,
     check_run,
     diff,
     json_bytes,
+    log_table,
     parse_log,
     read_log,
     run_dir,
@@ -89,8 +100,12 @@ __all__ = [
     "AGENT",
     "LOG",
     "LOG_COLUMNS",
+    "LOG_GLOB",
+    "LOG_VERSION",
+    "OUTCOME_LABELS",
     "STORE_FORMAT",
     "STORE_VERSION",
+    "STORE_VERSIONS_READ",
     "SUMMARY",
     "SUMMARY_DIGEST",
     "LayoutError",
@@ -105,6 +120,8 @@ __all__ = [
     "atomic_write",
     "atomic_write_bytes",
     "check_run",
+    "log_table",
+    "log_version",
     "package_version",
     "read_log",
     "run_dir",
@@ -116,8 +133,14 @@ __all__ = [
 
 STORE_FORMAT = "onlineq-results-store"
 """The `format` field of every manifest."""
-STORE_VERSION = 1
-"""Version of the store layout; a store of another version is refused."""
+STORE_VERSION = 2
+"""Version of the store layout written (see the module docstring)."""
+STORE_VERSIONS_READ = (1, 2)
+"""The store versions read and resumed; a store of another version is refused."""
+LOG_GLOB = f"{RUNS}/*/{LOG}"
+"""Every run's log, relative to the store (``pl.read_parquet(f"{store}/{LOG_GLOB}")``): the
+logs of runs not (yet) complete too; join on ``run_id`` with `onlineq.results.load`'s complete
+runs, or take `onlineq.results.log_files`."""
 _CREATION_LEFTOVER = re.compile(rf"\.{re.escape(MANIFEST)}\..*\.tmp")
 """The temporary manifest of a creation killed before its rename (`atomic_write`'s name)."""
 
@@ -140,6 +163,23 @@ def package_version() -> str:
 def sha256_file(path: Path) -> str:
     """Hex SHA-256 of a run file (a regular file, never through a link, under the size cap)."""
     return _sha256(path, max(MAX_LOG_BYTES, MAX_AGENT_BYTES))
+
+
+@functools.lru_cache(maxsize=16)
+def _log_version(path: str, inode: int, mtime_ns: int) -> int:
+    return Store.open(path).log_version
+
+
+def log_version(store_dir: str | os.PathLike[str]) -> int:
+    """The layout of the per-trial logs a run of the store at `store_dir` is written in (its
+    format's: a format 1 store gets format 1 logs). Read once per store and process (a worker
+    writing many runs of one store parses its manifest once)."""
+    path = os.path.abspath(store_dir)
+    try:
+        st = os.lstat(os.path.join(path, MANIFEST))
+    except FileNotFoundError:
+        raise NotAStoreError(f"{path}: not an onlineq results store (no {MANIFEST})") from None
+    return _log_version(path, st.st_ino, st.st_mtime_ns)
 
 
 def run_lock(
@@ -215,12 +255,13 @@ class Store:
         if not isinstance(manifest, dict) or manifest.get("format") != STORE_FORMAT:
             raise NotAStoreError(f"{mpath}: not an onlineq results store manifest")
         version = manifest.get("format_version")
-        if version != STORE_VERSION:
+        if version not in STORE_VERSIONS_READ or isinstance(version, bool):
             raise StoreVersionError(
                 f"{path}: store format version {_short(version)} (written by onlineq "
                 f"{_short(manifest.get('onlineq_version', '?'), quote=False)}) is incompatible "
-                f"with this onlineq {package_version()}, which reads store format version "
-                f"{STORE_VERSION}; re-run the sweep into a new directory"
+                f"with this onlineq {package_version()}, which reads store format versions "
+                f"{' and '.join(map(str, STORE_VERSIONS_READ))}; re-run the sweep into a new "
+                "directory"
             )
         return manifest
 
@@ -358,6 +399,11 @@ class Store:
         return type(self)(self.path, manifest)
 
     # -- runs ----------------------------------------------------------------------------------
+
+    @property
+    def log_version(self) -> int:
+        """Layout of this store's per-trial logs (`runfiles.LOG_VERSION`): its format's."""
+        return 1 if self.manifest["format_version"] == 1 else LOG_VERSION
 
     def spec(self, run_id: str) -> RunSpec:
         """The `RunSpec` of a run id of this store."""

@@ -27,6 +27,7 @@ from pydantic import ValidationError
 
 from onlineq.atomic import atomic_write, atomic_write_bytes
 from onlineq.config import TrainConfig
+from onlineq.outcome import Outcome
 from onlineq.safe_read import FileReadError, kind, loads_json, read_bytes, sha256
 
 from .errors import StoreError
@@ -38,12 +39,15 @@ if TYPE_CHECKING:
 
 __all__ = [
     "LOG_COLUMNS",
+    "LOG_VERSION",
+    "OUTCOME_LABELS",
     "SUMMARY_DIGEST",
     "RunCheck",
     "RunState",
     "check_run",
     "diff",
     "json_bytes",
+    "log_table",
     "parse_log",
     "read_log",
     "run_dir",
@@ -60,7 +64,15 @@ LOG_COLUMNS: dict[str, Any] = {
     "updates": np.uint32,
     "temperature": np.float64,
 }
-"""Columns of a run's per-trial log and their dtypes."""
+"""The numeric columns of a run's per-trial log and their dtypes (as `parse_log` returns them:
+``outcome`` as `onlineq.Outcome` codes)."""
+LOG_VERSION = 2
+"""Layout of the per-trial logs written: 2 (store format 2) adds ``run_id`` (the run's id, a
+dictionary column) and ``trial`` (int64, from 0) in front, and writes ``outcome`` as a labelled
+dictionary column (``goal``, ``crash``, ``timeout``: a pandas categorical); 1 (store format 1)
+has the `LOG_COLUMNS` alone, ``outcome`` as uint8 codes. `parse_log` reads both."""
+OUTCOME_LABELS: tuple[str, ...] = tuple(o.label for o in sorted(Outcome))
+"""The dictionary of the ``outcome`` column: `onlineq.Outcome` labels, indexed by code."""
 FILES = ((LOG, MAX_LOG_BYTES), (AGENT, MAX_AGENT_BYTES))
 """The files a summary lists, with the size cap each is read under."""
 
@@ -96,18 +108,73 @@ def run_dir(store_dir: str | os.PathLike[str], run_id: Any) -> Path:
     return Path(os.path.abspath(store_dir)) / RUNS / run_id
 
 
-def write_log(path: Path, arrays: dict[str, np.ndarray]) -> None:
-    """Writes a per-trial log (the `LOG_COLUMNS`) to Parquet, atomically."""
+def log_table(
+    arrays: dict[str, np.ndarray],
+    run_id: str | None = None,
+    first_trial: int = 0,
+    version: int = LOG_VERSION,
+) -> pa.Table:
+    """A per-trial log as an Arrow table of layout `version` (`LOG_VERSION`): the `LOG_COLUMNS`
+    of `arrays`, and in layout 2 ``run_id`` and ``trial`` (`first_trial`, `first_trial` + 1,
+    ...) in front and ``outcome`` labelled."""
     cols = {k: pa.array(np.ascontiguousarray(arrays[k], dtype=t)) for k, t in LOG_COLUMNS.items()}
-    table = pa.table(cols)
+    if version == 1:
+        return pa.table(cols)
+    if version != LOG_VERSION or run_id is None:
+        raise ValueError(
+            f"log layout {version} with run_id {run_id!r}: expected 1, or 2 with a run id"
+        )
+    n = len(cols["payoff"])
+    codes = cols["outcome"].to_numpy(zero_copy_only=False)
+    if n and int(codes.max()) >= len(OUTCOME_LABELS):
+        raise ValueError(f"outcome code {int(codes.max())}: not an Outcome")
+    cols["outcome"] = pa.DictionaryArray.from_arrays(
+        pa.array(codes.astype(np.int8)), pa.array(OUTCOME_LABELS)
+    )
+    head = {
+        "run_id": pa.DictionaryArray.from_arrays(
+            pa.array(np.zeros(n, dtype=np.int32)), pa.array([run_id])
+        ),
+        "trial": pa.array(np.arange(first_trial, first_trial + n, dtype=np.int64)),
+    }
+    return pa.table({**head, **cols})
+
+
+def write_log(
+    path: Path,
+    arrays: dict[str, np.ndarray],
+    run_id: str | None = None,
+    first_trial: int = 0,
+    version: int = LOG_VERSION,
+) -> None:
+    """Writes a per-trial log to Parquet, atomically, in layout `version` (see `log_table`;
+    layout 2 needs the `run_id`)."""
+    table = log_table(arrays, run_id, first_trial, version)
     atomic_write(path, lambda p: pq.write_table(table, p, compression="zstd"))
 
 
+def _codes(column: pa.ChunkedArray) -> np.ndarray:
+    """The outcome codes of an ``outcome`` column: uint8 codes (layout 1) or labels."""
+    if not pa.types.is_dictionary(column.type):
+        return column.to_numpy()
+    arr = column.combine_chunks()
+    by_label = {label: code for code, label in enumerate(OUTCOME_LABELS)}
+    lookup = np.array([by_label[str(v)] for v in arr.dictionary.to_pylist()], dtype=np.uint8)
+    return lookup[arr.indices.to_numpy(zero_copy_only=False)] if len(lookup) else np.zeros(0)
+
+
 def parse_log(data: bytes) -> dict[str, np.ndarray]:
-    """The `LOG_COLUMNS` of a Parquet log held in memory; `ValueError` if it is not one."""
+    """The `LOG_COLUMNS` of a Parquet log (layout 1 or 2) held in memory, ``outcome`` as codes;
+    `ValueError` if it is not one."""
     try:
         table = pq.read_table(pa.BufferReader(data))
-        return {k: table.column(k).to_numpy().astype(t, copy=False) for k, t in LOG_COLUMNS.items()}
+        out = {
+            k: table.column(k).to_numpy().astype(t, copy=False)
+            for k, t in LOG_COLUMNS.items()
+            if k != "outcome"
+        }
+        out["outcome"] = _codes(table.column("outcome")).astype(np.uint8, copy=False)
+        return {k: out[k] for k in LOG_COLUMNS}
     except (pa.ArrowException, KeyError, OSError) as e:
         raise ValueError(f"not a per-trial log ({type(e).__name__}: {e})") from None
 
