@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import sys
 from pathlib import Path
@@ -31,14 +32,17 @@ from .options import (
     model_data,
     validation_message,
 )
-from .parser import CliError, add_world_option
+from .parser import CliError, add_world_option, positive_int
+from .paths import check_out_dir, check_out_file
 
 __all__ = ["register", "train_config"]
 
+DEFAULT_OUT = Path("runs/train")
+"""`train`'s ``--out`` when none is given."""
 MAX_ROOMS_DRAWN = 100
 """Most rooms `rooms` draws in one picture (3 columns of 320 px each: a 3,400-px high image)."""
 
-_FIXED = ("config", "world", "out", "quiet")
+_FIXED = ("config", "world", "out", "quiet", "force", "resume", "checkpoint-every", "tensorboard")
 """`train` options that are not config fields."""
 
 
@@ -62,7 +66,7 @@ def _rooms(args: argparse.Namespace) -> int:
     if not 1 <= args.n <= MAX_ROOMS_DRAWN:
         raise CliError(f"--n: must be between 1 and {MAX_ROOMS_DRAWN} (got {args.n})")
     world = _world(args.world)
-    out = Path(args.out)
+    out = check_out_file(args.out, "--out")
     out.parent.mkdir(parents=True, exist_ok=True)
     fig = rooms_figure(n=args.n, seed=args.seed, world=world)
     atomic_write(out, lambda path: fig.savefig(path, format="png"), suffix=".png")
@@ -99,44 +103,118 @@ def _given(args: argparse.Namespace) -> set[str]:
     return {k[len("opt:") :] for k in vars(args) if k.startswith("opt:")}
 
 
-def write_run(out: Path, res: TrainResult) -> None:
-    """Writes agent.npz, log.parquet and summary.json (last, atomically) into `out`, in the
-    results store's formats: the summary is the run's `RunSummary` (the store's fields) with
-    its ``config``, ``completed`` and ``stopped_by`` (a partial run, stopped by Ctrl-C, says
-    ``"completed": false``)."""
-    from onlineq.atomic import atomic_write_bytes
-    from onlineq.experiments.store import LOG_COLUMNS, write_log
+def _resume_config(args: argparse.Namespace, resume: TrainResult) -> TrainConfig:
+    """The config of ``--resume``: the run's own, with ``--trials`` if given; any other config
+    option is refused (it would not continue the same run)."""
+    given = sorted(_given(args) - {"trials"})
+    if given or args.config is not None or args.world is not None:
+        flags = {o.dest[len("opt:") :]: o.flags[0] for o in args.options}
+        named = [flags.get(g, g) for g in given]
+        named += [f for f, v in (("--config", args.config), ("--world", args.world)) if v]
+        raise CliError(
+            f"--resume: continues the run with its own config; only --trials may be given "
+            f"(got {', '.join(named)})"
+        )
+    trials = model_data(args).get("trials", resume.config.trials)
+    if trials < resume.trials:
+        raise CliError(
+            f"--trials: the run in {args.resume} has {resume.trials:,} trials already (got "
+            f"{trials:,})"
+        )
+    try:
+        return resume.config.model_copy(update={"trials": trials})
+    except ValidationError as e:  # pragma: no cover - trials was validated as an option
+        raise CliError(validation_message(e)) from None
 
-    out.mkdir(parents=True, exist_ok=True)
-    res.agent.save(out / "agent.npz")
-    write_log(out / "log.parquet", {k: getattr(res, k) for k in LOG_COLUMNS})
-    summary = {
-        "config": res.config.model_dump(mode="json"),
-        **res.summary().model_dump(),
-        "completed": res.completed,
-        "stopped_by": res.stopped_by,
-    }
-    atomic_write_bytes(out / "summary.json", json.dumps(summary, indent=2).encode())
+
+def _prepare(args: argparse.Namespace) -> tuple[TrainConfig, Path, TrainResult | None]:
+    """(config, run directory, run to continue): every check before a trial runs."""
+    from .rundir import existing_run, read_run
+
+    if args.resume is not None:
+        if args.out is not None or args.force:
+            raise CliError("--resume DIR: continues the run in DIR; give neither --out nor --force")
+        out = check_out_dir(args.resume, "--resume")
+        resume = read_run(out)
+        return _resume_config(args, resume), out, resume
+    cfg = train_config(args, args.options)
+    out = check_out_dir(args.out if args.out is not None else DEFAULT_OUT, "--out")
+    found = existing_run(out)
+    if found and not args.force:
+        raise CliError(
+            f"--out {out}: holds a run already ({', '.join(found)}); continue it with --resume "
+            f"{out}, replace it with --force, or give another --out"
+        )
+    return cfg, out, None
+
+
+def _writers(args: argparse.Namespace, out: Path, resume: TrainResult | None) -> list[Any]:
+    """The live metrics of the run: metrics.csv, and event files with ``--tensorboard``."""
+    from onlineq.metrics import MetricsCsv, TensorBoard
+
+    from .rundir import METRICS, TENSORBOARD
+
+    writers: list[Any] = [MetricsCsv(out / METRICS, resume=resume)]
+    if args.tensorboard:
+        writers.append(TensorBoard(out / TENSORBOARD))
+    return writers
+
+
+def _clear(out: Path) -> None:
+    """Removes the run files of a run replaced with ``--force`` (nothing else in `out`)."""
+    import shutil
+
+    from .rundir import RUN_FILES
+
+    for name in RUN_FILES:
+        p = out / name
+        if p.is_dir() and not p.is_symlink():
+            shutil.rmtree(p)
+        elif os.path.lexists(p):
+            p.unlink()
 
 
 def _train(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
+    from onlineq.metrics import chain, close_all, tensorboard_writer_class
     from onlineq.training import TrialBatch, train
 
-    cfg = train_config(args, args.options)
-    out = Path(args.out)
-    with tqdm(total=cfg.trials, unit="trial", disable=args.quiet, dynamic_ncols=True) as bar:
+    from .rundir import write_run
 
-        def advance(batch: TrialBatch) -> None:
-            bar.update(len(batch))
+    cfg, out, resume = _prepare(args)
+    if args.tensorboard:
+        tensorboard_writer_class()  # installed, or one line before any work
+    if resume is None and args.force:
+        _clear(out)
+    out.mkdir(parents=True, exist_ok=True)
+    done = 0 if resume is None else resume.trials
+    writers = _writers(args, out, resume)
+    every = max(1, min(1000, cfg.trials // 100))
+    try:
+        with tqdm(
+            total=cfg.trials, initial=done, unit="trial", disable=args.quiet, dynamic_ncols=True
+        ) as bar:
 
-        res = train(cfg, callback=advance, every=max(1, min(1000, cfg.trials // 100)))
+            def advance(batch: TrialBatch) -> None:
+                bar.update(len(batch))
+
+            res = train(
+                cfg,
+                callback=chain([advance, *writers]),
+                every=every,
+                resume=resume,
+                checkpoint=(lambda r: write_run(out, r)) if args.checkpoint_every else None,
+                checkpoint_every=args.checkpoint_every,
+            )
+    finally:
+        close_all(writers)
     write_run(out, res)
     if not res.completed:
         print(
             f"interrupted after {res.trials:,} of {cfg.trials:,} trials; wrote the partial run "
-            f"to {out} (summary.json: completed = false)",
+            f"to {out} (summary.json: completed = false); continue it with onlineq train "
+            f"--resume {out}",
             file=sys.stderr,
         )
         return 130
@@ -149,7 +227,7 @@ def _train(args: argparse.Namespace) -> int:
     )
     if res.diverged_at is not None:
         print(f"diverged at trial {res.diverged_at}", file=sys.stderr)
-    print(f"wrote {out}/agent.npz, {out}/log.parquet, {out}/summary.json")
+    print(f"wrote {out}/agent.npz, {out}/log.parquet, {out}/summary.json, {out}/metrics.csv")
     return 0
 
 
@@ -202,8 +280,38 @@ def register(sub: Any) -> None:
         help="a TrainConfig as TOML (.toml) or JSON; options given here override it",
     )
     add_world_option(p, default=None)
-    p.add_argument("--out", default="runs/train", help="directory for agent, log and summary")
+    p.add_argument(
+        "--out",
+        default=None,
+        help=f"directory for agent, log, summary and metrics.csv (if omitted: {DEFAULT_OUT}); "
+        "one holding a run is refused unless --force",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--force", action="store_true", help="replace the run in --out (its run files only)"
+    )
+    p.add_argument(
+        "--resume",
+        default=None,
+        metavar="DIR",
+        help="continue the run in DIR (stopped by Ctrl-C or a kill, or complete: then give a "
+        "larger --trials) from its agent and log, bit-identical to an uninterrupted run; only "
+        "--trials may be given with it",
+    )
+    p.add_argument(
+        "--checkpoint-every",
+        type=positive_int,
+        default=None,
+        metavar="N",
+        help="write the run (log, agent, summary; atomically) every N trials, so a kill loses "
+        "at most N trials (if omitted: only at the end or on Ctrl-C)",
+    )
+    p.add_argument(
+        "--tensorboard",
+        action="store_true",
+        help="also write TensorBoard event files to <out>/tensorboard "
+        "(pip install 'onlineq[tensorboard]')",
+    )
     train_opts = add_model_options(
         p.add_argument_group("training (TrainConfig)"), TrainConfig, taken=_FIXED
     )

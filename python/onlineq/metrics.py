@@ -1,0 +1,185 @@
+"""Live metrics of a training run, written while it runs: callbacks for `onlineq.train`.
+
+- `MetricsCsv`: one row per trial (``trial, payoff, outcome, steps, updates, temperature``: the
+  per-trial log's columns, ``outcome`` by label, ``temperature`` the exploration parameter, T or
+  ε), flushed after every batch, so ``tail -f metrics.csv`` follows a run. Floats are written
+  with ``repr`` (round-trip exact): the file read back equals the run's log.
+- `TensorBoard`: TensorBoard event files (through tensorboardX, ``pip install
+  'onlineq[tensorboard]'``), one point per batch: the batch's mean payoff, its goal / crash /
+  timeout fractions, mean steps and updates per trial, and T or ε; ``tensorboard --logdir DIR``
+  shows the curves while the run goes on.
+
+`onlineq train` writes ``metrics.csv`` beside its log (and, with ``--tensorboard``, event files
+in ``tensorboard/``); a sweep writes each run's stream into its run directory (see
+docs/experiments.md).
+
+>>> import io, onlineq
+>>> from onlineq.metrics import MetricsCsv
+>>> buf = io.StringIO()
+>>> res = onlineq.train(onlineq.TrainConfig(trials=3, seed=1), callback=MetricsCsv(buf))
+>>> buf.getvalue().splitlines()[0]
+'trial,payoff,outcome,steps,updates,temperature'
+>>> len(buf.getvalue().splitlines())
+4
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import IO, TYPE_CHECKING
+
+import numpy as np
+
+from .outcome import Outcome
+
+if TYPE_CHECKING:
+    from .training import TrainResult, TrialBatch
+
+__all__ = ["CSV_COLUMNS", "MetricsCsv", "TensorBoard", "TensorBoardMissingError", "chain"]
+
+CSV_COLUMNS = ("trial", "payoff", "outcome", "steps", "updates", "temperature")
+"""The columns of `MetricsCsv` (the per-trial log's, after ``trial``)."""
+
+_LABELS = np.array([o.label for o in sorted(Outcome)], dtype=object)
+"""Outcome label by code."""
+
+
+def _rows(
+    start: int,
+    payoff: np.ndarray,
+    outcome: np.ndarray,
+    steps: np.ndarray,
+    updates: np.ndarray,
+    temperature: np.ndarray,
+) -> str:
+    return "".join(
+        f"{start + i},{p!r},{o},{s},{u},{t!r}\n"
+        for i, (p, o, s, u, t) in enumerate(
+            zip(
+                payoff.tolist(),
+                _LABELS[outcome.astype(np.intp)],
+                steps.tolist(),
+                updates.tolist(),
+                temperature.tolist(),
+                strict=True,
+            )
+        )
+    )
+
+
+class MetricsCsv:
+    """A `train` callback writing each trial as a CSV row to `target` (a path, or an open text
+    file), flushed after every batch.
+
+    A path is created with a header; with `resume` (the `TrainResult` a run continues from) it
+    is first rewritten with that run's trials, so the file always equals the run's log.
+    """
+
+    def __init__(self, target: str | os.PathLike[str] | IO[str], resume: TrainResult | None = None):
+        self._own = not hasattr(target, "write")
+        if self._own:
+            path = Path(target)  # type: ignore[arg-type]
+            self._file: IO[str] = open(path, "w", encoding="utf-8", newline="")  # noqa: SIM115
+        else:
+            self._file = target  # type: ignore[assignment]
+        self._file.write(",".join(CSV_COLUMNS) + "\n")
+        if resume is not None:
+            self._file.write(
+                _rows(
+                    0,
+                    resume.payoff,
+                    resume.outcome,
+                    resume.steps,
+                    resume.updates,
+                    resume.temperature,
+                )
+            )
+        self._file.flush()
+
+    def __call__(self, batch: TrialBatch) -> None:
+        self._file.write(
+            _rows(
+                batch.start,
+                batch.payoff,
+                batch.outcome,
+                batch.steps,
+                batch.updates,
+                batch.temperature,
+            )
+        )
+        self._file.flush()
+
+    def close(self) -> None:
+        """Closes the file (if this object opened it)."""
+        if self._own:
+            self._file.close()
+
+
+class TensorBoardMissingError(ImportError):
+    """TensorBoard output was asked for without tensorboardX installed."""
+
+
+def tensorboard_writer_class() -> type:
+    """tensorboardX's `SummaryWriter`; `TensorBoardMissingError` (saying how to install it) if
+    the optional extra is not installed."""
+    try:
+        from tensorboardX import SummaryWriter
+    except ImportError:
+        raise TensorBoardMissingError(
+            "TensorBoard output needs tensorboardX: pip install 'onlineq[tensorboard]'"
+        ) from None
+    return SummaryWriter  # type: ignore[no-any-return]
+
+
+class TensorBoard:
+    """A `train` callback writing one point per batch to TensorBoard event files in `logdir`
+    (created): ``payoff/mean``, ``outcome/goal``, ``outcome/crash``, ``outcome/timeout``
+    (fractions of the batch), ``steps/mean``, ``updates/mean`` and ``exploration/temperature``
+    (or ``exploration/epsilon``), at step = trials done. Flushed after every batch."""
+
+    def __init__(self, logdir: str | os.PathLike[str]) -> None:
+        self._writer = tensorboard_writer_class()(logdir=str(logdir), flush_secs=1)
+
+    def __call__(self, batch: TrialBatch) -> None:
+        if not len(batch):
+            return
+        w, step = self._writer, batch.done
+        w.add_scalar("payoff/mean", float(np.mean(batch.payoff)), step)
+        for o in (Outcome.GOAL, Outcome.CRASH, Outcome.TIMEOUT):
+            w.add_scalar(f"outcome/{o.label}", float(np.mean(batch.outcome == o)), step)
+        w.add_scalar("steps/mean", float(np.mean(batch.steps)), step)
+        w.add_scalar("updates/mean", float(np.mean(batch.updates)), step)
+        name = "epsilon" if batch.exploration == "epsilon" else "temperature"
+        w.add_scalar(f"exploration/{name}", float(batch.temperature[-1]), step)
+        w.flush()
+
+    def close(self) -> None:
+        """Flushes and closes the event file."""
+        self._writer.close()
+
+
+def chain(
+    callbacks: Sequence[Callable[[TrialBatch], object] | None],
+) -> Callable[[TrialBatch], bool]:
+    """One callback calling each of `callbacks` (None skipped) in order; stops the run if any
+    returns False (not None)."""
+    live = [c for c in callbacks if c is not None]
+
+    def call(batch: TrialBatch) -> bool:
+        go_on = True
+        for c in live:
+            answer = c(batch)
+            go_on = go_on and (answer is None or bool(answer))
+        return go_on
+
+    return call
+
+
+def close_all(writers: Sequence[object]) -> None:
+    """Closes every writer that has a ``close`` (errors of one do not stop the others)."""
+    for w in writers:
+        with contextlib.suppress(Exception):
+            w.close()  # type: ignore[attr-defined]
