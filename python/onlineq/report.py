@@ -217,6 +217,7 @@ def reproduce(
     groups: Sequence[str] = ("paper",),
     experiments: Sequence[str] = (),
     extend: bool = False,
+    tensorboard: bool = False,
 ) -> Path | None:
     """Runs the selected experiments as one sweep into ``out/store``, then writes the report.
 
@@ -225,7 +226,9 @@ def reproduce(
     `world` names a world preset (`onlineq.config.world_from`) every run uses. `out` defaults to
     `default_out`. Returns the path of ``report.md``, or None if nothing was selected. Re-running
     resumes: complete runs are kept; with `extend`, a store of a smaller selection (fewer seeds,
-    fewer experiments) is grown to this one (`run_sweep`).
+    fewer experiments) is grown to this one (`run_sweep`). `tensorboard`: see `run_sweep`.
+    Ctrl-C during the sweep raises `SweepInterrupted` (its message says how many runs are
+    complete).
     """
     t0 = time.perf_counter()
     chosen = select(groups, experiments)
@@ -245,6 +248,7 @@ def reproduce(
         address=address,
         progress=progress,
         extend=extend,
+        tensorboard=tensorboard,
     )
     for line in report.lines():
         print(line, flush=True)

@@ -50,19 +50,33 @@ def _one_line(message: str) -> str:
     return " ".join(message.split()) if "\n" in message else message
 
 
-def _fail(command: str, message: str, code: int = 2) -> int:
-    print(f"onlineq {command}: error: {message}", file=sys.stderr)
+def _fail(command: str, message: str, code: int = 2, prefix: str = "error: ") -> int:
+    print(
+        f"\nonlineq {command}: {prefix}{message}"
+        if code == INTERRUPTED
+        else f"onlineq {command}: {prefix}{message}",
+        file=sys.stderr,
+    )
     return code
 
 
+INTERRUPTED = 130
+"""Exit code after Ctrl-C (128 + SIGINT, as a shell reports it)."""
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the `onlineq` command: 0 on success, 2 on bad input, 1 if runs failed."""
-    from onlineq.experiments.runner import SweepError
+    """Entry point of the `onlineq` command: 0 on success, 2 on bad input, 1 if runs failed,
+    130 after Ctrl-C (one line on stderr: what was kept, how to resume)."""
+    from onlineq.experiments.runner import SweepError, SweepInterrupted
     from onlineq.experiments.store import StoreError
 
     args = parse(build_parser(), argv)
     try:
         return int(args.func(args))
+    except SweepInterrupted as e:
+        return _fail(args.command, str(e), INTERRUPTED, prefix="")
+    except KeyboardInterrupt:
+        return _fail(args.command, "interrupted; re-run to resume", INTERRUPTED, prefix="")
     except SweepError as e:
         return _fail(args.command, str(e), 1)
     except ValidationError as e:

@@ -7,6 +7,7 @@ import argparse
 from typing import Any
 
 from .parser import positive_int
+from .paths import check_out_file
 
 __all__ = ["register"]
 
@@ -14,6 +15,8 @@ __all__ = ["register"]
 def _bench(args: argparse.Namespace) -> int:
     from onlineq.bench import main as bench_main
 
+    if args.json_out is not None:
+        check_out_file(args.json_out, "--json")
     return bench_main(args)
 
 

@@ -21,6 +21,7 @@ from onlineq.experiments.registry import GROUPS
 
 from .options import load_config_file, validation_message
 from .parser import CliError, add_backend_options, add_world_option, positive_int
+from .paths import check_out_dir
 
 __all__ = ["register"]
 
@@ -66,15 +67,19 @@ def _sweep_config(args: argparse.Namespace) -> Any:
 def _sweep(args: argparse.Namespace) -> int:
     from onlineq.experiments import run_sweep
 
+    config = _sweep_config(args)
+    out = check_out_dir(args.out, "--out")
+    _check_tensorboard(args)
     report = run_sweep(
-        _sweep_config(args),
-        args.out,
+        config,
+        out,
         backend=args.backend,
         workers=args.workers,
         address=args.address,
         progress=not args.no_progress,
         lock_timeout=args.lock_timeout,
         extend=args.extend,
+        tensorboard=args.tensorboard,
     )
     print("\n".join(report.lines()))
     return 0
@@ -91,22 +96,52 @@ def _seconds(text: str) -> float:
     return value
 
 
-def _out(args: argparse.Namespace) -> Path:
-    return Path(args.out) if args.out is not None else Path(args.store).resolve().parent
+def _check_tensorboard(args: argparse.Namespace) -> None:
+    if args.tensorboard:
+        from onlineq.metrics import TensorBoardMissingError, tensorboard_writer_class
+
+        try:
+            tensorboard_writer_class()
+        except TensorBoardMissingError as e:
+            raise CliError(f"--tensorboard: {e}") from None
+
+
+REPORT_DIR = "report"
+"""Where `plot` and `report` write without ``--out``: ``<store>/report``."""
+
+
+def _store_and_out(args: argparse.Namespace) -> tuple[Any, Path]:
+    """The opened store and the checked output directory (``<store>/report`` by default: never
+    beside the store, where another store's report would be overwritten)."""
+    from onlineq.experiments.store import Store
+
+    store = Store.open(args.store)
+    out = Path(args.out) if args.out is not None else Path(args.store) / REPORT_DIR
+    return store, check_out_dir(out, "--out")
 
 
 def _plot(args: argparse.Namespace) -> int:
     from onlineq.experiments import run_experiments
 
-    for r in run_experiments(args.store, _out(args), args.only):
+    store, out = _store_and_out(args)
+    if not store.config.experiments and not args.only:
+        raise CliError(
+            f"{args.store}: a sweep of a grid or cells, no registered experiment to plot; "
+            f"onlineq report {args.store} writes the table of its runs"
+        )
+    results = run_experiments(store, out, args.only)
+    for r in results:
         print(f"{r.name}: {', '.join(r.files)}\n  {r.verdict}")
+    if not results:
+        raise CliError(f"{args.store}: no experiment of this store to plot; nothing written")
     return 0
 
 
 def _report(args: argparse.Namespace) -> int:
     from onlineq.report import write_report
 
-    path = write_report(args.store, _out(args))
+    store, out = _store_and_out(args)
+    path = write_report(store.path, out)
     print(f"wrote {path} and {path.with_suffix('.html')}")
     return 0
 
@@ -126,6 +161,8 @@ def _reproduce(args: argparse.Namespace) -> int:
 
     groups, named, extra = _selection(args)
     out = args.out if args.out is not None else default_out(args.quick, args.world, extra)
+    out = check_out_dir(out, "--out")
+    _check_tensorboard(args)
     path = reproduce(
         out,
         quick=args.quick,
@@ -138,6 +175,7 @@ def _reproduce(args: argparse.Namespace) -> int:
         groups=groups,
         experiments=named,
         extend=args.extend,
+        tensorboard=args.tensorboard,
     )
     if path is not None:
         print(f"wrote {path} and {path.with_suffix('.html')}")
@@ -173,6 +211,12 @@ def register(sub: Any) -> None:
     p.add_argument("--out", required=True, help="store directory (required)")
     add_backend_options(p)
     p.add_argument(
+        "--tensorboard",
+        action="store_true",
+        help="also write each run's TensorBoard event files to <store>/tensorboard/<run_id> "
+        "while it trains (pip install 'onlineq[tensorboard]')",
+    )
+    p.add_argument(
         "--lock-timeout",
         type=_seconds,
         default=None,
@@ -185,7 +229,9 @@ def register(sub: Any) -> None:
 
     p = sub.add_parser("plot", help="write the figures and tables of a store (PNG, JSON, markdown)")
     p.add_argument("store", help="results store directory")
-    p.add_argument("--out", default=None, help="output directory (if omitted: <store>/..)")
+    p.add_argument(
+        "--out", default=None, help=f"output directory (if omitted: <store>/{REPORT_DIR})"
+    )
     p.add_argument(
         "--only",
         action="append",
@@ -200,7 +246,9 @@ def register(sub: Any) -> None:
         "report", help="write report.md and a self-contained report.html from a store"
     )
     p.add_argument("store", help="results store directory")
-    p.add_argument("--out", default=None, help="output directory (if omitted: <store>/..)")
+    p.add_argument(
+        "--out", default=None, help=f"output directory (if omitted: <store>/{REPORT_DIR})"
+    )
     p.set_defaults(func=_report)
 
     paper = ", ".join(n for n, e in REGISTRY.items() if e.group == "paper")
@@ -251,4 +299,10 @@ def register(sub: Any) -> None:
     )
     add_backend_options(p)
     p.add_argument("--extend", action="store_true", help=_EXTEND_HELP)
+    p.add_argument(
+        "--tensorboard",
+        action="store_true",
+        help="also write each run's TensorBoard event files to <store>/tensorboard/<run_id> "
+        "while it trains (pip install 'onlineq[tensorboard]')",
+    )
     p.set_defaults(func=_reproduce)

@@ -68,11 +68,15 @@ def _die_with_parent(sweep_pid: int) -> None:
                 os._exit(1)
             time.sleep(0.1)
 
+    import signal
+
+    # Ctrl-C goes to the whole process group: the sweep stops its workers (`_stop_workers`), so
+    # a worker never sees it (no traceback, no Rust panic from a run cut mid-call)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     threading.Thread(target=watch, name="onlineq-sweep-watch", daemon=True).start()
     if not sys.platform.startswith("linux"):
         return
     import ctypes
-    import signal
 
     try:
         libc = ctypes.CDLL(None, use_errno=True)
@@ -147,11 +151,31 @@ class LocalBackend(Backend):
         while todo or suspects:
             with self._pool(n) as pool:
                 flight = _Flight(pool, (str(store_dir), train_fn, lock_timeout), on_done)
-                lost, alone = flight.drain(n, todo, suspects)
+                try:
+                    lost, alone = flight.drain(n, todo, suspects)
+                except KeyboardInterrupt:
+                    _stop_workers(pool)
+                    raise
             if alone:  # a suspect that ran alone and killed its worker again
                 on_done(lost[0], None, WORKER_DIED)
             else:
                 suspects.extend(lost)
+
+
+def _stop_workers(pool: ProcessPoolExecutor) -> None:
+    """Ends a pool's workers now (Ctrl-C): SIGTERM, which ends a worker at once wherever it is
+    (no Python handler, no output), and waits for them, so every run lock they held is released
+    when this returns; the runs they were writing are partial and redone by a resumed sweep."""
+    import contextlib
+    import signal
+
+    handles = dict(getattr(pool, "_processes", None) or {})
+    pool.shutdown(wait=False, cancel_futures=True)
+    for pid in handles:
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(pid, signal.SIGTERM)
+    for proc in handles.values():
+        proc.join(timeout=30)
 
 
 class _Flight:

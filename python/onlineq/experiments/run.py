@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from onlineq.config import TrainConfig
+from onlineq.metrics import MetricsCsv, TensorBoard, chain, close_all
 from onlineq.paper_data import SUCCESS_THRESHOLD
 from onlineq.summary import RunLog, final_window, summarise_run
 
@@ -37,7 +38,7 @@ from .store import (
     write_log,
     write_summary,
 )
-from .store.layout import RUNS, check_layout, own_dir, remove_entry
+from .store.layout import METRICS, RUNS, TENSORBOARD, check_layout, own_dir, remove_entry
 from .sweep import RunSpec
 
 __all__ = [
@@ -120,7 +121,15 @@ def _run_one(store_dir: Path, spec: RunSpec, fn: TrainFn) -> dict[str, Any]:
     remove_entry(d)
     d.mkdir()
     version = log_version(store_dir)
-    result = fn(spec.config)
+    if fn is _real_train():
+        writers = _live_writers(store_dir, d, spec.run_id)
+        try:
+            every = max(1, min(1000, spec.config.trials // 100))
+            result = fn(spec.config, callback=chain(writers), every=every)
+        finally:
+            close_all(writers)
+    else:
+        result = fn(spec.config)
     summary = summarise(result, spec)
     write_log(
         d / LOG,
@@ -138,4 +147,23 @@ def _run_one(store_dir: Path, spec: RunSpec, fn: TrainFn) -> dict[str, Any]:
     summary["files"] = {LOG: sha256_file(d / LOG), AGENT: sha256_file(d / AGENT)}
     summary["attempt"] = uuid.uuid4().hex
     write_summary(d, summary)
+    remove_entry(d / METRICS)  # the live stream: the log holds the same rows now
     return summary
+
+
+def _real_train() -> TrainFn:
+    import onlineq
+
+    return onlineq.train  # type: ignore[no-any-return]
+
+
+def _live_writers(store_dir: Path, d: Path, run_id: str) -> list[Any]:
+    """The live metrics of a run being trained: ``runs/<run_id>/metrics.csv`` (removed once the
+    run is committed) and, if the store has a ``tensorboard/`` directory (a sweep run with
+    ``--tensorboard``), event files in ``tensorboard/<run_id>/`` (an earlier attempt's removed)."""
+    writers: list[Any] = [MetricsCsv(d / METRICS)]
+    tb = store_dir / TENSORBOARD
+    if tb.is_dir() and not tb.is_symlink():
+        remove_entry(tb / run_id)
+        writers.append(TensorBoard(tb / run_id))
+    return writers

@@ -15,16 +15,20 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from onlineq.metrics import tensorboard_writer_class
+
 from . import run as _run
 from .backends import make_backend
 from .run import SUCCESS_THRESHOLD, TRAIN_FN, TrainFn, final_window, run_one, summarise
 from .store import LayoutError, LockBusyError, Store, StoreError, package_version
+from .store.layout import TENSORBOARD
 from .sweep import RunSpec, SweepConfig
 
 __all__ = [
     "SUCCESS_THRESHOLD",
     "TRAIN_FN",
     "SweepError",
+    "SweepInterrupted",
     "SweepReport",
     "final_window",
     "run_one",
@@ -60,6 +64,16 @@ class SweepReport:
         return out
 
 
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C stopped a sweep: its workers were stopped, every lock released, the runs complete
+    so far are kept (a re-run resumes); `report` says how far it got."""
+
+    def __init__(self, report: SweepReport) -> None:
+        self.report = report
+        done = len(report.skipped) + len(report.ran)
+        super().__init__(f"interrupted; {done} of {report.total} runs complete, re-run to resume")
+
+
 class SweepError(StoreError):
     """Some runs of a sweep raised; the others were completed and stored."""
 
@@ -78,6 +92,7 @@ def run_sweep(
     train_fn: TrainFn | None = None,
     lock_timeout: float | None = None,
     extend: bool = False,
+    tensorboard: bool = False,
 ) -> SweepReport:
     """Runs every run of `config` not yet complete in the store at `out`.
 
@@ -88,12 +103,49 @@ def run_sweep(
     process holds is waited for, with a message naming the holder; with `lock_timeout` (seconds)
     it is given up after that long and reported failed. With `extend`, a store of another
     sweep at `out` is grown to `config` if `config` only adds runs (`Store._extend`).
+
+    With `tensorboard` each run writes TensorBoard event files into
+    ``<store>/tensorboard/<run_id>/`` as it trains (``tensorboard --logdir <store>/tensorboard``;
+    needs tensorboardX). Every run writes its metrics stream to ``runs/<run_id>/metrics.csv``
+    while it trains (`onlineq.metrics`).
+
+    Ctrl-C stops the workers (no run is left running, every lock is released) and raises
+    `SweepInterrupted` (a `KeyboardInterrupt`) saying how many runs are complete.
     """
     t0 = time.perf_counter()
+    if tensorboard:
+        tensorboard_writer_class()  # installed, or an ImportError before anything is written
     store = Store.create_or_open(out, config, extend=extend)
     runner = make_backend(backend, workers=workers, address=address)
     report = SweepReport(store=store.path, total=len(store.runs))
+    try:
+        _sweep_locked(
+            store, runner, report, train_fn, progress, lock_timeout, tensorboard, backend, workers
+        )
+    except KeyboardInterrupt:
+        raise SweepInterrupted(report) from None
+    report.wall_time = time.perf_counter() - t0
+    if report.failed:
+        raise SweepError(report)
+    return report
+
+
+def _sweep_locked(
+    store: Store,
+    runner: Any,
+    report: SweepReport,
+    train_fn: TrainFn | None,
+    progress: bool,
+    lock_timeout: float | None,
+    tensorboard: bool,
+    backend: str | Any,
+    workers: int | None,
+) -> None:
+    """`run_sweep` on the opened store, under its lock."""
+    t0 = time.perf_counter()
     with store.lock():
+        if tensorboard:
+            (store.path / TENSORBOARD).mkdir(exist_ok=True)
         todo: list[RunSpec] = []
         for spec, chk in zip(store.runs, store.scan(refresh=True).values(), strict=True):
             if chk.state == "complete":
@@ -147,9 +199,6 @@ def run_sweep(
                 "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
             }
         )
-    if report.failed:
-        raise SweepError(report)
-    return report
 
 
 def _bar(total: int, initial: int, enabled: bool) -> Any:

@@ -30,11 +30,13 @@ __all__ = [
     "MAX_MANIFEST_BYTES",
     "MAX_SESSION_BYTES",
     "MAX_SUMMARY_BYTES",
+    "METRICS",
     "OWN_DIRS",
     "RUNS",
     "SESSIONS",
     "STORE_LOCK",
     "SUMMARY",
+    "TENSORBOARD",
     "check_layout",
     "own_dir",
     "remove_entry",
@@ -44,6 +46,11 @@ MANIFEST = "manifest.json"
 SUMMARY = "summary.json"
 LOG = "log.parquet"
 AGENT = "agent.npz"
+METRICS = "metrics.csv"
+"""A run's live metrics stream while it is trained (`onlineq.metrics.MetricsCsv`); not part of
+a complete run (removed once its summary is written)."""
+TENSORBOARD = "tensorboard"
+"""The store's TensorBoard directory (``--tensorboard``: one subdirectory per run)."""
 RUNS = "runs"
 LOCKS = "locks"
 SESSIONS = "sessions"
