@@ -250,7 +250,7 @@ def _manifest_edit(case: Case) -> bool:
     elif edit == "sweep":
         m["sweep"]["base"]["eta"] = 3.0
     elif edit == "version":
-        m["format_version"] = rng.choice([0, 2, "1", None])
+        m["format_version"] = rng.choice([0, 3, "1", None])
     elif edit == "extra":
         m["extra"] = {"x": 1}
     else:

@@ -255,7 +255,7 @@ def test_an_incompatible_store_version_is_refused_everywhere_and_nothing_changes
     path = tmp_path / "store"
     shutil.copytree(small_store, path)
     m = json.loads((path / "manifest.json").read_text())
-    m["format_version"] = 2
+    m["format_version"] = 3
     m["onlineq_version"] = "9.9.9"
     (path / "manifest.json").write_text(json.dumps(m))
     before = _listing(path)
@@ -264,7 +264,7 @@ def test_an_incompatible_store_version_is_refused_everywhere_and_nothing_changes
         lambda: onlineq.results.load(path),
         lambda: run_sweep(_cfg_small(), path, workers=1, progress=False),
     ):
-        with pytest.raises(StoreVersionError, match=r"format version 2 .*9\.9\.9.*incompatible"):
+        with pytest.raises(StoreVersionError, match=r"format version 3 .*9\.9\.9.*incompatible"):
             action()
     cfg_file = tmp_path / "sweep.json"
     cfg_file.write_text(json.dumps(_cfg_small().canonical()))

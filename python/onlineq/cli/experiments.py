@@ -20,7 +20,13 @@ from onlineq.experiments import REGISTRY
 from onlineq.experiments.registry import GROUPS
 
 from .options import load_config_file, validation_message
-from .parser import CliError, add_backend_options, add_world_option, positive_int
+from .parser import (
+    CliError,
+    add_backend_options,
+    add_world_option,
+    check_tensorboard,
+    positive_int,
+)
 from .paths import check_out_dir
 
 __all__ = ["register"]
@@ -69,7 +75,7 @@ def _sweep(args: argparse.Namespace) -> int:
 
     config = _sweep_config(args)
     out = check_out_dir(args.out, "--out")
-    _check_tensorboard(args)
+    check_tensorboard(args.tensorboard)
     report = run_sweep(
         config,
         out,
@@ -94,16 +100,6 @@ def _seconds(text: str) -> float:
     if not 0 <= value < float("inf"):
         raise argparse.ArgumentTypeError(f"must be a finite number of seconds >= 0 (got {text})")
     return value
-
-
-def _check_tensorboard(args: argparse.Namespace) -> None:
-    if args.tensorboard:
-        from onlineq.metrics import TensorBoardMissingError, tensorboard_writer_class
-
-        try:
-            tensorboard_writer_class()
-        except TensorBoardMissingError as e:
-            raise CliError(f"--tensorboard: {e}") from None
 
 
 REPORT_DIR = "report"
@@ -162,7 +158,7 @@ def _reproduce(args: argparse.Namespace) -> int:
     groups, named, extra = _selection(args)
     out = args.out if args.out is not None else default_out(args.quick, args.world, extra)
     out = check_out_dir(out, "--out")
-    _check_tensorboard(args)
+    check_tensorboard(args.tensorboard)
     path = reproduce(
         out,
         quick=args.quick,

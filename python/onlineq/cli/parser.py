@@ -19,6 +19,7 @@ __all__ = [
     "Parser",
     "add_backend_options",
     "add_world_option",
+    "check_tensorboard",
     "parse",
     "positive_int",
     "suggest",
@@ -93,6 +94,18 @@ def add_world_option(p: argparse.ArgumentParser, default: str | None = "paper") 
         metavar="NAME",
         help=f"a named world preset of onlineq.config.world_from (e.g. paper, circle){extra}",
     )
+
+
+def check_tensorboard(enabled: bool) -> None:
+    """``--tensorboard`` given without tensorboardX installed: `CliError` saying how to install
+    it, before any work."""
+    if enabled:
+        from onlineq.metrics import TensorBoardMissingError, tensorboard_writer_class
+
+        try:
+            tensorboard_writer_class()
+        except TensorBoardMissingError as e:
+            raise CliError(f"--tensorboard: {e}") from None
 
 
 def _options(parser: argparse.ArgumentParser) -> list[str]:

@@ -32,7 +32,7 @@ from .options import (
     model_data,
     validation_message,
 )
-from .parser import CliError, add_world_option, positive_int
+from .parser import CliError, add_world_option, check_tensorboard, positive_int
 from .paths import check_out_dir, check_out_file
 
 __all__ = ["register", "train_config"]
@@ -177,14 +177,13 @@ def _clear(out: Path) -> None:
 def _train(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from onlineq.metrics import chain, close_all, tensorboard_writer_class
+    from onlineq.metrics import chain, close_all
     from onlineq.training import TrialBatch, train
 
     from .rundir import write_run
 
     cfg, out, resume = _prepare(args)
-    if args.tensorboard:
-        tensorboard_writer_class()  # installed, or one line before any work
+    check_tensorboard(args.tensorboard)  # installed, or one line before any work
     if resume is None and args.force:
         _clear(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -254,8 +253,32 @@ def _evaluate(args: argparse.Namespace) -> int:
         "max_steps": ev.max_steps,
         "temperature": ev.temperature,
     }
+    if args.anatomy:
+        from onlineq.anatomy import anatomy, format_anatomy
+
+        a = anatomy(
+            agent,
+            rooms=args.rooms,
+            max_steps=args.max_steps,
+            temperature=args.temperature,
+            world=world,
+            seed=args.seed,
+        )
+        res["anatomy"] = a.counts
+        print(format_anatomy(a), file=sys.stderr)
     print(json.dumps(res, indent=2))
     return 0
+
+
+def _temperature(text: str) -> float:
+    """A finite number >= 0 (an argparse ``type``)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number (got {text!r})") from None
+    if not 0 <= value < float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0 (got {text})")
+    return value
 
 
 def register(sub: Any) -> None:
@@ -328,9 +351,18 @@ def register(sub: Any) -> None:
 
     p = sub.add_parser("evaluate", help="test a saved agent without learning")
     p.add_argument("agent", help="agent file (agent.npz) written by train")
-    p.add_argument("--rooms", type=int, default=1000, help="number of new rooms")
-    p.add_argument("--max-steps", type=int, default=200, help="maximum trial length")
-    p.add_argument("--temperature", type=float, default=0.0, help="T (0 = greedy)")
+    p.add_argument("--rooms", type=positive_int, default=1000, help="number of new rooms")
+    p.add_argument("--max-steps", type=positive_int, default=200, help="maximum trial length")
+    p.add_argument(
+        "--temperature", type=_temperature, default=0.0, help="Boltzmann T (0 = greedy)"
+    )
     add_world_option(p)
     p.add_argument("--seed", type=int, default=0, help="seed of the test rooms")
+    p.add_argument(
+        "--anatomy",
+        action="store_true",
+        help="also classify every failure (onlineq.anatomy, docs/world.md: head-on, unseen "
+        "outside the rays' arc or between two rays, loops): its counts join the JSON on "
+        "stdout, its Markdown table goes to stderr",
+    )
     p.set_defaults(func=_evaluate)
