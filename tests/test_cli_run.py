@@ -146,7 +146,14 @@ def test_metrics_csv_equals_the_log(tmp_path):
     assert _train(out, "--trials", "50") == 0
     metrics = pd.read_csv(out / "metrics.csv")
     log = _log(out)
-    assert list(metrics.columns) == ["trial", "payoff", "outcome", "steps", "updates", "temperature"]
+    assert list(metrics.columns) == [
+        "trial",
+        "payoff",
+        "outcome",
+        "steps",
+        "updates",
+        "temperature",
+    ]
     assert metrics["trial"].tolist() == list(range(50))
     np.testing.assert_array_equal(metrics["payoff"], log["payoff"])  # exact: repr round-trips
     assert metrics["outcome"].tolist() == log["outcome"].astype(str).tolist()

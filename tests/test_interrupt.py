@@ -1,6 +1,7 @@
-"""Ctrl-C during training (issue 17, and the train side of issue 14): SIGINT sent to a process
-inside `onlineq.train` — or to `onlineq train` — ends the run cleanly with its partial result:
-no traceback, no Rust panic text, the trials run so far kept and marked incomplete.
+"""Ctrl-C during training (issues 14 and 17): SIGINT sent to a process inside `onlineq.train`,
+to `onlineq train` or to `onlineq reproduce` (its whole process group, as a terminal sends it)
+ends the run cleanly: no traceback, no Rust panic text, one line saying what was kept, the work
+done so far kept (marked incomplete) and continued by a resume.
 
 Each test starts a child Python that trains a run far too long to finish, waits until the trial
 loop is running (the child says so), sends SIGINT and reads what the child reports.
@@ -113,3 +114,89 @@ def test_sigint_to_onlineq_train_writes_the_partial_run_and_one_line(tmp_path: P
     assert 0 < len(log) == summary["trials"] < TRIALS
     assert summary["total_updates"] == int(log["updates"].sum())
     assert (out / "agent.npz").is_file() and stdout == ""
+    # it continues: --resume to a few trials more equals an uninterrupted run of that length
+    done = summary["trials"]
+    more = [sys.executable, "-m", "onlineq", "train", "--quiet", "--trials", str(done + 40)]
+    r = subprocess.run([*more, "--resume", str(out)], capture_output=True, text=True, env=_env())
+    assert r.returncode == 0 and not _NO_PANIC.search(r.stderr), r.stderr
+    whole = tmp_path / "whole"
+    r = subprocess.run([*more, "--out", str(whole)], capture_output=True, text=True, env=_env())
+    assert r.returncode == 0, r.stderr
+    a, b = (pd.read_parquet(d / "log.parquet").drop(columns="run_id") for d in (out, whole))
+    pd.testing.assert_frame_equal(a, b)
+    assert json.loads((out / "summary.json").read_text())["completed"] is True
+
+
+def _locks_free(store: Path) -> list[str]:
+    """The lock files of `store` that some process still holds (none after a clean stop)."""
+    import fcntl
+
+    held = []
+    for path in [store / ".lock", *sorted((store / "locks").glob("*.lock"))]:
+        with open(path, "rb") as f:
+            try:
+                fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                held.append(path.name)
+            else:
+                fcntl.flock(f, fcntl.LOCK_UN)
+    return held
+
+
+def _group_ends(pgid: int, timeout: float = 60) -> bool:
+    """Whether every process of group `pgid` is gone within `timeout` (multiprocessing's helper
+    processes exit, and are reaped, shortly after the sweep that started them)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            os.killpg(pgid, 0)
+        except ProcessLookupError:
+            return True
+        time.sleep(0.1)
+    return False
+
+
+def test_sigint_to_onlineq_reproduce_stops_workers_quietly_and_a_rerun_resumes(tmp_path: Path):
+    out = tmp_path / "rep"
+    cmd = [sys.executable, "-m", "onlineq", "reproduce", "--quick", "--experiment", "figure_4"]
+    cmd += ["--seeds", "3", "--workers", "2", "--no-progress", "--out", str(out)]
+    runs = out / "store" / "runs"
+    with subprocess.Popen(
+        cmd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=_env(),
+        start_new_session=True,  # its own process group: Ctrl-C goes to the sweep and workers
+    ) as child:
+        try:
+            deadline = time.monotonic() + 300
+            while not list(runs.glob("*/summary.json")):  # a run is complete
+                assert child.poll() is None and time.monotonic() < deadline
+                time.sleep(0.05)
+            os.killpg(child.pid, signal.SIGINT)
+            stdout, stderr = child.communicate(timeout=120)
+        finally:
+            child.kill()
+    assert child.returncode == 130, stderr
+    assert not _NO_PANIC.search(stderr), stderr
+    lines = [ln for ln in stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1, stderr
+    m = re.fullmatch(
+        r"onlineq reproduce: interrupted; (\d+) of 81 runs complete, re-run to resume", lines[0]
+    )
+    assert m, stderr
+    assert not (out / "report.md").exists() and "wrote" not in stdout
+    assert _group_ends(child.pid), "a worker of the sweep is still running"
+    store = out / "store"
+    assert _locks_free(store) == []
+    import onlineq.results
+
+    df = onlineq.results.load(store)
+    complete = int((df["state"] == "complete").sum())
+    assert complete >= int(m[1]) >= 1  # nothing claimed that is not there
+    r = subprocess.run(cmd, capture_output=True, text=True, env=_env())
+    assert r.returncode == 0, r.stderr
+    assert (out / "report.md").is_file()
+    df = onlineq.results.load(store)
+    assert (df["state"] == "complete").all() and len(df) == 81

@@ -54,8 +54,8 @@ def _add_completion(parser: Parser) -> None:
     shtab.add_argument_to(
         parser,
         ["--print-completion"],
-        help="print a completion script for this shell and exit "
-        "(bash: onlineq --print-completion bash > ~/.local/share/bash-completion/completions/onlineq)",
+        help="print a completion script for this shell and exit (bash: onlineq "
+        "--print-completion bash > ~/.local/share/bash-completion/completions/onlineq)",
     )
 
 

@@ -353,9 +353,7 @@ def register(sub: Any) -> None:
     p.add_argument("agent", help="agent file (agent.npz) written by train")
     p.add_argument("--rooms", type=positive_int, default=1000, help="number of new rooms")
     p.add_argument("--max-steps", type=positive_int, default=200, help="maximum trial length")
-    p.add_argument(
-        "--temperature", type=_temperature, default=0.0, help="Boltzmann T (0 = greedy)"
-    )
+    p.add_argument("--temperature", type=_temperature, default=0.0, help="Boltzmann T (0 = greedy)")
     add_world_option(p)
     p.add_argument("--seed", type=int, default=0, help="seed of the test rooms")
     p.add_argument(
