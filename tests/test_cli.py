@@ -247,3 +247,82 @@ def test_python_dash_m_onlineq_runs_the_cli():
     r = _run("reproduce", "--help")
     for name in ("figure_4", "table_3", "statistics", "--beyond", "--baselines", "--world"):
         assert name in r.stdout
+
+
+def test_a_sweep_config_in_toml_is_the_same_sweep_as_in_json(tmp_path, capsys):
+    from onlineq.experiments import Store
+
+    toml = (
+        'name = "t"\nseeds = 2\n[base]\ntrials = 10\nt_trials = 5\nlam = 0.25\n'
+        "[base.world]\nmax_steps = 20\nray_angles_deg = [-30.0, 0.0, 30.0]\n"
+        "[grid]\neta = [0.5, 2.0]\n"
+    )
+    data = {
+        "name": "t",
+        "seeds": 2,
+        "base": {
+            "trials": 10,
+            "t_trials": 5,
+            "lam": 0.25,
+            "world": {"max_steps": 20, "ray_angles_deg": [-30.0, 0.0, 30.0]},
+        },
+        "grid": {"eta": [0.5, 2.0]},
+    }
+    (tmp_path / "s.toml").write_text(toml)
+    (tmp_path / "s.json").write_text(json.dumps(data))
+    stores = []
+    for name in ("s.toml", "s.json"):
+        out = tmp_path / f"store-{name}"
+        assert main(["sweep", str(tmp_path / name), "--out", str(out), "--workers", "1"]) == 0
+        stores.append(Store.open(out))
+    a, b = stores
+    assert a.config == b.config and a.config.base.world.ray_angles_deg == [-30.0, 0.0, 30.0]
+    assert [r.run_id for r in a.runs] == [r.run_id for r in b.runs]
+    for r in a.runs:  # the same runs, trained the same
+        pd_a, pd_b = (pq.read_table(s.run_dir(r.run_id) / "log.parquet") for s in stores)
+        assert pd_a.equals(pd_b)
+    # a mistake in either names the file and the setting
+    (tmp_path / "bad.toml").write_text("[base]\nlam = 3\n[grid]\neta = [1.0]\n")
+    assert main(["sweep", str(tmp_path / "bad.toml"), "--out", str(tmp_path / "x")]) == 2
+    assert "lam" in capsys.readouterr().err and not (tmp_path / "x").exists()
+
+
+def test_the_logs_of_a_store_join_in_one_read(tmp_path):
+    """A store's logs carry run_id and trial, outcome labelled; `log_files` lists them (the
+    agent files are not in the list), so one read_parquet gives every trial of the sweep."""
+    import pandas as pd
+
+    import onlineq
+
+    cfg = tmp_path / "s.json"
+    cfg.write_text(json.dumps({"base": {"trials": 12, "t_trials": 5}, "grid": {"lam": [0, 1]}}))
+    out = tmp_path / "store"
+    assert main(["sweep", str(cfg), "--out", str(out), "--workers", "1", "--no-progress"]) == 0
+    files = onlineq.results.log_files(out)
+    assert len(files) == 2 and all(f.endswith("log.parquet") for f in files)
+    trials = pd.read_parquet(files)
+    assert len(trials) == 24
+    assert trials.groupby("run_id", observed=True)["trial"].max().tolist() == [11, 11]
+    assert isinstance(trials["outcome"].dtype, pd.CategoricalDtype)
+    assert set(trials["outcome"].astype(str)) <= {"goal", "crash", "timeout"}
+    df = onlineq.results.load(out)
+    joined = trials.merge(df, on="run_id")
+    assert sorted(set(joined["lam"])) == [0.0, 1.0] and len(joined) == 24
+    pd.testing.assert_frame_equal(
+        onlineq.results.logs(out).reset_index(drop=True),
+        trials.reset_index(drop=True),
+        check_categorical=False,
+    )
+
+
+def test_a_reader_that_goes_away_is_no_error(tmp_path):
+    """``onlineq evaluate ... | head -1``: stdout closed before the JSON is written ends the
+    command quietly (exit 141, as a shell reports SIGPIPE), with nothing on stderr."""
+    out = tmp_path / "run"
+    assert main(["train", "--trials", "5", "--max-steps", "20", "--out", str(out), "--quiet"]) == 0
+    cmd = [sys.executable, "-m", "onlineq", "evaluate", str(out / "agent.npz"), "--rooms", "20"]
+    child = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    child.stdout.close()  # the reader is gone before anything is written
+    err = child.stderr.read()
+    child.stderr.close()
+    assert child.wait(timeout=120) == 141 and err == "", err

@@ -78,6 +78,21 @@ INTERRUPTED = 130
 """Exit code after Ctrl-C (128 + SIGINT, as a shell reports it)."""
 
 
+BROKEN_PIPE = 141
+"""Exit code when the reader of stdout went away (128 + SIGPIPE, as a shell reports it)."""
+
+
+def _silence_stdout() -> None:
+    """Points stdout at /dev/null, so Python's flush at exit does not fail again."""
+    import os
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):  # pragma: no cover - no real stdout
+        pass
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the `onlineq` command: 0 on success, 2 on bad input, 1 if runs failed,
     130 after Ctrl-C (one line on stderr: what was kept, how to resume)."""
@@ -97,6 +112,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _fail(args.command, validation_message(e))
     except (CliError, ValueError, StoreError) as e:
         return _fail(args.command, _one_line(str(e)))
+    except BrokenPipeError:  # stdout closed early (`onlineq evaluate ... | head`): quietly
+        _silence_stdout()
+        return BROKEN_PIPE
     except OSError as e:  # an unusable path: one line, like any bad input
         where = f"{e.filename}: " if e.filename else ""
         return _fail(args.command, f"{where}{e.strerror or e}")
