@@ -273,3 +273,35 @@ def test_completion_for_an_unknown_shell_is_a_usage_error():
         env={**os.environ, "COLUMNS": "200"},
     )
     assert r.returncode == 2 and "Traceback" not in r.stderr and r.stderr.count("\n") == 1
+
+
+def test_a_sweep_with_tensorboard_writes_each_runs_curves_and_keeps_runs_clean(tmp_path):
+    pytest.importorskip("tensorboardX")
+    cfg = tmp_path / "s.json"
+    base = {"trials": 150, "t_trials": 60, "world": {"max_steps": 30}}
+    cfg.write_text(json.dumps({"base": base, "grid": {"lam": [0.0, 1.0]}}))
+    out = tmp_path / "store"
+    args = ["sweep", str(cfg), "--out", str(out), "--workers", "1", "--no-progress"]
+    assert main([*args, "--tensorboard"]) == 0
+    import onlineq.results
+
+    df = onlineq.results.load(out)
+    for run_id in df["run_id"]:
+        scalars = _scalars(out / "tensorboard" / run_id)
+        assert scalars["payoff/mean"][-1][0] == 150, run_id
+        # the live stream is gone once the run is committed: its log holds the same rows
+        assert sorted(p.name for p in (out / "runs" / run_id).iterdir()) == [
+            "agent.npz",
+            "log.parquet",
+            "summary.json",
+        ]
+    assert (df["state"] == "complete").all()
+
+
+def test_onlineq_results_is_there_after_import_onlineq():
+    code = "import onlineq, sys; print(onlineq.results.load.__module__, 'gymnasium' in sys.modules)"
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.stdout.split() == ["onlineq.results", "True"], r.stderr
+    code = "import onlineq, gymnasium as gym; print(gym.make('onlineq/RobotNav-v0').spec.id)"
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.stdout.strip() == "onlineq/RobotNav-v0", r.stderr
