@@ -284,7 +284,9 @@ def test_a_sweep_config_in_toml_is_the_same_sweep_as_in_json(tmp_path, capsys):
     # a mistake in either names the file and the setting
     (tmp_path / "bad.toml").write_text("[base]\nlam = 3\n[grid]\neta = [1.0]\n")
     assert main(["sweep", str(tmp_path / "bad.toml"), "--out", str(tmp_path / "x")]) == 2
-    assert "lam" in capsys.readouterr().err and not (tmp_path / "x").exists()
+    err = capsys.readouterr().err
+    assert f"error: {tmp_path / 'bad.toml'}: base.lam: must be <= 1 (got 3)" in err
+    assert not (tmp_path / "x").exists()
 
 
 def test_the_logs_of_a_store_join_in_one_read(tmp_path):

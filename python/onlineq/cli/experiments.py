@@ -57,7 +57,7 @@ def _sweep_config(args: argparse.Namespace) -> Any:
         try:
             return SweepConfig.model_validate(data)
         except ValidationError as e:
-            raise CliError(validation_message(e)) from None
+            raise CliError(validation_message(e, where=f"{args.config}: ")) from None
     if not args.experiment:
         raise CliError(
             "config: give a SweepConfig file (TOML or JSON) or at least one --experiment"
