@@ -404,20 +404,12 @@ class Agent:
         Only a regular file is read, and the sizes its members declare are checked before any of
         them is read (`_npz`), so neither a FIFO nor a zip bomb gets far.
         """
-        try:
-            with _npz(path) as npz:
-                meta = _meta(path, npz)
-                core = _core.Agent(json.dumps(meta["config"]), 0)  # validates the config
-                params = npz.params(len(core.params()))
+        with _agent_file(path) as (npz, meta):
+            core = _core.Agent(json.dumps(meta["config"]), 0)  # validates the config
+            params = npz.params(len(core.params()))
             core.set_params(params)  # checks the length against the architecture
             core.set_rng_json(json.dumps(meta["rng"]))
             core.set_updates(int(meta.get("updates", 0)))
-        except _NotAnAgentError:
-            raise
-        except zipfile.BadZipFile:
-            raise ValueError(f"{path}: {_what_is(path)}, not an onlineq agent file") from None
-        except (KeyError, TypeError, ValueError, OSError, EOFError) as e:
-            raise ValueError(f"{path}: not a readable onlineq agent file ({e})") from e
         return cls._wrap(core)
 
     def __repr__(self) -> str:
@@ -430,19 +422,27 @@ class Agent:
         )
 
 
-def read_run(path: str | os.PathLike[str]) -> dict[str, Any] | None:
-    """The ``run`` record an agent file was saved with (`Agent.save`'s `run`), or None (none
-    given, or a format 1 file). Raises `ValueError` like `Agent.load` for a file that is not an
-    agent file."""
+@contextlib.contextmanager
+def _agent_file(path: str | os.PathLike[str]) -> Iterator[tuple[Any, dict[str, Any]]]:
+    """An agent file's members and its meta, open while the block runs; any error reading it
+    (in the block too) is a `ValueError` saying what the file is or what is wrong with it."""
     try:
         with _npz(path) as npz:
-            run = _meta(path, npz).get("run")
+            yield npz, _meta(path, npz)
     except _NotAnAgentError:
         raise
     except zipfile.BadZipFile:
         raise ValueError(f"{path}: {_what_is(path)}, not an onlineq agent file") from None
     except (KeyError, TypeError, ValueError, OSError, EOFError) as e:
         raise ValueError(f"{path}: not a readable onlineq agent file ({e})") from e
+
+
+def read_run(path: str | os.PathLike[str]) -> dict[str, Any] | None:
+    """The ``run`` record an agent file was saved with (`Agent.save`'s `run`), or None (none
+    given, or a format 1 file). Raises `ValueError` like `Agent.load` for a file that is not an
+    agent file."""
+    with _agent_file(path) as (_, meta):
+        run = meta.get("run")
     if run is not None and not isinstance(run, dict):
         raise ValueError(f"{path}: its run record is not a JSON object")
     return run

@@ -25,6 +25,7 @@ from .parser import (
     add_backend_options,
     add_world_option,
     check_tensorboard,
+    nonnegative,
     positive_int,
 )
 from .paths import check_out_dir
@@ -89,17 +90,6 @@ def _sweep(args: argparse.Namespace) -> int:
     )
     print("\n".join(report.lines()))
     return 0
-
-
-def _seconds(text: str) -> float:
-    """A finite number of seconds >= 0 (an argparse ``type``)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number of seconds (got {text!r})") from None
-    if not 0 <= value < float("inf"):
-        raise argparse.ArgumentTypeError(f"must be a finite number of seconds >= 0 (got {text})")
-    return value
 
 
 REPORT_DIR = "report"
@@ -214,7 +204,7 @@ def register(sub: Any) -> None:
     )
     p.add_argument(
         "--lock-timeout",
-        type=_seconds,
+        type=nonnegative("number of seconds"),
         default=None,
         metavar="SECONDS",
         help="give up a run whose lock another live process holds after this long (the run is "

@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import difflib
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, NoReturn
 
 __all__ = [
@@ -20,6 +20,7 @@ __all__ = [
     "add_backend_options",
     "add_world_option",
     "check_tensorboard",
+    "nonnegative",
     "parse",
     "positive_int",
     "suggest",
@@ -60,6 +61,23 @@ def positive_int(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be >= 1 (got {value})")
     return value
+
+
+def nonnegative(what: str = "number") -> Callable[[str], float]:
+    """An argparse ``type``: a finite number >= 0; `what` names it in messages (``"number of
+    seconds"``)."""
+
+    def convert(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a {what} (got {text!r})") from None
+        if not 0 <= value < float("inf"):
+            raise argparse.ArgumentTypeError(f"must be a finite {what} >= 0 (got {text})")
+        return value
+
+    convert.__name__ = what
+    return convert
 
 
 def add_backend_options(p: argparse.ArgumentParser) -> None:

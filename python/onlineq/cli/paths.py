@@ -57,18 +57,23 @@ def _ancestor(path: Path, label: str) -> Path:
     raise CliError(f"{label}: no existing directory above it")  # pragma: no cover
 
 
+def _check_dir(d: Path, label: str, name: str) -> None:
+    """`d` is a directory that can be written, or can be created in one (`name`: how the
+    message names `d`, empty if `label` does)."""
+    st = _lstat(d)
+    if st is None:
+        _probe(_ancestor(d, label), label)
+    elif not stat.S_ISDIR(st.st_mode):
+        raise CliError(f"{label}: {name}is {kind(st.st_mode)}, not a directory")
+    else:
+        _probe(d, label)
+
+
 def check_out_dir(path: str | os.PathLike[str], option: str) -> Path:
     """`path` as a directory to write into, checked (see the module); nothing is created.
     `option` names it in messages (``--out``)."""
     p = Path(path)
-    label = f"{option} {p}"
-    st = _lstat(p)
-    if st is None:
-        _probe(_ancestor(p, label), label)
-    elif not stat.S_ISDIR(st.st_mode):
-        raise CliError(f"{label}: is {kind(st.st_mode)}, not a directory")
-    else:
-        _probe(p, label)
+    _check_dir(p, f"{option} {p}", "")
     return p
 
 
@@ -80,11 +85,5 @@ def check_out_file(path: str | os.PathLike[str], option: str) -> Path:
     if st is not None and not stat.S_ISREG(st.st_mode):
         raise CliError(f"{label}: is {kind(st.st_mode)}, not a file that can be replaced")
     parent = p.parent if str(p.parent) else Path(".")
-    pst = _lstat(parent)
-    if pst is None:
-        _probe(_ancestor(parent, label), label)
-    elif not stat.S_ISDIR(pst.st_mode):
-        raise CliError(f"{label}: {parent} is {kind(pst.st_mode)}, not a directory")
-    else:
-        _probe(parent, label)
+    _check_dir(parent, label, f"{parent} ")
     return p

@@ -32,7 +32,7 @@ from .options import (
     model_data,
     validation_message,
 )
-from .parser import CliError, add_world_option, check_tensorboard, positive_int
+from .parser import CliError, add_world_option, check_tensorboard, nonnegative, positive_int
 from .paths import check_out_dir, check_out_file
 
 __all__ = ["register", "train_config"]
@@ -234,16 +234,15 @@ def _evaluate(args: argparse.Namespace) -> int:
     from onlineq.agent import Agent
     from onlineq.training import evaluate
 
-    world = _world(args.world)
     agent = Agent.load(args.agent)
-    ev = evaluate(
-        agent,
-        rooms=args.rooms,
-        max_steps=args.max_steps,
-        temperature=args.temperature,
-        world=world,
-        seed=args.seed,
-    )
+    test = {
+        "rooms": args.rooms,
+        "max_steps": args.max_steps,
+        "temperature": args.temperature,
+        "world": _world(args.world),
+        "seed": args.seed,
+    }
+    ev = evaluate(agent, **test)
     res = {
         "rooms": ev.rooms,
         "mean_payoff": ev.mean_payoff,
@@ -256,29 +255,11 @@ def _evaluate(args: argparse.Namespace) -> int:
     if args.anatomy:
         from onlineq.anatomy import anatomy, format_anatomy
 
-        a = anatomy(
-            agent,
-            rooms=args.rooms,
-            max_steps=args.max_steps,
-            temperature=args.temperature,
-            world=world,
-            seed=args.seed,
-        )
+        a = anatomy(agent, **test)  # the same rooms, tested the same way
         res["anatomy"] = a.counts
         print(format_anatomy(a), file=sys.stderr)
     print(json.dumps(res, indent=2))
     return 0
-
-
-def _temperature(text: str) -> float:
-    """A finite number >= 0 (an argparse ``type``)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number (got {text!r})") from None
-    if not 0 <= value < float("inf"):
-        raise argparse.ArgumentTypeError(f"must be a finite number >= 0 (got {text})")
-    return value
 
 
 def register(sub: Any) -> None:
@@ -353,7 +334,9 @@ def register(sub: Any) -> None:
     p.add_argument("agent", help="agent file (agent.npz) written by train")
     p.add_argument("--rooms", type=positive_int, default=1000, help="number of new rooms")
     p.add_argument("--max-steps", type=positive_int, default=200, help="maximum trial length")
-    p.add_argument("--temperature", type=_temperature, default=0.0, help="Boltzmann T (0 = greedy)")
+    p.add_argument(
+        "--temperature", type=nonnegative(), default=0.0, help="Boltzmann T (0 = greedy)"
+    )
     add_world_option(p)
     p.add_argument("--seed", type=int, default=0, help="seed of the test rooms")
     p.add_argument(

@@ -123,11 +123,14 @@ def _run_one(store_dir: Path, spec: RunSpec, fn: TrainFn) -> dict[str, Any]:
     version = log_version(store_dir)
     if fn is _real_train():
         writers = _live_writers(store_dir, d, spec.run_id)
+        every = max(1, min(1000, spec.config.trials // 100))
         try:
-            every = max(1, min(1000, spec.config.trials // 100))
             result = fn(spec.config, callback=chain(writers), every=every)
-        finally:
+        except Exception:
             close_all(writers)
+            remove_entry(d / METRICS)  # a run that failed leaves no partial files behind
+            raise
+        close_all(writers)
     else:
         result = fn(spec.config)
     summary = summarise(result, spec)
