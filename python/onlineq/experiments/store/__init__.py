@@ -167,7 +167,14 @@ def sha256_file(path: Path) -> str:
 
 @functools.lru_cache(maxsize=16)
 def _log_version(path: str, inode: int, mtime_ns: int) -> int:
-    return Store.open(path).log_version
+    # the manifest's format only: a worker need not know the sweep's experiments (one
+    # registered in the parent process alone is not in the registry of a fresh worker)
+    return _logs_of(Store._read_manifest(Path(path)))
+
+
+def _logs_of(manifest: dict[str, Any]) -> int:
+    """The log layout of a store of this manifest (`runfiles.LOG_VERSION`): its format's."""
+    return 1 if manifest["format_version"] == 1 else LOG_VERSION
 
 
 def log_version(store_dir: str | os.PathLike[str]) -> int:
@@ -403,7 +410,7 @@ class Store:
     @property
     def log_version(self) -> int:
         """Layout of this store's per-trial logs (`runfiles.LOG_VERSION`): its format's."""
-        return 1 if self.manifest["format_version"] == 1 else LOG_VERSION
+        return _logs_of(self.manifest)
 
     def spec(self, run_id: str) -> RunSpec:
         """The `RunSpec` of a run id of this store."""
