@@ -119,6 +119,7 @@ def test_a_second_train_into_a_run_is_refused_unless_forced(tmp_path, capsys):
         ("empty", ["--resume", "{d}/run"], "no agent.npz"),
         ("run", ["--resume", "{d}/run", "--eta", "2"], "only --trials may be given (got --eta)"),
         ("run", ["--resume", "{d}/run", "--trials", "5"], "has 20 trials already (got 5)"),
+        ("run", ["--resume", "{d}/run"], "is complete (20 trials); give a larger --trials"),
         ("run", ["--resume", "{d}/run", "--out", "{d}/x"], "give neither --out nor --force"),
         ("mixed", ["--resume", "{d}/run"], "are not of the same run"),
     ],

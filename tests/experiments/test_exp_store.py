@@ -54,7 +54,7 @@ def test_a_sweep_writes_verified_runs_that_match_train(reference: Path) -> None:
     st = Store.open(reference)
     assert [c.state for c in st.scan().values()] == ["complete"] * 4
     manifest = json.loads((reference / "manifest.json").read_text())
-    assert manifest["format_version"] == 1 and len(manifest["runs"]) == 4
+    assert manifest["format_version"] == 2 and len(manifest["runs"]) == 4  # logs with run_id
     assert [r["seed"] for r in manifest["runs"]] == [r.seed for r in _cfg().expand()]
     spec = st.runs[1]
     train = run._train_fn(None)

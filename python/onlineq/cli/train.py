@@ -116,6 +116,11 @@ def _resume_config(args: argparse.Namespace, resume: TrainResult) -> TrainConfig
             f"(got {', '.join(named)})"
         )
     trials = model_data(args).get("trials", resume.config.trials)
+    if trials == resume.trials:
+        raise CliError(
+            f"--resume: the run in {args.resume} is complete ({trials:,} trials); give a larger "
+            "--trials to extend it"
+        )
     if trials < resume.trials:
         raise CliError(
             f"--trials: the run in {args.resume} has {resume.trials:,} trials already (got "
