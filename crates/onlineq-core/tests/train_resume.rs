@@ -126,7 +126,9 @@ fn train_from_refuses_another_learner_and_trials_outside_the_run() {
     let foreign = Agent::new(other.agent_config(), 0).unwrap();
     let e = train_from(&cfg, foreign, 0..10, &mut |_, _| true, 10).unwrap_err();
     assert!(e.to_string().contains("agent"), "{e}");
-    for bad in [0..101, 10..10, 50..20] {
+    #[allow(clippy::reversed_empty_ranges)] // a reversed range is one of the inputs refused
+    let bads = [0..101, 10..10, 50..20];
+    for bad in bads {
         let e = train_from(&cfg, agent(), bad.clone(), &mut |_, _| true, 10).unwrap_err();
         assert!(e.to_string().contains("trials"), "{bad:?}: {e}");
     }
