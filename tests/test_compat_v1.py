@@ -46,7 +46,10 @@ def test_a_format_1_store_loads_with_the_joinable_log_frame(old):
 def test_a_format_1_store_reports_and_a_rerun_keeps_it_as_it_is(old, capsys):
     store = old / "store_v1"
     before = {p: p.read_bytes() for p in (store / "runs").rglob("*") if p.is_file()}
-    cfg = old / "store_v1.sweep.json"
+    # the store's own sweep, in full (the file it was made from leaves the world to the
+    # defaults of its day; today's defaults are another world, and the store says so)
+    cfg = old / "stored.sweep.json"
+    cfg.write_text(json.dumps(json.loads((store / "manifest.json").read_text())["sweep"]))
     assert main(["sweep", str(cfg), "--out", str(store), "--workers", "1", "--no-progress"]) == 0
     assert "4 already complete, 0 run now" in capsys.readouterr().out
     assert json.loads((store / "manifest.json").read_text())["format_version"] == 1
@@ -65,8 +68,10 @@ def test_a_partial_format_1_train_run_resumes_to_the_run_trained_today(old):
     partial = old / "train_v1_partial"
     assert json.loads((partial / "summary.json").read_text())["completed"] is False
     assert main(["train", "--resume", str(partial), "--quiet"]) == 0
-    args = ["--trials", "100", "--t-trials", "50", "--max-steps", "40", "--seed", "3"]
-    assert main(["train", *args, "--out", str(old / "today"), "--quiet"]) == 0
+    # the same config (its world in full, as the 0.1 summary records it) trained today
+    cfg = old / "run.json"
+    cfg.write_text(json.dumps(json.loads((partial / "summary.json").read_text())["config"]))
+    assert main(["train", "--config", str(cfg), "--out", str(old / "today"), "--quiet"]) == 0
     pd.testing.assert_frame_equal(_log(partial), _log(old / "today"))
     # and both equal the complete run that version wrote
     old_log = _log(old / "train_v1")
