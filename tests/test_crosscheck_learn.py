@@ -193,6 +193,61 @@ def test_training_run_matches_reference_agent_in_reference_world():
 
 
 @pytest.mark.parametrize("mode", MODES)
+@pytest.mark.parametrize("rule", RULES)
+def test_training_run_with_exploration_matches_the_reference(rule, mode):
+    """T > 0 through a real training run: Rust `train` vs the reference world + reference agent,
+    the reference drawing its actions from its own copy of the run's ``"exploration"`` stream
+    (`reference.rooms.Rng`, the xoshiro256++ of rng.rs) at the logged temperature of each trial.
+    The log holds no actions: equal steps and payoffs per trial and equal final weights (to 1e-9)
+    mean the two took the same actions, drawn from the same uniforms (one per selection). That
+    exploration acted is checked too: the T = 0 run of the same seed differs."""
+    import json
+
+    from onlineq import _core
+    from onlineq.reference import rooms as rr
+    from onlineq.reference import world as rw
+
+    seed, trials = 8, 4
+    cfg = onlineq.TrainConfig(
+        rule=rule,
+        mode=mode,
+        eta=1.5,
+        lam=0.5,
+        trials=trials,
+        t_start=0.5,
+        t_end=0.05,
+        t_trials=3,
+        seed=seed,
+        init_range=0.5,
+        world={"max_steps": 60},
+    )
+    res = onlineq.train(cfg)
+    init = onlineq.Agent(rule=rule, mode=mode, eta=1.5, lam=0.5, init_range=0.5, seed=seed)
+    stream = rr.Rng(rr.derive_seed(seed, "exploration"))
+    draws = 0
+
+    def uniform() -> float:  # the reference's exploration stream, counted
+        nonlocal draws
+        draws += 1
+        return stream.uniform()
+
+    ref = reference.Agent(rule=rule, mode=mode, eta=1.5, lam=0.5, weights=init.weights, rng=uniform)
+    rcfg = rw.make_config({"max_steps": 60})
+    for k in range(trials):
+        room = json.loads(_core.generate_room(cfg.world.to_core_json(), seed, k))
+        world = rw.World(rcfg, room)
+        _, pay = reference.run_trial(ref, world, temperature=float(res.temperature[k]))
+        assert world.steps == res.steps[k], k
+        assert pay == pytest.approx(res.payoff[k], abs=1e-12)
+    assert_same_weights(res.agent, ref)
+    assert res.temperature.min() > 0 and draws == res.steps.sum()  # one draw per selection
+    greedy_run = onlineq.train(cfg.model_copy(update={"t_start": 0.0, "t_end": 0.0}))
+    assert greedy_run.steps.tolist() != res.steps.tolist() or not np.array_equal(
+        greedy_run.agent._core.params(), res.agent._core.params()
+    )
+
+
+@pytest.mark.parametrize("mode", MODES)
 def test_ties_count_as_greedy_in_both_implementations(mode):
     """With all weights 0 every Q ties, so any action is greedy: in a two-action trial standard
     cuts no trace and coincides with mcql. (Were greedy "the first argmax", forcing action 4 at

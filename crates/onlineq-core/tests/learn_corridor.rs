@@ -1,5 +1,6 @@
 //! A small learning check: in a 5-state corridor under a fixed stochastic policy, MCQ-L learns the
-//! on-policy values of eq. 10, `Q(x, a) = E{r + γ Σ_b P(b|x') Q(x', b)}`, computed exactly here.
+//! on-policy values of eq. 10, `Q(x, a) = E{r + γ Σ_b P(b|x') Q(x', b)}`, and standard Q-learning
+//! and Q(λ) learn the optimal values Q* (eq. 2 with max), both computed exactly here.
 //!
 //! States 0..5 with one-hot inputs; action 0 moves left (state 0 stays put), action 1 moves right;
 //! moving right from state 4 ends the trial with payoff `PAYOFF`, every other payoff is 0. The
@@ -22,19 +23,27 @@ const P_RIGHT: f64 = 0.8;
 const GAMMA: f64 = 0.9;
 const PAYOFF: f64 = 0.8;
 
-/// Exact Q^π of the fixed policy, by iterating eq. 10 to its fixed point.
-fn exact_q() -> [[f64; 2]; N] {
+/// The fixed point of `Q(s, a) = E{r + γ V(s')}` with the state value `v` of a Q row.
+fn fixed_point(v: impl Fn(&[f64; 2]) -> f64) -> [[f64; 2]; N] {
     let mut q = [[0.0; 2]; N];
     for _ in 0..10_000 {
-        let v: Vec<f64> = (0..N)
-            .map(|s| (1.0 - P_RIGHT) * q[s][0] + P_RIGHT * q[s][1])
-            .collect();
+        let vs: Vec<f64> = q.iter().map(&v).collect();
         for s in 0..N {
-            q[s][0] = GAMMA * v[s.saturating_sub(1)];
-            q[s][1] = if s == N - 1 { PAYOFF } else { GAMMA * v[s + 1] };
+            q[s][0] = GAMMA * vs[s.saturating_sub(1)];
+            q[s][1] = if s == N - 1 { PAYOFF } else { GAMMA * vs[s + 1] };
         }
     }
     q
+}
+
+/// Exact Q^π of the fixed policy (eq. 10: V = Σ_b P(b|x) Q(x, b)).
+fn exact_q() -> [[f64; 2]; N] {
+    fixed_point(|q| (1.0 - P_RIGHT) * q[0] + P_RIGHT * q[1])
+}
+
+/// Exact Q* of the corridor (eq. 2: V = max_b Q(x, b)).
+fn exact_q_star() -> [[f64; 2]; N] {
+    fixed_point(|q| q[0].max(q[1]))
 }
 
 /// Runs `trials` trials from uniformly random start states; returns the learnt Q table.
@@ -56,40 +65,71 @@ fn train(agent: &mut Agent, rng: &mut Rng, trials: usize) {
     }
 }
 
+/// Trains `rule` in `mode` with trace decay `lam` (3000 trials at η = 1, then 3000 at η = 0.1
+/// to average out the policy's sampling noise) and returns max |Q − want|.
+fn learnt_error(rule: Rule, mode: Mode, lam: f64, want: &[[f64; 2]; N]) -> f64 {
+    let cfg = AgentConfig {
+        rule,
+        mode,
+        architecture: Architecture::Separate,
+        eta: 1.0,
+        lam,
+        gamma: GAMMA,
+        n_inputs: N,
+        n_hidden: 8,
+        n_actions: 2,
+        init_range: 0.1,
+        ..AgentConfig::default()
+    };
+    let mut agent = Agent::new(cfg.clone(), 11).unwrap();
+    let start = max_error(&q_table(&mut agent), want);
+    assert!(
+        start > 0.2,
+        "the initial net must be far from the target ({start})"
+    );
+    let mut rng = Rng::from_seed(12);
+    train(&mut agent, &mut rng, 3000);
+    let mut fine = Agent::new(AgentConfig { eta: 0.1, ..cfg }, 11).unwrap();
+    fine.set_params(agent.net().params()).unwrap();
+    train(&mut fine, &mut rng, 3000);
+    max_error(&q_table(&mut fine), want)
+}
+
+#[test]
+fn the_corridor_tells_q_star_from_q_pi() {
+    // The premise of the tests below: learning Q^π instead of Q* (or the reverse) is an error
+    // far above their tolerance.
+    let gap = max_error(&exact_q(), &exact_q_star());
+    assert!(gap > 0.1, "max |Q* − Q^π| = {gap}");
+}
+
+#[test]
+fn standard_learns_q_star_off_policy() {
+    // Watkins's λ cut (§3.1) makes standard Q-learning learn Q* under any behaviour policy.
+    let want = exact_q_star();
+    for mode in [Mode::Online, Mode::Replay] {
+        let err = learnt_error(Rule::Standard, mode, 0.5, &want);
+        assert!(err < 0.05, "{mode}: max |Q − Q*| = {err}");
+    }
+}
+
+#[test]
+fn qlambda_at_lambda_0_learns_q_star_off_policy() {
+    // Fig. 2 at λ = 0 is one-step Q-learning; with λ > 0 Peng's Q(λ) under a fixed non-greedy
+    // policy learns neither Q* nor Q^π exactly (§3.3: "it is not clear what the predictions made
+    // by intermediate Q-functions actually represent"), so only λ = 0 has an exact target.
+    let want = exact_q_star();
+    for mode in [Mode::Online, Mode::Replay] {
+        let err = learnt_error(Rule::Qlambda, mode, 0.0, &want);
+        assert!(err < 0.05, "{mode}: max |Q − Q*| = {err}");
+    }
+}
+
 #[test]
 fn mcql_learns_the_on_policy_values_of_eq_10() {
     let want = exact_q();
     for mode in [Mode::Online, Mode::Replay] {
-        let cfg = AgentConfig {
-            rule: Rule::Mcql,
-            mode,
-            architecture: Architecture::Separate,
-            eta: 1.0,
-            lam: 0.5,
-            gamma: GAMMA,
-            n_inputs: N,
-            n_hidden: 8,
-            n_actions: 2,
-            init_range: 0.1,
-            ..AgentConfig::default()
-        };
-        let mut agent = Agent::new(cfg.clone(), 11).unwrap();
-        let start = max_error(&q_table(&mut agent), &want);
-        assert!(
-            start > 0.2,
-            "the initial net must be far from Q^π ({start})"
-        );
-        let mut rng = Rng::from_seed(12);
-        train(&mut agent, &mut rng, 3000);
-        // Anneal η to average out the sampling noise of the fixed policy.
-        let mut fine = Agent::new(AgentConfig { eta: 0.1, ..cfg }, 11).unwrap();
-        fine.set_params(agent.net().params()).unwrap();
-        train(&mut fine, &mut rng, 3000);
-        let got = q_table(&mut fine);
-        let err = max_error(&got, &want);
-        assert!(
-            err < 0.05,
-            "{mode}: max |Q − Q^π| = {err}\n got {got:?}\nwant {want:?}"
-        );
+        let err = learnt_error(Rule::Mcql, mode, 0.5, &want);
+        assert!(err < 0.05, "{mode}: max |Q − Q^π| = {err}");
     }
 }

@@ -1,0 +1,108 @@
+"""The success threshold of Tables 1-2 and Fig. 6 (§5.3: robots "averaging > 0.95 average payoff
+over the last 10,000 training trials"): one constant, strictly greater-than, and the counts of
+the tables taken with it. No real run of the suite gets near 0.95, so these tests drive the
+measures with payoffs set on either side of it."""
+
+from __future__ import annotations
+
+import importlib
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+import pytest
+from exp_helpers import tiny
+
+import onlineq
+from onlineq import paper_data
+from onlineq.config import TrainConfig
+from onlineq.experiments import runner, table_1, table_2
+from onlineq.experiments.grids import QUICK_ETAS, QUICK_LAMS, RULES
+from onlineq.experiments.store import Store
+from onlineq.experiments.sweep import SweepConfig
+from onlineq.summary import final_window, summarise_run
+
+
+def test_the_threshold_is_the_papers_and_defined_once() -> None:
+    assert paper_data.SUCCESS_THRESHOLD == 0.95  # §5.3, Tables 1-2: "> 0.95"
+    users = ["summary", "plots", *(f"experiments.{m}" for m in ("run", "runner", "grids"))]
+    users += ["experiments.figure_6", "experiments.findings", ""]
+    # every user imports the one object (a module writing its own 0.95 would fail here)
+    for name in users:
+        module = importlib.import_module(f"onlineq.{name}".rstrip("."))
+        assert module.SUCCESS_THRESHOLD is paper_data.SUCCESS_THRESHOLD, name
+
+
+def _log(payoff: list[float]) -> SimpleNamespace:
+    n = len(payoff)
+    return SimpleNamespace(
+        payoff=np.array(payoff),
+        outcome=np.ones(n, np.uint8),
+        steps=np.full(n, 7, np.uint32),
+        updates=np.full(n, 7, np.uint32),
+        wall_time=0.0,
+        diverged_at=None,
+    )
+
+
+@pytest.mark.parametrize(
+    ("mean", "successful"), [(0.949, False), (0.95, False), (0.951, True), (1.0, True)]
+)
+def test_a_run_is_successful_only_above_the_threshold(mean: float, successful: bool) -> None:
+    # 50 trials: the final window is the last 10; the 40 before it must not count.
+    earlier = [1.0] * 40 if mean < 0.95 + 1e-9 else [0.0] * 40
+    s = summarise_run(_log([*earlier, *[mean] * 10]), 50)
+    assert s.final_window == 10 and s.final_payoff == pytest.approx(mean, abs=1e-15)
+    assert s.successful is successful
+
+
+def test_a_final_window_mean_of_exactly_the_threshold_is_not_successful() -> None:
+    # a one-trial window: the mean is the payoff itself, 0.95 to the last bit
+    s = summarise_run(_log([1.0, 1.0, 1.0, 1.0, 0.95]), 5)
+    assert s.final_window == 1 and s.final_payoff == 0.95
+    assert s.successful is False
+
+
+PAYOFFS = [0.949, 0.95, 0.951, 0.9, 1.0, 0.96, 0.5, 0.9501, 0.85]
+"""Final payoffs given to the 9 cells of the quick grid (eta-major), shifted by one per rule and
+mode so that each table row gets its own count. Around the threshold on both sides: a threshold
+of 0.9 or 0.85 counts more, 1.0 counts fewer, ``>=`` counts 0.95 too."""
+
+
+def _cell_payoff(cfg: TrainConfig) -> float:
+    k = QUICK_ETAS.index(cfg.eta) * len(QUICK_LAMS) + QUICK_LAMS.index(cfg.lam)
+    shift = RULES.index(cfg.rule) + (3 if cfg.mode == "online" else 0)
+    return PAYOFFS[(k + shift) % len(PAYOFFS)]
+
+
+def straddling_train(cfg: TrainConfig) -> Any:
+    """Real training of one tiny trial, its payoff then set to its cell's `PAYOFFS` entry (one
+    trial: the final window's mean is that payoff exactly)."""
+    res = onlineq.train(
+        cfg.model_copy(update={"trials": 1, "t_trials": 0, "world": tiny(max_steps=5).world})
+    )
+    res.payoff = np.full(1, _cell_payoff(cfg))
+    return res
+
+
+def test_tables_1_and_2_count_the_runs_above_the_threshold(tmp_path: Path) -> None:
+    cfg = SweepConfig(experiments=["table_1", "table_2"], quick=True)
+    runner.run_sweep(cfg, tmp_path / "s", workers=1, progress=False, train_fn=straddling_train)
+    st = Store.open(tmp_path / "s")
+    for make, mode in ((table_1, "replay"), (table_2, "online")):
+        rows = {r["rule"]: r for r in make(st, tmp_path).data["rows"]}
+        for rule in RULES:
+            cfgs = [
+                spec.config
+                for spec in st.runs
+                if spec.cell.get("mode") == mode and spec.cell.get("rule") == rule
+            ]
+            payoffs = [_cell_payoff(c) for c in cfgs]
+            want = sum(p > 0.95 for p in payoffs)
+            assert len(cfgs) == rows[rule]["robots"] == 9
+            assert rows[rule]["successful"] == want, (mode, rule, payoffs)
+            # the stored summaries agree run by run, and the straddle is real in every row
+            assert 0 < want < 9 and any(p == 0.95 for p in payoffs)
+    # final_window of a quick run (300 trials) is 60: the one trial run is all of it
+    assert final_window(300) == 60
