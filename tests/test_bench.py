@@ -34,8 +34,6 @@ def test_bench_pieces_measure_and_the_table_has_every_row():
         },
         "reference_step_ns": bench._stats([bench._reference_ns(50)]),
         "peak_rss_kib": {"100": bench._peak_rss_kib(100)},
-        "sweep_runs_per_s": {"1": 1.0, "2": 1.9},
-        "parallel_efficiency": 0.95,
         "ray": {
             "runs": 2,
             "trials": 10,
@@ -46,8 +44,12 @@ def test_bench_pieces_measure_and_the_table_has_every_row():
             "overhead_excluding_init": 0.1,
         },
     }
+    # the sweep figures measured as `measure` does (two tiny runs per pool), not typed in
+    s1, s2 = bench._sweep_seconds(1, 2, 10), bench._sweep_seconds(2, 2, 10)
+    m["sweep_runs_per_s"] = {"1": 2 / s1, "2": 2 / s2}
+    m["parallel_efficiency"] = s1 / (2 * s2)
     m["speedup_vs_reference"] = m["reference_step_ns"]["median"] / m["train_step_ns"]["median"]
-    values = [m["world_step_ns"]["median"], m["train_step_ns"]["median"]]
+    values = [m["world_step_ns"]["median"], m["train_step_ns"]["median"], s1, s2]
     values += [s["median"] for s in m["learner_step_ns"].values()]
     for v in m["train_split"].values():
         values += [v["train_step_ns"]["median"], v["world_step_ns"]["median"], v["world_share"]]
@@ -77,3 +79,11 @@ def test_bench_pieces_measure_and_the_table_has_every_row():
         "parallel efficiency",
     ):
         assert row in table, row
+    # the table shows the figures it was given, not others (the Ray figures are typed in:
+    # measuring Ray is the bench's job, too slow for a test)
+    for w, r in m["sweep_runs_per_s"].items():
+        assert f"| sweep throughput, {w} worker(s) | {r:.2f} runs/s |" in table
+    assert f"| {100 * m['parallel_efficiency']:.0f}% |" in table
+    assert "+50% (1.5 s vs 1.0 s) | +10% without Ray's start-up (0.4 s)" in table
+    t = m["train_split"]["online-mcql"]["train_step_ns"]["median"]
+    assert f"| training step, on-line mcql (26-3-1 ×6) ≤ 250 ns | {t:.0f} ns |" in table

@@ -6,7 +6,6 @@ import json
 import subprocess
 import sys
 
-import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
@@ -44,13 +43,21 @@ def test_train_writes_agent_log_and_summary(tmp_path, capsys):
 
 
 def test_every_option_documents_its_default():
+    """Each option with a default says so in its own help line (not one "default" anywhere in
+    the command's help), with the value the parser really uses."""
     parser = build_parser()
     sub = next(a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction")
+    checked = 0
     for name, p in sub.choices.items():
-        text = p.format_help()
+        formatter = p._get_formatter()
         for action in p._actions:
-            if action.default not in (None, False, "==SUPPRESS==") and action.help:
-                assert "default" in text, name
+            if action.default in (None, False, "==SUPPRESS==") or not action.help:
+                continue
+            line = formatter._expand_help(action)
+            assert "default" in line, f"{name} {action.option_strings}: {line!r}"
+            assert str(action.default) in line, f"{name} {action.option_strings}: {line!r}"
+            checked += 1
+    assert checked >= 10, checked  # the options of train alone are more
 
 
 def test_cli_reports_bad_input_cleanly(tmp_path):
@@ -80,8 +87,9 @@ def test_version_flag():
     r = subprocess.run(
         [sys.executable, "-m", "onlineq.cli", "--version"], capture_output=True, text=True
     )
-    assert r.returncode == 0 and "onlineq" in r.stdout
-    assert np.__name__  # numpy importable alongside
+    import onlineq
+
+    assert r.returncode == 0 and r.stdout == f"onlineq {onlineq.__version__}\n"
 
 
 def _run(*args, cwd=None):

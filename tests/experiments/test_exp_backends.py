@@ -6,7 +6,6 @@ import json
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pytest
 from exp_helpers import assert_same_store, tiny
 
@@ -106,8 +105,20 @@ def test_backend_arguments_are_checked() -> None:
 
 
 def test_summaries_match_between_backends_in_every_field_but_timing(tmp_path: Path) -> None:
+    """Every run's stored summary, from one and from two workers, equals the summary of the same
+    config trained directly (`summarise_run`), field by field, wall time aside."""
+    from onlineq.summary import RunSummary, summarise_run
+
     run_sweep(_cfg(), tmp_path / "a", workers=1, progress=False)
-    one = json.loads((tmp_path / "a/runs/replay-qlambda-s0/summary.json").read_text())
-    again = onlineq.train(Store.open(tmp_path / "a").spec("replay-qlambda-s0").config)
-    assert one["total_updates"] == again.total_updates
-    assert one["final_payoff"] == pytest.approx(float(np.mean(again.payoff[-6:])), abs=0)
+    run_sweep(_cfg(), tmp_path / "b", workers=2, progress=False)
+    fields = set(RunSummary.model_fields) - {"wall_time"}
+    for spec in Store.open(tmp_path / "a").runs:
+        direct = summarise_run(onlineq.train(spec.config), spec.config.trials).model_dump()
+        for store in ("a", "b"):
+            stored = json.loads((tmp_path / store / f"runs/{spec.run_id}/summary.json").read_text())
+            assert {k: stored[k] for k in fields} == {k: direct[k] for k in fields}, (
+                store,
+                spec.run_id,
+            )
+            assert stored["config"] == spec.config.model_dump(mode="json")
+    assert len(fields) >= 15  # every measure, not two of them

@@ -75,9 +75,22 @@ def valid_config(draw: st.DrawFn) -> dict[str, Any]:
     }
 
 
+TRAINED: list[int] = []
+"""Trials of each example of the valid-config test that trained (a GenerationError skips one)."""
+
+
+def test_random_valid_configs_train_and_give_consistent_logs() -> None:
+    """The property below, then a check that most examples really trained: were every random
+    world too dense to place a start and goal, the property would hold vacuously."""
+    TRAINED.clear()
+    _random_valid_configs_train_and_give_consistent_logs()
+    assert len(TRAINED) >= VALID_EXAMPLES // 2, f"{len(TRAINED)} of the examples trained"
+    assert sum(TRAINED) > len(TRAINED)  # multi-trial runs among them
+
+
 @settings(max_examples=VALID_EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(raw=valid_config())
-def test_random_valid_configs_train_and_give_consistent_logs(raw: dict[str, Any]) -> None:
+def _random_valid_configs_train_and_give_consistent_logs(raw: dict[str, Any]) -> None:
     cfg = onlineq.TrainConfig.model_validate(raw)
     try:
         res = onlineq.train(cfg)
@@ -105,6 +118,7 @@ def test_random_valid_configs_train_and_give_consistent_logs(raw: dict[str, Any]
     again = onlineq.train(onlineq.TrainConfig.model_validate(json.loads(cfg.model_dump_json())))
     assert again.payoff.tobytes() == res.payoff.tobytes()
     assert again.agent._core.params().tobytes() == res.agent._core.params().tobytes()
+    TRAINED.append(n)
 
 
 # (field path, strategy of invalid values, does the core name it too)
