@@ -30,7 +30,11 @@ fn fixed_point(v: impl Fn(&[f64; 2]) -> f64) -> [[f64; 2]; N] {
         let vs: Vec<f64> = q.iter().map(&v).collect();
         for s in 0..N {
             q[s][0] = GAMMA * vs[s.saturating_sub(1)];
-            q[s][1] = if s == N - 1 { PAYOFF } else { GAMMA * vs[s + 1] };
+            q[s][1] = if s == N - 1 {
+                PAYOFF
+            } else {
+                GAMMA * vs[s + 1]
+            };
         }
     }
     q

@@ -43,7 +43,10 @@ fn a_tied_maximiser_that_is_not_the_first_is_greedy_and_cuts_no_trace() {
         (Mode::Replay, &xs_replay[..]),
     ] {
         let (standard, greedy) = run(Rule::Standard, mode, xs);
-        assert!(greedy.iter().all(|&g| g), "{mode}: ties are greedy: {greedy:?}");
+        assert!(
+            greedy.iter().all(|&g| g),
+            "{mode}: ties are greedy: {greedy:?}"
+        );
         let (mcql, _) = run(Rule::Mcql, mode, xs);
         assert_close(&standard, &mcql, &format!("{mode}: standard == mcql"));
         // The run learned something, and the second step's trace reached w_0's action-1 weights.

@@ -22,7 +22,11 @@ const PAPER_TIMEOUT_BONUS: f64 = 0.3;
 
 #[test]
 fn the_paper_world_has_the_constants_of_section_5() {
-    for c in [WorldConfig::paper(), WorldConfig::default(), WorldConfig::v0_1()] {
+    for c in [
+        WorldConfig::paper(),
+        WorldConfig::default(),
+        WorldConfig::v0_1(),
+    ] {
         assert_eq!(c.ray_angles_deg, PAPER_RAYS_DEG.to_vec());
         assert_eq!(c.turn_deg, PAPER_TURN_DEG);
         assert_eq!(c.max_steps, PAPER_MAX_STEPS);
@@ -47,7 +51,10 @@ fn the_paper_payoffs_by_hand() {
     for d in [0.0, 1.0, 3.7, l] {
         let crash = 0.5 * (-2.0 * d / l).exp();
         assert_eq!(payoff(&c, Outcome::Goal, d), 1.0);
-        assert!((payoff(&c, Outcome::Crash, d) - crash).abs() < 1e-15, "d = {d}");
+        assert!(
+            (payoff(&c, Outcome::Crash, d) - crash).abs() < 1e-15,
+            "d = {d}"
+        );
         assert!((payoff(&c, Outcome::Timeout, d) - (crash + 0.3)).abs() < 1e-15);
         assert_eq!(payoff(&c, Outcome::Running, d), 0.0);
     }
