@@ -106,3 +106,37 @@ def test_tables_1_and_2_count_the_runs_above_the_threshold(tmp_path: Path) -> No
             assert 0 < want < 9 and any(p == 0.95 for p in payoffs)
     # final_window of a quick run (300 trials) is 60: the one trial run is all of it
     assert final_window(300) == 60
+
+
+def test_every_summary_field_by_hand() -> None:
+    """`summarise_run` on a hand-made log of 10 trials (final window: the last 2), then on the
+    same log diverged at trial 9: each field against its count or mean worked out here."""
+    log = _log([0.1, 0.2, 1.0, 0.3, 1.0, 0.25, 0.4, 1.0, 0.35, 1.0])
+    log.outcome = np.array([2, 3, 1, 2, 1, 2, 3, 1, 2, 1], np.uint8)  # 1 goal, 2 crash, 3 timeout
+    log.steps = np.array([5, 200, 30, 8, 40, 9, 200, 50, 7, 60], np.uint32)
+    log.updates = np.array([5, 200, 30, 8, 40, 9, 200, 50, 7, 60], np.uint32) * 2
+    s = summarise_run(log, 10)
+    assert s.model_dump() == {
+        "status": "ok",
+        "trials": 10,
+        "final_window": 2,
+        "final_payoff": pytest.approx((0.35 + 1.0) / 2),
+        "successful": False,
+        "final_trial_length": 60.0,  # the goal trials of the window: the last one only
+        "final_steps": 33.5,
+        "goals": 4,
+        "crashes": 4,
+        "timeouts": 2,
+        "goals_final": 1,
+        "crashes_final": 1,
+        "timeouts_final": 0,
+        "total_updates": 2 * 609,
+        "wall_time": 0.0,
+        "diverged_at": None,
+    }
+    log.diverged_at = 9
+    d = summarise_run(log, 10)
+    assert (d.status, d.diverged_at, d.final_payoff, d.successful) == ("diverged", 9, None, False)
+    # a run shorter than its window (stopped early) averages all it has
+    short = summarise_run(_log([0.5, 1.0]), 100)
+    assert (short.final_window, short.final_payoff, short.trials) == (20, 0.75, 2)
