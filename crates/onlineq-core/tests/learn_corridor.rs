@@ -107,14 +107,19 @@ fn the_corridor_tells_q_star_from_q_pi() {
     assert!(gap > 0.1, "max |Q* − Q^π| = {gap}");
 }
 
+/// Asserts that `rule` at trace decay `lam` learns `want` (named `what`) to 0.05, on-line and in
+/// replay.
+fn assert_learns(rule: Rule, lam: f64, want: &[[f64; 2]; N], what: &str) {
+    for mode in [Mode::Online, Mode::Replay] {
+        let err = learnt_error(rule, mode, lam, want);
+        assert!(err < 0.05, "{rule} {mode}: max |Q − {what}| = {err}");
+    }
+}
+
 #[test]
 fn standard_learns_q_star_off_policy() {
     // Watkins's λ cut (§3.1) makes standard Q-learning learn Q* under any behaviour policy.
-    let want = exact_q_star();
-    for mode in [Mode::Online, Mode::Replay] {
-        let err = learnt_error(Rule::Standard, mode, 0.5, &want);
-        assert!(err < 0.05, "{mode}: max |Q − Q*| = {err}");
-    }
+    assert_learns(Rule::Standard, 0.5, &exact_q_star(), "Q*");
 }
 
 #[test]
@@ -122,18 +127,10 @@ fn qlambda_at_lambda_0_learns_q_star_off_policy() {
     // Fig. 2 at λ = 0 is one-step Q-learning; with λ > 0 Peng's Q(λ) under a fixed non-greedy
     // policy learns neither Q* nor Q^π exactly (§3.3: "it is not clear what the predictions made
     // by intermediate Q-functions actually represent"), so only λ = 0 has an exact target.
-    let want = exact_q_star();
-    for mode in [Mode::Online, Mode::Replay] {
-        let err = learnt_error(Rule::Qlambda, mode, 0.0, &want);
-        assert!(err < 0.05, "{mode}: max |Q − Q*| = {err}");
-    }
+    assert_learns(Rule::Qlambda, 0.0, &exact_q_star(), "Q*");
 }
 
 #[test]
 fn mcql_learns_the_on_policy_values_of_eq_10() {
-    let want = exact_q();
-    for mode in [Mode::Online, Mode::Replay] {
-        let err = learnt_error(Rule::Mcql, mode, 0.5, &want);
-        assert!(err < 0.05, "{mode}: max |Q − Q^π| = {err}");
-    }
+    assert_learns(Rule::Mcql, 0.5, &exact_q(), "Q^π");
 }
