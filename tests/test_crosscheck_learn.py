@@ -232,7 +232,7 @@ def test_training_run_with_exploration_matches_the_reference(rule, mode):
         return stream.uniform()
 
     ref = reference.Agent(rule=rule, mode=mode, eta=1.5, lam=0.5, weights=init.weights, rng=uniform)
-    rcfg = rw.make_config({"max_steps": 60})
+    rcfg = rw.make_config(cfg.world.model_dump(mode="json"))  # the world trained in
     for k in range(trials):
         room = json.loads(_core.generate_room(cfg.world.to_core_json(), seed, k))
         world = rw.World(rcfg, room)
