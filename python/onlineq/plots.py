@@ -1,20 +1,26 @@
 """Every picture onlineq draws (matplotlib, headless): rooms, rays and trajectories, the η × λ
-contours and the smoothed training curves of the paper's figures.
+contours and the smoothed training curves of the paper's figures, and the robot animated.
 
-`draw_room` is shared by the Gymnasium renderer, the CLI's `rooms` command and Fig. 7; `contour`
-and `curves` draw Figs. 4-6 and 8. Figures are built with `matplotlib.figure.Figure` (no pyplot,
-no global state, no display), so they work headless and in worker processes; matplotlib is
-imported inside the functions, so importing this module (and the experiments) does not load it.
+`draw_room` is shared by the Gymnasium renderer, the CLI's `rooms` command, Fig. 7 and the
+animations; `contour` and `curves` draw Figs. 4-6 and 8; `animate_trajectories` and
+`save_animation` the robot moving (`onlineq watch`, the report's animated Fig. 7). Figures are
+built with `matplotlib.figure.Figure` (no pyplot, no global state, no display), so they work
+headless and in worker processes; matplotlib is imported inside the functions, so importing this
+module (and the experiments) does not load it.
 
-Curves are smoothed with a centred moving average over `smoothing_window(trials)` trials
-(``trials // 100``, at least 10: 500 trials for the paper's 50,000); the paper does not say how its
-curves were smoothed. "Normalised steps" is steps per trial / the maximum trial length, dotted,
-as in Figs. 4, 5 and 8.
+Contours: fixed bands (`CONTOUR_LEVELS`, finer near the success threshold), a diverging scale
+that turns at `paper_data.SUCCESS_THRESHOLD` (`contour_colors`), that threshold drawn and
+labelled, each cell's value printed where it fits, and legend entries for the sample ``+`` and
+the diverged ``×``. Curves are smoothed with a centred moving average over
+`smoothing_window(trials)` trials (``trials // 100``, at least 10: 500 trials for the paper's
+50,000); the paper does not say how its curves were smoothed. "Normalised steps" is steps per
+trial / the maximum trial length, dotted, as in Figs. 4, 5 and 8, in a colour of its own.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -24,20 +30,43 @@ from .atomic import atomic_write
 from .paper_data import SUCCESS_THRESHOLD
 
 __all__ = [
+    "ANIMATION_FORMATS",
     "CONTOUR_LEVELS",
+    "DIVERGED_STYLE",
+    "PAYOFF_COLOR",
+    "PAYOFF_STYLE",
+    "SAMPLE_STYLE",
+    "START_STYLE",
+    "STEPS_COLOR",
+    "STEPS_STYLE",
+    "THRESHOLD_STYLE",
+    "VALUE_DIGITS",
+    "Animation",
+    "ContourPlot",
+    "animate_trajectories",
+    "animation_writer",
     "band",
     "block_means",
     "contour",
+    "contour_colorbar",
+    "contour_colors",
     "curves",
     "draw_room",
     "forest",
+    "legend_beside",
     "moving_average",
     "new_figure",
+    "place_robot",
     "ray_endpoints",
     "render_rgb",
+    "robot_artists",
     "rooms_figure",
     "save",
+    "save_animation",
     "smoothing_window",
+    "tint",
+    "trajectory_frames",
+    "unique_handles",
 ]
 
 
@@ -51,6 +80,10 @@ def ray_endpoints(
     return np.stack([x + r * np.cos(ang), y + r * np.sin(ang)], axis=1)
 
 
+START_STYLE: dict[str, Any] = {"marker": "o", "mfc": "none", "mec": "black", "ms": 9, "mew": 1.5}
+"""The robot's start position in a room picture (Fig. 7): a hollow black circle."""
+
+
 def draw_room(
     ax: Any,
     room: dict[str, Any],
@@ -60,8 +93,10 @@ def draw_room(
     rays: np.ndarray | None = None,
     trail: np.ndarray | None = None,
     title: str | None = None,
+    start: bool = False,
 ) -> None:
-    """Draws walls, obstacles, goal, robot (with heading), rays and trail on `ax`."""
+    """Draws walls, obstacles, goal, robot (with heading), rays and trail on `ax`; with `start`,
+    the room's start position too. The goal, trail, robot and start carry legend labels."""
     from matplotlib.patches import Circle, Polygon, Rectangle
 
     size = float(room["size"])
@@ -73,24 +108,19 @@ def draw_room(
             ax.add_patch(Circle(tuple(ob["centre"]), ob["radius"], color="0.45"))
     gx, gy = room["goal"]
     ax.add_patch(Circle((gx, gy), goal_radius, color="tab:green", alpha=0.35))
-    ax.plot([gx], [gy], marker="*", color="tab:green", ms=10)
+    ax.plot([gx], [gy], marker="*", color="tab:green", ms=10, ls="", label="goal")
     if trail is not None and len(trail) > 1:
         t = np.asarray(trail)
-        ax.plot(t[:, 0], t[:, 1], "-", color="tab:blue", lw=1.2, alpha=0.8)
+        ax.plot(t[:, 0], t[:, 1], "-", color="tab:blue", lw=1.2, alpha=0.8, label="path")
+    if start and "start" in room:
+        ax.plot([room["start"]["x"]], [room["start"]["y"]], ls="", label="start", **START_STYLE)
     if pose is not None:
-        x, y, th = pose
+        x, y, _ = pose
         if rays is not None:
             for ex, ey in rays:
                 ax.plot([x, ex], [y, ey], "-", color="tab:red", lw=0.8, alpha=0.8)
                 ax.plot([ex], [ey], ".", color="tab:red", ms=4)
-        ax.add_patch(Circle((x, y), robot_radius, color="tab:blue"))
-        ax.plot(
-            [x, x + 2.2 * robot_radius * math.cos(th)],
-            [y, y + 2.2 * robot_radius * math.sin(th)],
-            "-",
-            color="white" if robot_radius > 0.3 else "black",
-            lw=1.5,
-        )
+        place_robot(robot_artists(ax, robot_radius), pose, robot_radius)
     ax.set_xlim(-0.05 * size, 1.05 * size)
     ax.set_ylim(-0.05 * size, 1.05 * size)
     ax.set_aspect("equal")
@@ -98,6 +128,30 @@ def draw_room(
     ax.set_yticks([])
     if title:
         ax.set_title(title, fontsize=9)
+
+
+def robot_artists(ax: Any, robot_radius: float) -> tuple[Any, Any]:
+    """The robot's disc and heading line on `ax` (placed by `place_robot`)."""
+    from matplotlib.patches import Circle
+
+    body = ax.add_patch(Circle((0.0, 0.0), robot_radius, color="tab:blue", zorder=4, label="robot"))
+    (heading,) = ax.plot([], [], "-", lw=1.5, zorder=5, color=_heading_color(robot_radius))
+    return body, heading
+
+
+def place_robot(
+    artists: tuple[Any, Any], pose: tuple[float, float, float], robot_radius: float
+) -> None:
+    """Moves the robot's disc and heading line (`robot_artists`) to `pose` (x, y, heading)."""
+    body, heading = artists
+    x, y, th = (float(v) for v in pose)
+    body.set_center((x, y))
+    reach = 2.2 * robot_radius
+    heading.set_data([x, x + reach * math.cos(th)], [y, y + reach * math.sin(th)])
+
+
+def _heading_color(robot_radius: float) -> str:
+    return "white" if robot_radius > 0.3 else "black"
 
 
 def render_rgb(fig: Any) -> np.ndarray:
@@ -147,8 +201,13 @@ def rooms_figure(n: int = 6, seed: int = 0, world: Any = None, cols: int = 3) ->
 
 # -- the paper's figures: contours and training curves ---------------------------------------
 
-CONTOUR_LEVELS = np.linspace(0.0, 1.0, 11)
-"""Payoff levels of every contour plot (payoffs lie in [0, 1]), so plots compare at a glance."""
+CONTOUR_LEVELS = np.array(
+    sorted({0.0, 0.2, 0.4, 0.6, 0.8, 0.85, 0.9, 0.92, 0.94, SUCCESS_THRESHOLD, 0.96, 0.98, 1.0})
+)
+"""Payoff levels of every contour plot (payoffs lie in [0, 1]), the same in every figure so plots
+compare at a glance: 0.2 wide below 0.8, 0.05 wide to 0.9, then 0.02 wide with a level at
+`SUCCESS_THRESHOLD` (0.95). Most trained robots end between 0.85 and 0.97, so that range gets
+most of the bands (a plain 0-1 scale in tenths put 90 of the 108 on-line cells in one band)."""
 
 
 def smoothing_window(trials: int) -> int:
@@ -179,6 +238,115 @@ def save(fig: Any, path: Path) -> Path:
     return path
 
 
+SAMPLE_STYLE: dict[str, Any] = {"marker": "+", "color": "red", "ms": 10, "mew": 2.2}
+"""The ``+`` of the sample curve's cell on a contour (Figs. 4-6)."""
+DIVERGED_STYLE: dict[str, Any] = {"marker": "x", "color": "red", "ms": 7, "mew": 1.5}
+"""The ``×`` of a cell whose runs all diverged (no value)."""
+THRESHOLD_STYLE: dict[str, Any] = {"color": "black", "lw": 1.4}
+"""The labelled contour line at `SUCCESS_THRESHOLD`."""
+PAYOFF_STYLE: dict[str, Any] = {"ls": "-", "lw": 1.3}
+"""A training curve's smoothed payoff: solid."""
+STEPS_STYLE: dict[str, Any] = {"ls": ":", "lw": 1.6}
+"""A training curve's normalised steps (steps / the maximum trial length): dotted, as in the
+paper, and in a colour of its own."""
+PAYOFF_COLOR = "tab:blue"
+"""The payoff curve's colour when a panel shows one curve."""
+STEPS_COLOR = "tab:orange"
+"""The steps curve's colour when a panel shows one curve."""
+
+
+@dataclass
+class ContourPlot:
+    """What `contour` drew: the filled bands (None if there were too few values), the labelled
+    threshold line (None if no cell is on each side of it), the printed cell values, and the
+    legend entries of the markers it used (sample ``+``, diverged ``×``, the threshold line)."""
+
+    filled: Any
+    threshold: Any
+    values: list[Any]
+    handles: list[Any]
+
+
+def contour_colors() -> tuple[Any, Any]:
+    """(colormap, norm) of the contour bands: a diverging scale that turns at
+    `SUCCESS_THRESHOLD`: reds below it (darker = lower payoff), blues above (darker = higher),
+    one colour per band of `CONTOUR_LEVELS`."""
+    from matplotlib import colormaps
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+
+    base = colormaps["RdBu"]
+    below = int(np.searchsorted(CONTOUR_LEVELS, SUCCESS_THRESHOLD))
+    above = len(CONTOUR_LEVELS) - 1 - below
+    colours = [base(0.02 + 0.38 * i / max(1, below - 1)) for i in range(below)]
+    colours += [base(0.62 + 0.36 * i / max(1, above - 1)) for i in range(above)]
+    cmap = ListedColormap(colours, name="onlineq_payoff")
+    return cmap, BoundaryNorm(CONTOUR_LEVELS, cmap.N)
+
+
+VALUE_DIGITS = 3
+"""Decimals of the cell values printed on a contour: three, so that a cell just below
+`SUCCESS_THRESHOLD` (0.947) reads apart from one just above it (0.953)."""
+
+
+def _label_offset(j: int, i: int, n_cols: int, n_rows: int) -> tuple[float, float]:
+    """Where cell (row `i`, column `j`)'s value sits, in points from its grid point: above and
+    to the right, so it clears the dot and the ``+``; to the left in the last column and below
+    on the top row, so it stays inside the axes."""
+    return (-4.0 if j == n_cols - 1 else 4.0, -3.0 if i == n_rows - 1 else 3.0)
+
+
+def _fits(ax: Any, xs: list[float], ys: list[float], fontsize: float) -> bool:
+    """True if every cell's value label (`VALUE_DIGITS` decimals at `fontsize` points, placed by
+    `_label_offset`) keeps clear of its neighbours'. The axes size is an estimate, from its
+    place in the figure's grid before the layout runs (a constrained layout then takes the
+    room of the colour bar and the legends, and gives back the margins)."""
+    width, height = (ax.figure.get_size_inches() * ax.get_position().size * 72).tolist()
+    text_w, text_h = (VALUE_DIGITS + 2) * 0.62 * fontsize, 1.25 * fontsize
+    xs, ys = sorted(xs), sorted(ys)
+
+    def gaps(values: list[float], size: float) -> list[float]:
+        span = values[-1] - values[0]
+        return list(np.diff(values) / span * size) if span else []
+
+    gx, gy = gaps(xs, width), gaps(ys, height)
+    # a label spans its offset plus its size; the last pair face each other (both between them)
+    need_x = [text_w + 4.0] * (len(gx) - 1) + [2 * (text_w + 4.0)] * bool(gx)
+    need_y = [text_h + 3.0] * (len(gy) - 1) + [2 * (text_h + 3.0)] * bool(gy)
+    return all(g >= n for g, n in zip(gx + gy, need_x + need_y, strict=True))
+
+
+def _print_values(
+    ax: Any, etas: list[float], lams: list[float], z: np.ndarray, fontsize: float
+) -> list[Any]:
+    """Each finite cell's value (`VALUE_DIGITS` decimals) beside its grid point
+    (`_label_offset`), when `_fits`; returns the text artists."""
+    if not _fits(ax, etas, lams, fontsize):
+        return []
+    texts = []
+    for i, lam in enumerate(lams):
+        for j, eta in enumerate(etas):
+            v = float(z[i, j])
+            if not math.isfinite(v):
+                continue
+            dx, dy = _label_offset(j, i, len(etas), len(lams))
+            texts.append(
+                ax.annotate(
+                    f"{v:.{VALUE_DIGITS}f}",
+                    (eta, lam),
+                    xytext=(dx, dy),
+                    textcoords="offset points",
+                    ha="left" if dx > 0 else "right",
+                    va="bottom" if dy > 0 else "top",
+                    fontsize=fontsize,
+                    color="black",
+                    bbox={"boxstyle": "round,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.7},
+                    annotation_clip=False,
+                    zorder=8,
+                )
+            )
+    return texts
+
+
 def contour(
     ax: Any,
     etas: list[float],
@@ -187,27 +355,82 @@ def contour(
     marked: tuple[float, float] | None = None,
     title: str = "",
     failed: np.ndarray | None = None,
-) -> Any:
+    values: bool = True,
+    fontsize: float = 6.0,
+) -> ContourPlot:
     """Filled contour of `z[lam_index, eta_index]` over η (x) and λ (y), grid points marked.
 
-    Every grid point is a dot; `marked` (η, λ) is a ``+`` (the sample curve's cell); cells where
-    `failed` is true (diverged runs, no value) are a red ``x``.
+    Bands are `CONTOUR_LEVELS` in `contour_colors`; the `SUCCESS_THRESHOLD` line is drawn and
+    labelled. Every grid point is a dot with its value printed beside it (`values`, where it
+    fits); `marked` (η, λ) is a ``+`` (the sample curve's cell); cells where `failed` is true
+    (diverged runs, no value) are a red ``×``. The legend entries are in the result's `handles`
+    (the caller places the legend, off the data).
     """
+    from matplotlib.lines import Line2D
+
     zm = np.ma.masked_invalid(np.asarray(z, dtype=np.float64))
-    cs = None
+    filled = line = None
+    handles: list[Any] = []
     if zm.count() >= 4 and len(etas) > 1 and len(lams) > 1:
-        cs = ax.contourf(etas, lams, zm, levels=CONTOUR_LEVELS, cmap="viridis", extend="neither")
-        ax.contour(etas, lams, zm, levels=[SUCCESS_THRESHOLD], colors="white", linewidths=1.0)
+        cmap, norm = contour_colors()
+        filled = ax.contourf(etas, lams, zm, levels=CONTOUR_LEVELS, cmap=cmap, norm=norm)
+        if zm.min() < SUCCESS_THRESHOLD < zm.max():
+            line = ax.contour(
+                etas,
+                lams,
+                zm,
+                levels=[SUCCESS_THRESHOLD],
+                colors=THRESHOLD_STYLE["color"],
+                linewidths=THRESHOLD_STYLE["lw"],
+            )
+            ax.clabel(line, fmt=f"{SUCCESS_THRESHOLD:g}", fontsize=7, inline=True)
+            label = f"payoff {SUCCESS_THRESHOLD:g} (success)"
+            handles.append(Line2D([], [], **THRESHOLD_STYLE, label=label))
     ee, ll = np.meshgrid(etas, lams)
-    ax.plot(ee.ravel(), ll.ravel(), "k.", ms=4, clip_on=False, zorder=5)
+    ax.plot(ee.ravel(), ll.ravel(), "k.", ms=3, clip_on=False, zorder=5)
     if failed is not None and np.any(failed):
-        ax.plot(ee[failed], ll[failed], "rx", ms=7, clip_on=False, zorder=6)
+        ax.plot(ee[failed], ll[failed], ls="", clip_on=False, zorder=6, **DIVERGED_STYLE)
+        handles.append(Line2D([], [], ls="", **DIVERGED_STYLE, label="diverged (no value)"))
     if marked is not None:
-        ax.plot([marked[0]], [marked[1]], "+", color="red", ms=16, mew=2.5, clip_on=False, zorder=7)
+        ax.plot([marked[0]], [marked[1]], ls="", clip_on=False, zorder=7, **SAMPLE_STYLE)
+        handles.append(Line2D([], [], ls="", **SAMPLE_STYLE, label="sample curve's cell"))
+    texts = _print_values(ax, etas, lams, np.asarray(z, dtype=float), fontsize) if values else []
     ax.set_xlabel("η")
     ax.set_ylabel("λ")
     ax.set_title(title, fontsize=9)
-    return cs
+    return ContourPlot(filled=filled, threshold=line, values=texts, handles=handles)
+
+
+def contour_colorbar(fig: Any, plot: ContourPlot, ax: Any, label: str = "payoff") -> Any:
+    """The colour bar of `plot` beside `ax` (one or several axes): a tick per level, equal room
+    per band, the threshold line across it. None if `plot` has no bands."""
+    if plot.filled is None:
+        return None
+    cb = fig.colorbar(plot.filled, ax=ax, ticks=CONTOUR_LEVELS, spacing="uniform", shrink=0.8)
+    cb.ax.set_yticklabels([f"{v:g}" for v in CONTOUR_LEVELS], fontsize=7)
+    cb.set_label(label)
+    if plot.threshold is not None:
+        cb.add_lines(plot.threshold)
+    return cb
+
+
+def unique_handles(handles: list[Any]) -> list[Any]:
+    """`handles` with repeated labels dropped (first kept): one legend for several panels."""
+    seen: set[str] = set()
+    out = []
+    for h in handles:
+        if h.get_label() not in seen:
+            seen.add(h.get_label())
+            out.append(h)
+    return out
+
+
+def tint(color: Any, amount: float = 0.45) -> tuple[float, float, float]:
+    """`color` mixed with white by `amount` (0: unchanged, 1: white)."""
+    from matplotlib.colors import to_rgb
+
+    r, g, b = to_rgb(color)
+    return (r + (1 - r) * amount, g + (1 - g) * amount, b + (1 - b) * amount)
 
 
 def curves(
@@ -220,16 +443,34 @@ def curves(
     label: str = "",
     color: str | None = None,
     xlabel: str = "trials",
-) -> None:
-    """Smoothed payoff (solid) and normalised steps (dotted) against `x` (trials or updates)."""
+) -> tuple[Any, Any]:
+    """Smoothed payoff (solid) and normalised steps (dotted) against `x` (trials or updates).
+
+    With no `color` the payoff is `PAYOFF_COLOR` and the steps `STEPS_COLOR`; with one (a panel
+    of several curves, one colour each) the steps are a lighter `tint` of it. Both lines carry a
+    label for the legend (``"<label> payoff"``, ``"<label> steps / <max_steps>"``); the y axis
+    is labelled. Returns the (payoff, steps) lines.
+    """
     p = moving_average(payoff, window)
     s = moving_average(np.asarray(steps, dtype=np.float64) / max_steps, window)
     xs = moving_average(np.asarray(x, dtype=np.float64), window)
-    (line,) = ax.plot(xs, p, "-", color=color, lw=1.2, label=f"{label} payoff".strip())
-    ax.plot(xs, s, ":", color=line.get_color(), lw=1.2, label=f"{label} steps/max".strip())
+    pc = color or PAYOFF_COLOR
+    sc = tint(color) if color else STEPS_COLOR
+    (pl,) = ax.plot(xs, p, color=pc, label=f"{label} payoff".strip(), **PAYOFF_STYLE)
+    (sl,) = ax.plot(xs, s, color=sc, label=f"{label} steps / {max_steps}".strip(), **STEPS_STYLE)
     ax.set_ylim(0, 1.02)
     ax.set_xlabel(xlabel)
+    ax.set_ylabel(f"payoff; steps / {max_steps}")
     ax.grid(alpha=0.3)
+    return pl, sl
+
+
+def legend_beside(ax: Any, handles: list[Any] | None = None, fontsize: float = 7) -> Any:
+    """A legend to the right of `ax`, outside it (so it never covers the data)."""
+    kw: dict[str, Any] = {"handles": handles} if handles is not None else {}
+    return ax.legend(
+        loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=fontsize, frameon=False, **kw
+    )
 
 
 def forest(
@@ -302,3 +543,141 @@ def band(
     (line,) = ax.plot(x, mean, ls, color=color, lw=1.3, label=label or None)
     ax.fill_between(x, lo, hi, color=line.get_color(), alpha=0.2, lw=0)
     ax.grid(alpha=0.3)
+
+
+# -- animations: the robot moving (onlineq watch, the report's Fig. 7) ------------------------
+
+ANIMATION_FORMATS = {".gif": "pillow", ".mp4": "ffmpeg"}
+"""File suffix → matplotlib animation writer: GIF through Pillow (a matplotlib dependency), MP4
+through ffmpeg (only if the ffmpeg program is on PATH)."""
+
+
+def trajectory_frames(n: int, max_frames: int | None = None) -> np.ndarray:
+    """The pose indices shown of a path of `n` poses: every one, or `max_frames` of them evenly
+    spaced (the start and the end always among them)."""
+    if n <= 0:
+        return np.zeros(0, dtype=int)
+    if max_frames is None or n <= max_frames:
+        return np.arange(n)
+    return np.unique(np.round(np.linspace(0, n - 1, max(2, max_frames))).astype(int))
+
+
+@dataclass
+class _Panel:
+    """One animated axes: its trajectories played one after another."""
+
+    ax: Any
+    trajectories: list[Any]
+    titles: list[str]
+    schedule: list[tuple[int, int]]
+    shown: int = -1
+    trail: Any = None
+    robot: Any = None
+
+
+def _schedule(trajectories: list[Any], max_frames: int | None, hold: int) -> list[tuple[int, int]]:
+    frames: list[tuple[int, int]] = []
+    for k, tr in enumerate(trajectories):
+        idx = trajectory_frames(len(tr.poses), max_frames)
+        frames += [(k, int(i)) for i in idx] + [(k, int(idx[-1]))] * hold
+    return frames
+
+
+def _outcome_text(tr: Any, steps: int) -> str:
+    name = getattr(tr.outcome, "name", str(tr.outcome)).lower()
+    return f"{name} after {steps} steps"
+
+
+def _draw_frame(p: _Panel, frame: int) -> None:
+    k, i = p.schedule[min(frame, len(p.schedule) - 1)]
+    tr = p.trajectories[k]
+    w = tr.world
+    if k != p.shown:
+        p.ax.clear()
+        draw_room(p.ax, tr.room, robot_radius=w.robot_radius, goal_radius=w.goal_radius, start=True)
+        (p.trail,) = p.ax.plot([], [], "-", color="tab:blue", lw=1.2, alpha=0.8)
+        p.robot = robot_artists(p.ax, w.robot_radius)
+        p.shown = k
+    poses = np.asarray(tr.poses)
+    p.trail.set_data(poses[: i + 1, 0], poses[: i + 1, 1])
+    place_robot(p.robot, tuple(poses[i]), w.robot_radius)
+    last = len(poses) - 1
+    state = _outcome_text(tr, last) if i == last else f"step {i} of {last}"
+    p.ax.set_title(f"{p.titles[k]}: {state}", fontsize=9)
+
+
+@dataclass
+class Animation:
+    """An animation of `animate_trajectories`: the matplotlib `FuncAnimation` and its frames."""
+
+    anim: Any
+    frames: int
+
+
+def animate_trajectories(
+    fig: Any,
+    panels: list[list[Any]],
+    titles: list[list[str]] | None = None,
+    fps: int = 10,
+    max_frames: int | None = None,
+    hold: float = 1.0,
+) -> Animation:
+    """The robot moving along its path(s) on `fig`: an `Animation` (a matplotlib
+    `FuncAnimation` and its number of frames).
+
+    `panels`: one list of trajectories (`onlineq.Trajectory`: room, poses, outcome, world) per
+    axes, side by side; a panel plays its trajectories one after another, all panels at once
+    (a finished panel holds its last frame). Each path shows at most `max_frames` poses (all if
+    None, `trajectory_frames`), then holds its end for `hold` seconds. The room, its start
+    (hollow circle) and goal are drawn as in `draw_room`; the title counts the steps, then
+    says how the trial ended.
+    """
+    from matplotlib.animation import FuncAnimation
+
+    titles = titles or [[f"room {k}" for k in range(len(ts))] for ts in panels]
+    axes = fig.subplots(1, len(panels), squeeze=False)[0]
+    states = [
+        _Panel(ax, list(ts), list(tt), _schedule(list(ts), max_frames, round(hold * fps)))
+        for ax, ts, tt in zip(axes, panels, titles, strict=True)
+    ]
+    n_frames = max(len(p.schedule) for p in states)
+
+    def update(frame: int) -> list[Any]:
+        for p in states:
+            _draw_frame(p, frame)
+        return []
+
+    update(0)
+    anim = FuncAnimation(fig, update, frames=n_frames, interval=1000 / fps, repeat=True)
+    return Animation(anim, n_frames)
+
+
+def animation_writer(path: Path) -> str:
+    """The matplotlib writer of `path`'s suffix (`ANIMATION_FORMATS`); `ValueError` naming the
+    suffix, or saying that ffmpeg is missing for an MP4."""
+    from matplotlib import animation
+
+    suffix = Path(path).suffix.lower()
+    if suffix not in ANIMATION_FORMATS:
+        known = ", ".join(ANIMATION_FORMATS)
+        raise ValueError(f"{path}: expected a file ending in {known} (got {suffix or 'none'!r})")
+    writer = ANIMATION_FORMATS[suffix]
+    if not animation.writers.is_available(writer):
+        raise ValueError(
+            f"{path}: writing {suffix} needs the {writer} program, which is not on PATH; "
+            "save a .gif instead (Pillow)"
+        )
+    return writer
+
+
+def save_animation(animation: Animation, path: Path, fps: int = 10, dpi: int = 80) -> Path:
+    """Writes `animation` to `path` (GIF or MP4, `animation_writer`), atomically; returns the
+    path."""
+    path = Path(path)
+    writer = animation_writer(path)
+
+    def write(tmp: Path) -> None:
+        animation.anim.save(tmp, writer=writer, fps=fps, dpi=dpi)
+
+    atomic_write(path, write, suffix=path.suffix.lower())
+    return path

@@ -3,9 +3,10 @@
 `write_report(store_dir, out_dir)` runs the analysis of every registered experiment the store has
 runs for (`onlineq.experiments.run_experiments`), which write their PNG / JSON / markdown files
 into `out_dir`, and assembles ``report.md`` and a self-contained ``report.html`` (Markdown to HTML
-by markdown-it-py, images inlined as base64). Each section gives the setting, our result, the
-paper's, and one sentence computed from the data saying whether the paper's finding holds here.
-The header gives the package version, the sweep config, the machine's cores and the wall time.
+by markdown-it-py, images inlined as base64: the PNG figures and Fig. 7's animated GIF). Each
+section gives the setting, our result, the paper's, and one sentence computed from the data
+saying whether the paper's finding holds here. The header gives the package version, the sweep
+config, the machine's cores and the wall time.
 
 A store of a plain grid sweep (not experiments) gets a table of its runs instead.
 
@@ -32,7 +33,7 @@ from onlineq.experiments.runner import run_sweep
 from onlineq.experiments.selection import experiment_sweep
 from onlineq.experiments.store import Store, package_version
 
-__all__ = ["default_out", "markdown_to_html", "reproduce", "write_report"]
+__all__ = ["INLINED_IMAGES", "default_out", "markdown_to_html", "reproduce", "write_report"]
 
 
 def _changed(d: dict[str, Any], default: dict[str, Any], prefix: str = "") -> list[str]:
@@ -168,16 +169,23 @@ _STYLE = (
 )
 
 
+INLINED_IMAGES = {".png": "image/png", ".gif": "image/gif"}
+"""Image files that `markdown_to_html` inlines as data URIs (the figures, and Fig. 7's animated
+GIF), by suffix, with their media type."""
+
+
 def _data_uri(base: Path, src: str) -> str:
     path = base / src
-    if src.endswith(".png") and path.is_file():
-        return "data:image/png;base64," + base64.b64encode(path.read_bytes()).decode("ascii")
+    kind = INLINED_IMAGES.get(path.suffix.lower())
+    if kind is not None and path.is_file():
+        return f"data:{kind};base64," + base64.b64encode(path.read_bytes()).decode("ascii")
     return src
 
 
 def markdown_to_html(md: str, base: Path, title: str = "report") -> str:
-    """One self-contained HTML page of `md` (CommonMark + tables, via markdown-it-py); PNG
-    images under `base` are inlined as base64 data URIs. Raw HTML in `md` is escaped."""
+    """One self-contained HTML page of `md` (CommonMark + tables, via markdown-it-py); PNG and
+    GIF images under `base` (`INLINED_IMAGES`) are inlined as base64 data URIs. Raw HTML in `md`
+    is escaped."""
     from markdown_it import MarkdownIt
 
     parser = MarkdownIt("commonmark", {"html": False}).enable("table")

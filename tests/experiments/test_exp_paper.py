@@ -55,8 +55,9 @@ def test_reproduce_quick_writes_every_experiment(quick: Path) -> None:
     assert "onlineq version" in md and "cores" in md and "wall time" in md
     html = (quick / "report.html").read_text()
     srcs = re.findall(r'<img [^>]*src="([^"]+)"', html)
-    pngs = sorted(quick.glob("*.png"))
-    assert len(srcs) == len(pngs) >= 5 and all(s.startswith("data:image/png;base64,") for s in srcs)
+    images = sorted([*quick.glob("*.png"), *quick.glob("*.gif")])
+    assert len(srcs) == len(images) >= 6
+    assert all(s.startswith(("data:image/png;base64,", "data:image/gif;base64,")) for s in srcs)
     assert "<table>" in html and "Table 3" in html
 
 

@@ -17,13 +17,13 @@ from collections.abc import Sequence
 
 from pydantic import ValidationError
 
-from . import bench, experiments, train
+from . import bench, experiments, train, watch
 from .options import validation_message
 from .parser import CliError, Formatter, Parser, parse
 
 __all__ = ["build_parser", "main"]
 
-COMMAND_GROUPS = (train, experiments, bench)
+COMMAND_GROUPS = (train, experiments, bench, watch)
 """The command modules, each with ``register(subparsers)``, in the order of the help."""
 
 

@@ -24,7 +24,17 @@ from typing import Any
 import numpy as np
 
 from onlineq import paper_data
-from onlineq.plots import contour, curves, moving_average, new_figure, save, smoothing_window
+from onlineq.paper_data import SUCCESS_THRESHOLD
+from onlineq.plots import (
+    contour,
+    contour_colorbar,
+    curves,
+    legend_beside,
+    moving_average,
+    new_figure,
+    save,
+    smoothing_window,
+)
 
 from .grids import RULE_NAMES, RULES, grid_cell, grid_results, grid_runs, sample_log, setting
 from .registry import experiment
@@ -40,7 +50,6 @@ from .result import (
     open_store,
     write_result,
 )
-from .run import SUCCESS_THRESHOLD
 from .sweep import FULL_TRIALS
 
 __all__ = ["figure_6", "payoff_at_updates"]
@@ -122,10 +131,10 @@ def figure_6(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
             "above": sum(c["above"] for c in cells),
             "robots": sum(c["n"] for c in cells),
         }
-    fig = new_figure(11, 4.5)
+    fig = new_figure(12, 5)
     ax_c, ax_u = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1, 1.5]})
     sample = grid["rules"]["mcql"]["sample"]
-    cs = contour(
+    plot = contour(
         ax_c,
         etas,
         lams,
@@ -133,8 +142,15 @@ def figure_6(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
         marked=(sample["eta"], sample["lam"]),
         title=f"MCQ-L on-line: payoff after {threshold / 1e6:g} M updates",
     )
-    if cs is not None:
-        fig.colorbar(cs, ax=ax_c, shrink=0.8)
+    contour_colorbar(fig, plot, ax_c, label=f"payoff after {threshold / 1e6:g} M updates")
+    ax_c.legend(
+        handles=plot.handles,
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.14),
+        ncol=2,
+        fontsize=7,
+        frameon=False,
+    )
     sw = smoothing_window(trials)
     converged: dict[str, Any] = {}
     colors = {"standard": "tab:red", "qlambda": "tab:orange", "mcql": "tab:blue"}
@@ -160,8 +176,8 @@ def figure_6(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
             "updates": _converged_updates(log["payoff"], log["updates"], sw),
             "total_updates": int(cum[-1]) if len(cum) else 0,
         }
-    ax_u.axvline(threshold, color="grey", lw=0.8, ls="--")
-    ax_u.legend(fontsize=7, loc="lower right")
+    ax_u.axvline(threshold, color="grey", lw=0.8, ls="--", label=f"{threshold / 1e6:g} M updates")
+    legend_beside(ax_u)
     ax_u.set_title(f"Fig. 5 sample curves against updates (smoothed over {sw} trials)", fontsize=9)
     save(fig, out / "figure_6.png")
     above = {r: per_rule[r]["above"] for r in RULES}
@@ -176,14 +192,14 @@ def figure_6(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
     verdict = (
         f"{'Holds' if holds else 'Does not hold'} here: after {threshold / 1e6:g} M updates, "
         + ", ".join(f"{RULE_NAMES[r]} {above[r]}/{per_rule[r]['robots']}" for r in RULES)
-        + " robots average > 0.95 (paper: standard 0, Q(λ) 3, MCQ-L most); the sample curves "
-        f"first exceed 0.95 at {conv_text} (MCQ-L fastest: {'yes' if conv_ok else 'no'}; paper: "
-        "MCQ-L < 1 M, Q(λ) > 2 M, standard 4 M)."
+        + f" robots average > {SUCCESS_THRESHOLD:g} (paper: standard 0, Q(λ) 3, MCQ-L most); the "
+        f"sample curves first exceed {SUCCESS_THRESHOLD:g} at {conv_text} (MCQ-L fastest: "
+        f"{'yes' if conv_ok else 'no'}; paper: MCQ-L < 1 M, Q(λ) > 2 M, standard 4 M)."
     )
     ours = md_table(
         [
             "rule",
-            f"robots > 0.95 after {threshold / 1e6:g} M updates",
+            f"robots > {SUCCESS_THRESHOLD:g} after {threshold / 1e6:g} M updates",
             "sample cell",
             "sample converged at (M updates)",
             "sample total updates (M)",

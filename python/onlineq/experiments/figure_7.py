@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from onlineq import paper_data
-from onlineq.plots import draw_room, new_figure, save
+from onlineq.plots import animate_trajectories, draw_room, new_figure, save, save_animation
 
 from .registry import experiment
 from .result import (
@@ -43,6 +43,11 @@ TITLE = "Figure 7: trajectories in a training room and in the circle world"
 PAPER = paper_data.CLAIMS["figure_7"]
 CIRCLE_STEPS = 500
 """Steps allowed in the circle world (its room is 2.5 times larger)."""
+ANIMATION_FRAMES = 60
+"""Most poses per path in the animated figure (`figure_7.gif`; a longer path is thinned evenly,
+`onlineq.plots.trajectory_frames`), which keeps the report's inlined GIF small."""
+ANIMATION_FPS = 10
+"""Frames per second of `figure_7.gif` (the environment's ``render_fps``)."""
 
 
 def _circle_world(world: Any) -> Any:
@@ -73,6 +78,17 @@ def _first_goal(
     return first
 
 
+def _animate(path: Path, paths: list[list[Trajectory]], titles: list[list[str]]) -> None:
+    """`figure_7.gif`: the robot moving along the figure's two paths, side by side."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(8, 4.2))
+    anim = animate_trajectories(
+        fig, paths, titles, fps=ANIMATION_FPS, max_frames=ANIMATION_FRAMES, hold=1.5
+    )
+    save_animation(anim, path, fps=ANIMATION_FPS, dpi=60)
+
+
 @experiment("figure_7", TITLE, runs=TABLE3_RUNS, paper=PAPER)
 def figure_7(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
     """Fig. 7: the Table 3 robot's trajectory in a training room and in the circle world."""
@@ -83,9 +99,9 @@ def figure_7(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
     agent = load_agent(st, run.run_id)
     world = run.config.world
     circle = _circle_world(world)
-    fig = new_figure(11, 5.5)
+    fig = new_figure(11, 6)
     axes = fig.subplots(1, 2)
-    shown = {}
+    shown, paths, titles = {}, [], []
     outcome_names = {1: "goal", 2: "crash", 3: "timeout"}
     for ax, (label, w, steps) in zip(
         axes,
@@ -103,6 +119,7 @@ def figure_7(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
             trail=poses[:, :2] if len(poses) else None,
             title=f"{label}: test room {index}, {outcome_names.get(traj.outcome)}"
             f" in {max(0, len(poses) - 1)} steps",
+            start=True,
         )
         shown[label] = {
             "index": index,
@@ -110,7 +127,17 @@ def figure_7(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
             "payoff": traj.payoff,
             "steps": max(0, len(poses) - 1),
         }
+        paths.append([traj])
+        titles.append([f"{label}, test room {index}"])
+    fig.legend(
+        handles=axes[0].get_legend_handles_labels()[0],
+        loc="outside lower center",
+        ncol=4,
+        fontsize=8,
+        frameon=False,
+    )
     save(fig, out / "figure_7.png")
+    _animate(out / "figure_7.gif", paths, titles)
     rooms = 100 if st.config.quick else paper_data.TABLE_3_ROOMS
     ev = onlineq.evaluate(
         agent, rooms=rooms, max_steps=CIRCLE_STEPS, temperature=0.0, world=circle, seed=run.seed
@@ -144,6 +171,9 @@ def figure_7(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
             f"The Table 3 robot ({run.run_id}); circle world: room {circle.room_size:g} wide "
             "(2.5 times the training room), circular obstacles, no further training.",
             "![figure_7.png](figure_7.png)\n\n"
+            "The same two paths step by step (every step of a path up to "
+            f"{ANIMATION_FRAMES}, else {ANIMATION_FRAMES} evenly spaced):\n\n"
+            "![figure_7.gif](figure_7.gif)\n\n"
             + md_table(
                 ["world", "goal rate (greedy)", "shown room", "outcome", "steps"],
                 [
@@ -160,7 +190,7 @@ def figure_7(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
             claims(PAPER),
             verdict,
             holds,
-            ["figure_7.png"],
+            ["figure_7.png", "figure_7.gif"],
             data,
         ),
     )

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from onlineq import paper_data
-from onlineq.plots import curves, new_figure, save, smoothing_window
+from onlineq.plots import curves, legend_beside, new_figure, save, smoothing_window
 
 from .registry import Runs, experiment
 from .result import (
@@ -47,7 +47,7 @@ def figure_8(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
     """Fig. 8: MCQ-L (η = 1, λ = 0.5) with γ = 0.99 and γ = 1.0, payoff and steps vs trials."""
     st, out = open_store(store), Path(out)
     variants = FIG8_RUNS.cells(st.config.quick)
-    fig = new_figure(8, 4.5)
+    fig = new_figure(9.5, 4.5)
     ax = fig.subplots()
     rows = {}
     for cell, color in zip(variants, ("tab:blue", "tab:red"), strict=True):
@@ -74,11 +74,8 @@ def figure_8(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
             "timeouts_final": float(np.mean([s["timeouts_final"] for s in ss])),
             "final_window": ss[0]["final_window"],
         }
-    ax.legend(fontsize=8, loc="center right")
-    ax.set_title(
-        f"MCQ-L on-line, η = 1.0, λ = 0.5 (smoothed over {window} trials; dotted: steps / max)",
-        fontsize=9,
-    )
+    legend_beside(ax, fontsize=8)
+    ax.set_title(f"MCQ-L on-line, η = 1.0, λ = 0.5 (smoothed over {window} trials)", fontsize=9)
     save(fig, out / "figure_8.png")
     d, u = rows["0.99"], rows["1"]
     holds = u["final_payoff"] < d["final_payoff"] and u["final_steps"] > d["final_steps"]

@@ -25,7 +25,15 @@ from typing import Any
 import numpy as np
 
 from onlineq.paper_data import SUCCESS_THRESHOLD, TABLE_ROWS
-from onlineq.plots import contour, curves, new_figure, save, smoothing_window
+from onlineq.plots import (
+    contour,
+    contour_colorbar,
+    curves,
+    new_figure,
+    save,
+    smoothing_window,
+    unique_handles,
+)
 
 from .registry import Runs
 from .result import (
@@ -161,13 +169,13 @@ def grid_figure(
     grid = grid_results(store, mode)
     trials = store.config.run_base().trials
     window = smoothing_window(trials)
-    fig = new_figure(10, 10)
+    fig = new_figure(11, 10.5)
     axes = fig.subplots(len(RULES), 2, gridspec_kw={"width_ratios": [1, 1.4]})
-    cs = None
+    plots, handles = [], []
     for row, rule in enumerate(RULES):
         r = grid["rules"][rule]
         s = r["sample"]
-        cs = contour(
+        plot = contour(
             axes[row, 0],
             grid["etas"],
             grid["lams"],
@@ -176,8 +184,10 @@ def grid_figure(
             title=f"{RULE_NAMES[rule]} ({mode}): final payoff",
             failed=r["failed"],
         )
+        plots.append(plot)
+        handles += plot.handles
         log, max_steps = sample_log(store, s)
-        curves(
+        handles += curves(
             axes[row, 1],
             np.arange(len(log["payoff"])),
             log["payoff"],
@@ -187,12 +197,21 @@ def grid_figure(
             xlabel="trials",
         )
         axes[row, 1].set_title(
-            f"{RULE_NAMES[rule]}, η = {s['eta']:g}, λ = {s['lam']:g} "
-            f"(smoothed over {window} trials; dotted: steps / {max_steps})",
+            f"{RULE_NAMES[rule]}: the + cell, η = {s['eta']:g}, λ = {s['lam']:g} "
+            f"(smoothed over {window} trials)",
             fontsize=8,
         )
-    if cs is not None:
-        fig.colorbar(cs, ax=axes[:, 0], shrink=0.6, label="payoff")
+    drawn = [p for p in plots if p.filled is not None]
+    if drawn:
+        with_line = [p for p in drawn if p.threshold is not None]
+        contour_colorbar(fig, (with_line or drawn)[0], axes[:, 0], label="final payoff")
+    fig.legend(
+        handles=unique_handles(handles),
+        loc="outside lower center",
+        ncol=5,
+        fontsize=8,
+        frameon=False,
+    )
     fig.suptitle(f"{name.replace('_', ' ').title()}: {mode}, {trials} trials per robot")
     png = f"{name}.png"
     save(fig, out / png)
@@ -345,7 +364,8 @@ def rule_table(
         "paper": paper,
     }
     caption = (
-        "Successful robots (mean payoff > 0.95 over the final window); updates taken (millions) "
+        f"Successful robots (mean payoff > {SUCCESS_THRESHOLD:g} over the final window); updates "
+        "taken (millions) "
         "and final trial length (mean steps of the goal trials in the final window), both "
         "averaged over the successful robots."
     )

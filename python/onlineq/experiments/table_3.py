@@ -41,6 +41,12 @@ TABLE3_STEPS = (100, 200, 500)
 TABLE3_TEMPS = (0.0, 0.01)
 
 
+def temperature_text(t: float) -> str:
+    """A test's exploration as Table 3's "Exploration value T" column says it: "greedy" for
+    T = 0 (the paper's "none": no exploration, the greedy action at every step), else T."""
+    return "greedy" if t == 0 else f"{t:g}"
+
+
 @experiment("table_3", TITLE, runs=TABLE3_RUNS, paper=PAPER)
 def table_3(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
     """Table 3: the on-line MCQ-L robot (η = 2, λ = 0.25) tested without learning on new rooms."""
@@ -81,7 +87,7 @@ def table_3(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
         md_rows.append(
             [
                 str(row["max_steps"]),
-                "none" if row["temperature"] == 0 else f"{row['temperature']:g}",
+                temperature_text(row["temperature"]),
                 fmt(row["payoff"]),
                 str(row["goal"]),
                 str(row["crash"]),
@@ -113,7 +119,7 @@ def table_3(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
             across.append(
                 [
                     str(row["max_steps"]),
-                    "none" if row["temperature"] == 0 else f"{row['temperature']:g}",
+                    temperature_text(row["temperature"]),
                     est["payoff"].text(3),
                     est["goal"].text(1, 100.0),
                     est["crash"].text(1, 100.0),
@@ -154,7 +160,7 @@ def table_3(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
                 [
                     [
                         str(p["max_steps"]),
-                        "none" if p["temperature"] == 0 else "0.01",
+                        temperature_text(p["temperature"]),
                         f"{p['payoff']:.3f}",
                         str(p["goal"]),
                         str(p["crash"]),

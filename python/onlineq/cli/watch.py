@@ -1,0 +1,160 @@
+"""`onlineq watch AGENT`: the robot animated, room after room, acting without learning.
+
+A saved agent (the ``agent.npz`` of `onlineq train`, or a run's in a results store) drives the
+robot through new rooms of the "test-rooms" stream of ``--seed`` (`onlineq.trajectory`, as in
+Table 3 and Fig. 7), greedy unless ``--temperature`` is given. The animation opens in a window
+where matplotlib has an interactive backend (a display); ``--save FILE`` writes it instead:
+``.gif`` through Pillow (a matplotlib dependency, always there), ``.mp4`` through ffmpeg, only if
+the ``ffmpeg`` program is on PATH (without it an ``.mp4`` is refused, in one line and before any
+work, with the advice to save a ``.gif``). With no display and no ``--save``, one line says so.
+
+# References
+Rummery & Niranjan (1994), §5.4, Fig. 7 (a trained robot's path in new rooms).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+from typing import Any
+
+from .parser import CliError, add_world_option, positive_int
+
+__all__ = ["MAX_WATCH_ROOMS", "register"]
+
+MAX_WATCH_ROOMS = 50
+"""Most rooms one `watch` plays (a GIF of 50 rooms at 200 steps each is already ~10,000 frames)."""
+
+_NON_INTERACTIVE = {"agg", "cairo", "pdf", "pgf", "ps", "svg", "template"}
+"""matplotlib's built-in backends that draw to files only (no window)."""
+
+
+def has_display() -> bool:
+    """True if matplotlib's backend (after pyplot resolves the automatic choice) opens windows."""
+    import matplotlib
+    import matplotlib.pyplot  # resolves the automatic backend
+
+    backend = matplotlib.get_backend().lower()
+    return backend not in _NON_INTERACTIVE and not backend.startswith("module://matplotlib_inline")
+
+
+def check_save_path(path: Path) -> None:
+    """`CliError` (one line, naming the path) unless `path` can take the animation: a known
+    suffix whose writer is there (`onlineq.plots.animation_writer`), not a directory, under a
+    directory that exists (or can be made) and is writable."""
+    from onlineq.plots import animation_writer
+
+    if path.is_dir():
+        raise CliError(f"--save: {path} is a directory; give a file name (e.g. run.gif)")
+    try:
+        animation_writer(path)
+    except ValueError as e:
+        raise CliError(f"--save: {e}") from None
+    parent = path.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        raise CliError(f"--save: {parent} is not a directory")
+    if not os.access(parent, os.W_OK):
+        raise CliError(f"--save: {parent} is not writable")
+
+
+def _trajectories(args: argparse.Namespace, world: Any) -> list[Any]:
+    import onlineq
+
+    agent = onlineq.Agent.load(args.agent)
+    return [
+        onlineq.trajectory(
+            agent,
+            world=world,
+            seed=args.seed,
+            index=k,
+            temperature=args.temperature,
+            max_steps=args.max_steps,
+        )
+        for k in range(args.first, args.first + args.rooms)
+    ]
+
+
+def _watch(args: argparse.Namespace) -> int:
+    from onlineq.config import world_from
+    from onlineq.plots import animate_trajectories, save_animation
+
+    if not 1 <= args.rooms <= MAX_WATCH_ROOMS:
+        raise CliError(f"--rooms: must be between 1 and {MAX_WATCH_ROOMS} (got {args.rooms})")
+    if args.first < 0:
+        raise CliError(f"--first: must be >= 0 (got {args.first})")
+    save = Path(args.save) if args.save is not None else None
+    if save is not None:
+        check_save_path(save)
+    elif not has_display():
+        raise CliError("no display to open a window on; save the animation with --save run.gif")
+    try:
+        world = world_from(args.world)
+    except ValueError as e:
+        raise CliError(f"--world: {e}") from None
+    paths = _trajectories(args, world)
+    titles = [f"room {args.first + k}" for k in range(len(paths))]
+    for title, tr in zip(titles, paths, strict=True):
+        steps = len(tr.poses) - 1
+        print(f"{title}: {tr.outcome.name.lower()} after {steps} steps, payoff {tr.payoff:.3f}")
+    if save is None:
+        import matplotlib.pyplot as plt
+
+        fig = plt.figure(figsize=(6, 6.3))
+        shown = animate_trajectories(fig, [paths], [titles], fps=args.fps, max_frames=args.frames)
+        plt.show()
+        del shown
+        return 0
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(5, 5.3))
+    animation = animate_trajectories(fig, [paths], [titles], fps=args.fps, max_frames=args.frames)
+    save.parent.mkdir(parents=True, exist_ok=True)
+    save_animation(animation, save, fps=args.fps, dpi=args.dpi)
+    print(f"wrote {save} ({animation.frames} frames at {args.fps} per second)")
+    return 0
+
+
+def register(sub: Any) -> None:
+    """Adds `watch` to the subcommands."""
+    p = sub.add_parser(
+        "watch",
+        help="animate a saved agent in new rooms (a window, or --save run.gif / .mp4)",
+        description="Animates a saved agent in new rooms of the test-rooms stream, without "
+        "learning: in a window where there is a display, else into --save FILE (.gif through "
+        "Pillow; .mp4 only where ffmpeg is on PATH).",
+    )
+    p.add_argument("agent", help="agent file (agent.npz) written by train or a sweep")
+    p.add_argument(
+        "--rooms",
+        type=int,
+        default=3,
+        help=f"rooms played one after another (1 to {MAX_WATCH_ROOMS})",
+    )
+    p.add_argument("--first", type=int, default=0, help="index of the first test room")
+    p.add_argument("--seed", type=int, default=0, help="seed of the test rooms")
+    add_world_option(p)
+    p.add_argument(
+        "--max-steps",
+        type=positive_int,
+        default=None,
+        help="maximum trial length (if omitted: the world's)",
+    )
+    p.add_argument("--temperature", type=float, default=0.0, help="T (0 = greedy)")
+    p.add_argument("--fps", type=positive_int, default=10, help="frames (steps) per second")
+    p.add_argument(
+        "--frames",
+        type=positive_int,
+        default=None,
+        help="at most this many frames per room, evenly spaced (if omitted: every step)",
+    )
+    p.add_argument("--dpi", type=positive_int, default=80, help="resolution of a saved animation")
+    p.add_argument(
+        "--save",
+        default=None,
+        metavar="FILE",
+        help="write the animation to FILE (.gif, or .mp4 if ffmpeg is on PATH) instead of a window",
+    )
+    p.set_defaults(func=_watch)
