@@ -106,8 +106,12 @@ class Agent:
         rule: ``"standard"`` (eq. 5, λ cut on exploratory actions), ``"mcql"`` (eq. 9, SARSA(λ)),
             ``"qlambda"`` (Peng's Q(λ), eq. 12) or ``"expected"`` (Expected SARSA(λ)).
         mode: ``"online"`` (Fig. 1 / Fig. 2) or ``"replay"`` (Lin's backward replay, eqs. 6-7).
-        eta, lam, gamma: learning rate η > 0, TD parameter λ ∈ [0, 1], discount γ ∈ [0, 1].
-        n_inputs, n_actions, n_hidden: network shape (26, 6, 3 in the paper).
+        eta: learning rate η > 0.
+        lam: TD parameter λ ∈ [0, 1].
+        gamma: discount γ ∈ [0, 1].
+        n_inputs: inputs of the network (26 in the paper, §5.2).
+        n_actions: actions, one output each (6 in the paper).
+        n_hidden: hidden units per network (3 in the paper).
         architecture: ``"separate"`` (one net per action, the paper's), ``"shared"`` or
             ``"linear"`` (no hidden layer; `n_hidden` is ignored).
         init_range: initial weights are U(-init_range, init_range), from the seed's "weights"
