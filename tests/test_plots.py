@@ -39,10 +39,11 @@ def test_the_colours_turn_at_the_threshold():
     assert len(plots.CONTOUR_LEVELS) - 1 == cmap.N
     below = to_rgb(cmap(norm(SUCCESS_THRESHOLD - 0.001)))
     above = to_rgb(cmap(norm(SUCCESS_THRESHOLD + 0.001)))
-    assert below[0] > below[2] and above[2] > above[0]  # red below, blue above
-    # every band has a colour of its own
-    colours = {tuple(np.round(cmap(k), 3)) for k in range(cmap.N)}
-    assert len(colours) == cmap.N
+    assert below[0] > below[2] and above[2] > above[0]  # warm below, blue above
+    # every band has a colour of its own, and neighbouring bands are apart (RdBu's dark reds
+    # for the four bands below 0.8 were 0.14-0.16 apart and hard to tell from each other)
+    colours = np.array([to_rgb(cmap(k)) for k in range(cmap.N)])
+    assert np.linalg.norm(np.diff(colours, axis=0), axis=1).min() > 0.16
 
 
 def test_contour_draws_the_levels_labels_the_threshold_and_names_its_markers():

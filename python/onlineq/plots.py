@@ -269,16 +269,17 @@ class ContourPlot:
 
 def contour_colors() -> tuple[Any, Any]:
     """(colormap, norm) of the contour bands: a diverging scale that turns at
-    `SUCCESS_THRESHOLD`: reds below it (darker = lower payoff), blues above (darker = higher),
-    one colour per band of `CONTOUR_LEVELS`."""
+    `SUCCESS_THRESHOLD`: below it inferno's purple-red-orange-yellow (darker = lower payoff;
+    the bands differ in hue as well as lightness, so the coarse low bands stay apart too), blues
+    above it (darker = higher); one colour per band of `CONTOUR_LEVELS`."""
     from matplotlib import colormaps
     from matplotlib.colors import BoundaryNorm, ListedColormap
 
-    base = colormaps["RdBu"]
     below = int(np.searchsorted(CONTOUR_LEVELS, SUCCESS_THRESHOLD))
     above = len(CONTOUR_LEVELS) - 1 - below
-    colours = [base(0.02 + 0.38 * i / max(1, below - 1)) for i in range(below)]
-    colours += [base(0.62 + 0.36 * i / max(1, above - 1)) for i in range(above)]
+    warm, blues = colormaps["inferno"], colormaps["Blues"]
+    colours = [warm(0.15 + 0.80 * i / max(1, below - 1)) for i in range(below)]
+    colours += [blues(0.35 + 0.55 * i / max(1, above - 1)) for i in range(above)]
     cmap = ListedColormap(colours, name="onlineq_payoff")
     return cmap, BoundaryNorm(CONTOUR_LEVELS, cmap.N)
 
