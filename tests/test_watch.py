@@ -81,6 +81,14 @@ def test_mp4_without_ffmpeg_is_refused_with_the_gif_advice(
 def test_out_of_range_options_are_one_line(agent_file, capsys):
     assert main(["watch", str(agent_file), "--rooms", "0", "--save", "x.gif"]) == 2
     assert "--rooms: must be between 1 and" in capsys.readouterr().err
+    for option, value, message in [
+        ("--temperature", "-1", "--temperature: must be a finite number >= 0 (got -1.0)"),
+        ("--temperature", "nan", "--temperature: must be a finite number >= 0 (got nan)"),
+        ("--seed", "-1", "--seed: must be between 0 and 2**64 - 1 (got -1)"),
+        ("--first", "-2", "--first: must be >= 0 (got -2)"),
+    ]:
+        assert main(["watch", str(agent_file), option, value, "--save", "x.gif"]) == 2
+        assert capsys.readouterr().err.strip() == f"onlineq watch: error: {message}"
     with pytest.raises(SystemExit) as e:
         main(["watch", str(agent_file), "--fps", "0"])
     assert e.value.code == 2 and "--fps" in capsys.readouterr().err

@@ -15,6 +15,7 @@ Rummery & Niranjan (1994), §5.4, Fig. 7 (a trained robot's path in new rooms).
 from __future__ import annotations
 
 import argparse
+import math
 import os
 from pathlib import Path
 from typing import Any
@@ -85,6 +86,10 @@ def _watch(args: argparse.Namespace) -> int:
         raise CliError(f"--rooms: must be between 1 and {MAX_WATCH_ROOMS} (got {args.rooms})")
     if args.first < 0:
         raise CliError(f"--first: must be >= 0 (got {args.first})")
+    if not 0 <= args.seed < 2**64:
+        raise CliError(f"--seed: must be between 0 and 2**64 - 1 (got {args.seed})")
+    if not (math.isfinite(args.temperature) and args.temperature >= 0):
+        raise CliError(f"--temperature: must be a finite number >= 0 (got {args.temperature})")
     save = Path(args.save) if args.save is not None else None
     if save is not None:
         check_save_path(save)
