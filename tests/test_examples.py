@@ -187,3 +187,7 @@ def test_sb3_example_smoke(algo, capsys):
     assert sb3.main(["--algo", algo, "--steps", "128", "--episodes", "2"]) == 0
     assert capsys.readouterr().out.startswith(f"{algo.upper()} after 128 steps: ")
     assert not math.isnan(r["mcql"])
+    # its greedy test through SB3's evaluate_policy is onlineq.evaluate's on the same rooms
+    agent = onlineq.train(onlineq.TrainConfig(trials=20, seed=1)).agent
+    ref = onlineq.evaluate(agent, env=gym.make("onlineq/RobotNav-v0"), episodes=3, seed=5)
+    assert sb3.greedy_payoff(agent, 3, 5) == pytest.approx(ref.mean_payoff)
