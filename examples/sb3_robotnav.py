@@ -14,28 +14,15 @@ steps, and tests both greedily on the same new rooms with SB3's `evaluate_policy
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import sys
 from typing import Any
 
 import gymnasium as gym
 
 import onlineq
+from onlineq.experiments.dqn_baseline import sb3_missing
 
 ALGOS = ("ppo", "dqn")
-MISSING = (
-    "this example needs Stable-Baselines3, which is not installed: "
-    "pip install 'onlineq[baselines]' (or pip install stable-baselines3)"
-)
-"""The one line printed, with exit code 2, when Stable-Baselines3 is absent."""
-
-
-def have_sb3() -> bool:
-    """True where Stable-Baselines3 can be imported."""
-    try:
-        return importlib.util.find_spec("stable_baselines3") is not None
-    except ValueError:  # a module in sys.modules without a __spec__
-        return False
 
 
 def make_model(algo: str, env: gym.Env, seed: int, steps: int) -> Any:
@@ -91,8 +78,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--episodes", type=int, default=100, help="test rooms")
     p.add_argument("--seed", type=int, default=0)
     args = p.parse_args(argv)
-    if not have_sb3():
-        print(f"sb3_robotnav.py: {MISSING}", file=sys.stderr)
+    missing = sb3_missing()  # the reason, in one line, if Stable-Baselines3 cannot be imported
+    if missing is not None:
+        print(f"sb3_robotnav.py: {missing}", file=sys.stderr)
         return 2
     r = run(args.algo, args.steps, args.episodes, args.seed)
     print(

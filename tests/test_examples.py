@@ -174,7 +174,9 @@ def test_sb3_example_without_sb3_is_one_line_and_exit_2(monkeypatch, capsys):
     monkeypatch.setitem(sys.modules, "stable_baselines3", None)  # as if not installed
     assert sb3.main(["--steps", "100"]) == 2
     err = capsys.readouterr()
-    assert err.out == "" and err.err.strip().splitlines() == [f"sb3_robotnav.py: {sb3.MISSING}"]
+    (line,) = err.err.strip().splitlines()
+    assert err.out == "" and line.startswith("sb3_robotnav.py: stable-baselines3 is not installed")
+    assert line.endswith("pip install 'onlineq[baselines]'")
 
 
 @pytest.mark.parametrize("algo", ["ppo", "dqn"])

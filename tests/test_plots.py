@@ -110,6 +110,16 @@ def test_the_colorbar_has_a_tick_per_level_and_the_threshold_line():
     assert len(cb.lines) == 1  # the threshold contour, across the bar
     empty = plots.contour(Figure().add_subplot(), [1.0], [0.0], np.array([[0.5]]))
     assert plots.contour_colorbar(fig, empty, ax) is None
+    # below the axes (grid_variants' layout): the same ticks and labels, along x
+    fig2 = Figure(figsize=(5, 4), layout="constrained")
+    ax2 = fig2.add_subplot()
+    bar = plots.contour_colorbar(
+        fig2, plots.contour(ax2, ETAS, LAMS, _grid()), ax2, location="bottom", shrink=0.5
+    )
+    assert bar.orientation == "horizontal" and bar.ax.get_xlabel() == "payoff"
+    assert list(bar.get_ticks()) == pytest.approx(list(plots.CONTOUR_LEVELS))
+    labels = [t.get_text() for t in bar.ax.get_xticklabels()]
+    assert labels == [f"{v:g}" for v in plots.CONTOUR_LEVELS]
 
 
 def test_curves_tell_payoff_from_steps_by_colour_and_style():

@@ -402,13 +402,15 @@ def contour(
     return ContourPlot(filled=filled, threshold=line, values=texts, handles=handles)
 
 
-def contour_colorbar(fig: Any, plot: ContourPlot, ax: Any, label: str = "payoff") -> Any:
+def contour_colorbar(fig: Any, plot: ContourPlot, ax: Any, label: str = "payoff", **kw: Any) -> Any:
     """The colour bar of `plot` beside `ax` (one or several axes): a tick per level, equal room
-    per band, the threshold line across it. None if `plot` has no bands."""
+    per band, the threshold line across it; `kw` goes to ``fig.colorbar`` (e.g. ``location``,
+    ``shrink``). None if `plot` has no bands."""
     if plot.filled is None:
         return None
-    cb = fig.colorbar(plot.filled, ax=ax, ticks=CONTOUR_LEVELS, spacing="uniform", shrink=0.8)
-    cb.ax.set_yticklabels([f"{v:g}" for v in CONTOUR_LEVELS], fontsize=7)
+    kw = {"shrink": 0.8, **kw}
+    cb = fig.colorbar(plot.filled, ax=ax, spacing="uniform", **kw)
+    cb.set_ticks(CONTOUR_LEVELS, labels=[f"{v:g}" for v in CONTOUR_LEVELS], fontsize=7)
     cb.set_label(label)
     if plot.threshold is not None:
         cb.add_lines(plot.threshold)

@@ -35,7 +35,15 @@ from typing import Any
 
 import numpy as np
 
-from onlineq.plots import contour, forest, new_figure, save, smoothing_window
+from onlineq.plots import (
+    contour,
+    contour_colorbar,
+    forest,
+    new_figure,
+    save,
+    smoothing_window,
+    unique_handles,
+)
 
 from .figure_6 import FIG6_UPDATES, FIG6_WINDOW, _converged_updates, payoff_at_updates
 from .grids import PAPER_ETAS, PAPER_LAMS, RULE_NAMES
@@ -343,14 +351,14 @@ def variant_figure(
     title: str,
 ) -> str:
     """Contours of the mean final payoff (rows: rules, columns: variants, the paper's layout of
-    Figs. 4-5 with the 0.95 line white and diverged cells as red ×) beside a forest plot of the
-    success-rate comparisons. Returns the PNG's name."""
+    Figs. 4-5 with the 0.95 line labelled, diverged cells as red ×, one legend) beside a forest
+    plot of the success-rate comparisons. Returns the PNG's name."""
     etas, lams = design.axes(quick)
     rules = [r for r in dict.fromkeys(r for v in design.variants for r in design.rules(v, quick))]
     ncol = len(design.variants)
     fig = new_figure(2.6 * ncol + 4.5, 2.3 * len(rules) + 0.6)
     gs = fig.add_gridspec(len(rules), ncol + 1, width_ratios=[1] * ncol + [1.6])
-    cs = None
+    plots, handles = [], []
     for i, rule in enumerate(rules):
         for j, v in enumerate(design.variants):
             ax = fig.add_subplot(gs[i, j])
@@ -361,19 +369,30 @@ def variant_figure(
             z = cell_means(a["final"])
             failed = np.all(a["diverged"] == 1.0, axis=1)
             shape = (len(lams), len(etas))
-            cs = (
-                contour(
-                    ax,
-                    list(etas),
-                    list(lams),
-                    z.reshape(shape),
-                    title=f"{NAMES[rule]}: {v.label}",
-                    failed=failed.reshape(shape),
-                )
-                or cs
+            plot = contour(
+                ax,
+                list(etas),
+                list(lams),
+                z.reshape(shape),
+                title=f"{NAMES[rule]}: {v.label}",
+                failed=failed.reshape(shape),
             )
-    if cs is not None:
-        fig.colorbar(cs, ax=fig.axes, shrink=0.5, label="mean final payoff", location="bottom")
+            plots.append(plot)
+            handles += plot.handles
+    drawn = [p for p in plots if p.filled is not None]
+    if drawn:  # the bar of a plot with the threshold line, so the bar shows it too
+        bar = next((p for p in drawn if p.threshold is not None), drawn[0])
+        contour_colorbar(
+            fig, bar, fig.axes, label="mean final payoff", location="bottom", shrink=0.5
+        )
+    if handles:
+        fig.legend(
+            handles=unique_handles(handles),
+            loc="outside lower center",
+            ncol=3,
+            fontsize=8,
+            frameon=False,
+        )
     axf = fig.add_subplot(gs[:, ncol])
     shown = [(c, e, j) for c, e, j in done if c.metric == "success"]
     forest(
