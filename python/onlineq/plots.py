@@ -53,6 +53,7 @@ __all__ = [
     "curves",
     "draw_room",
     "forest",
+    "legend_below",
     "legend_beside",
     "moving_average",
     "new_figure",
@@ -466,6 +467,18 @@ def curves(
     ax.set_ylabel(f"payoff; steps / {max_steps}")
     ax.grid(alpha=0.3)
     return pl, sl
+
+
+def legend_below(fig: Any, handles: list[Any], ncol: int = 5) -> Any:
+    """One legend for the whole figure, below its panels (outside them, so it never covers the
+    data), each label once (`unique_handles`)."""
+    return fig.legend(
+        handles=unique_handles(handles),
+        loc="outside lower center",
+        ncol=ncol,
+        fontsize=8,
+        frameon=False,
+    )
 
 
 def legend_beside(ax: Any, handles: list[Any] | None = None, fontsize: float = 7) -> Any:

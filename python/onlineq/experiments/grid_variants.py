@@ -39,10 +39,10 @@ from onlineq.plots import (
     contour,
     contour_colorbar,
     forest,
+    legend_below,
     new_figure,
     save,
     smoothing_window,
-    unique_handles,
 )
 
 from .figure_6 import FIG6_UPDATES, FIG6_WINDOW, _converged_updates, payoff_at_updates
@@ -386,13 +386,7 @@ def variant_figure(
             fig, bar, fig.axes, label="mean final payoff", location="bottom", shrink=0.5
         )
     if handles:
-        fig.legend(
-            handles=unique_handles(handles),
-            loc="outside lower center",
-            ncol=3,
-            fontsize=8,
-            frameon=False,
-        )
+        legend_below(fig, handles, ncol=3)
     axf = fig.add_subplot(gs[:, ncol])
     shown = [(c, e, j) for c, e, j in done if c.metric == "success"]
     forest(

@@ -29,10 +29,10 @@ from onlineq.plots import (
     contour,
     contour_colorbar,
     curves,
+    legend_below,
     new_figure,
     save,
     smoothing_window,
-    unique_handles,
 )
 
 from .registry import Runs
@@ -205,13 +205,7 @@ def grid_figure(
     if drawn:
         with_line = [p for p in drawn if p.threshold is not None]
         contour_colorbar(fig, (with_line or drawn)[0], axes[:, 0], label="final payoff")
-    fig.legend(
-        handles=unique_handles(handles),
-        loc="outside lower center",
-        ncol=5,
-        fontsize=8,
-        frameon=False,
-    )
+    legend_below(fig, handles)
     fig.suptitle(f"{name.replace('_', ' ').title()}: {mode}, {trials} trials per robot")
     png = f"{name}.png"
     save(fig, out / png)
