@@ -75,6 +75,7 @@ def statistics(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResul
         "higher": "on-line measurably more robust",
         "lower": "replay measurably more robust",
     }.get(comps[3].verdict, "no clear difference")
+    online_better = comps[3].verdict == "higher"
     beats = [c for c in comps[4:] if c.verdict == "higher"]
     verdict = (
         f"On-line vs replay over all rules: {comps[3].diff:+.2f} "
