@@ -71,7 +71,7 @@ def statistics(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResul
         + "\n\nComparisons (difference of rates, Newcombe 95 % interval):\n\n"
         + "\n".join(f"- {c.text()}" for c in comps)
     )
-    pooled = {
+    pooled_word = {
         "higher": "on-line measurably more robust",
         "lower": "replay measurably more robust",
     }.get(comps[3].verdict, "no clear difference")
@@ -79,7 +79,7 @@ def statistics(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResul
     beats = [c for c in comps[4:] if c.verdict == "higher"]
     verdict = (
         f"On-line vs replay over all rules: {comps[3].diff:+.2f} "
-        f"[{comps[3].ci[0]:+.2f}, {comps[3].ci[1]:+.2f}] ({pooled}); "
+        f"[{comps[3].ci[0]:+.2f}, {comps[3].ci[1]:+.2f}] ({pooled_word}); "
         f"{len(beats)} of 4 rule-vs-standard comparisons show a clear advantage over standard."
     )
     n_per = pooled["online"].n // len(RULES)
