@@ -53,6 +53,7 @@ nav:
   - Home: index.md
   - User guide:
       - The Python API: api.md
+      - The command line: cli.md
       - Examples: examples.md
       - The robot world: world.md
       - The algorithms: algorithms.md
