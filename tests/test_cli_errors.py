@@ -155,6 +155,12 @@ def test_plot_on_a_grid_store_says_so_and_writes_nothing(stores, capsys):
     assert _listing(stores["grid"]) == before and not (stores["grid"] / "report").exists()
 
 
+def test_plot_into_a_directory_that_does_not_exist_yet_creates_it(stores, tmp_path):
+    out = tmp_path / "new" / "sub"
+    assert main(["plot", str(stores["exp"]), "--out", str(out)]) == 0
+    assert (out / "figure_7.png").is_file() and (out / "figure_7.md").is_file()
+
+
 def test_report_writes_into_the_store_by_default(stores, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     import shutil

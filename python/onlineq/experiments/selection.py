@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Sequence
+from pathlib import Path
 
 from .registry import REGISTRY, Experiment
 from .result import ExperimentResult, StoreLike, open_store
@@ -70,6 +71,7 @@ def run_experiments(
             f"unknown experiment(s) {', '.join(unknown)}; known: {', '.join(REGISTRY)}"
         )
     wanted = analysed(st.config.experiment_names) if names is None else analysed_only(names)
+    Path(out).mkdir(parents=True, exist_ok=True)  # the figures are written into it directly
     return [REGISTRY[n].analyse(st, out) for n in wanted]
 
 
