@@ -194,7 +194,9 @@ def test_sigint_to_onlineq_reproduce_stops_workers_quietly_and_a_rerun_resumes(t
 
     df = onlineq.results.load(store)
     complete = int((df["state"] == "complete").sum())
-    assert complete >= int(m[1]) >= 1  # nothing claimed that is not there
+    # nothing claimed that is not there; the sweep may not yet have heard of the run whose
+    # summary the test saw (under load its result can still be in the pipe): N may be 0
+    assert complete >= int(m[1]) and complete >= 1
     r = subprocess.run(cmd, capture_output=True, text=True, env=_env())
     assert r.returncode == 0, r.stderr
     assert (out / "report.md").is_file()
