@@ -114,12 +114,6 @@ class Experiment:
                     out.append(cell)
         return out
 
-    def seeds(self) -> int:
-        """The least replicates per cell it needs (the largest over the experiments it uses)."""
-        if self.runs is not None:
-            return self.runs.seeds
-        return max((REGISTRY[n].seeds() for n in self.uses), default=1)
-
     def cell_seeds(self, quick: bool) -> list[tuple[Cell, int]]:
         """(cell, least replicates) of every cell it needs, its own or its uses' (the largest)."""
         if self.runs is not None:
