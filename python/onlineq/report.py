@@ -22,7 +22,7 @@ import html
 import json
 import os
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -217,6 +217,7 @@ def reproduce(
     out: str | os.PathLike[str] | None = None,
     quick: bool = False,
     seeds: int = 1,
+    experiment_seeds: Mapping[str, int] | None = None,
     backend: str = "local",
     workers: int | None = None,
     address: str | None = None,
@@ -231,12 +232,13 @@ def reproduce(
 
     The selection is every registered experiment of `groups` plus those named in `experiments`
     (`onlineq.experiments.select`); a group with nothing registered selects nothing, and says so.
-    `world` names a world preset (`onlineq.config.world_from`) every run uses. `out` defaults to
-    `default_out`. Returns the path of ``report.md``, or None if nothing was selected. Re-running
-    resumes: complete runs are kept; with `extend`, a store of a smaller selection (fewer seeds,
-    fewer experiments) is grown to this one (`run_sweep`). `tensorboard`: see `run_sweep`.
-    Ctrl-C during the sweep raises `SweepInterrupted` (its message says how many runs are
-    complete).
+    `experiment_seeds` gives named experiments other replicates than `seeds`
+    (`SweepConfig.experiment_seeds`). `world` names a world preset
+    (`onlineq.config.world_from`) every run uses. `out` defaults to `default_out`. Returns the
+    path of ``report.md``, or None if nothing was selected. Re-running resumes: complete runs
+    are kept; with `extend`, a store of a smaller selection (fewer seeds, fewer experiments) is
+    grown to this one (`run_sweep`). `tensorboard`: see `run_sweep`. Ctrl-C during the sweep
+    raises `SweepInterrupted` (its message says how many runs are complete).
     """
     t0 = time.perf_counter()
     chosen = select(groups, experiments)
@@ -246,7 +248,9 @@ def reproduce(
     if not chosen:
         print("nothing selected; nothing to do", flush=True)
         return None
-    cfg = experiment_sweep(chosen, quick=quick, seeds=seeds, world=world)
+    cfg = experiment_sweep(
+        chosen, quick=quick, seeds=seeds, world=world, experiment_seeds=experiment_seeds
+    )
     out = Path(out) if out is not None else default_out(quick, world)
     report = run_sweep(
         cfg,

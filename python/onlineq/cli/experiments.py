@@ -25,6 +25,7 @@ from .parser import (
     add_backend_options,
     add_world_option,
     check_tensorboard,
+    name_seeds,
     nonnegative,
     positive_int,
 )
@@ -34,6 +35,25 @@ __all__ = ["register"]
 
 _ADDED_GROUPS = {"beyond": "beyond", "baselines": "baselines"}
 """`reproduce` flags that add a whole group: flag -> group."""
+
+
+_SEEDS_FOR_HELP = (
+    "robots per cell for this experiment's cells instead of --seeds (repeatable), e.g. "
+    "--seeds 10 --seeds-for robustness=5; a cell several experiments need gets the most asked"
+)
+
+
+def add_seeds_options(p: argparse.ArgumentParser, seeds_help: str) -> None:
+    """--seeds and --seeds-for NAME=N (`SweepConfig.seeds`, `.experiment_seeds`)."""
+    p.add_argument("--seeds", type=positive_int, default=1, help=seeds_help)
+    p.add_argument(
+        "--seeds-for",
+        type=name_seeds,
+        action="append",
+        default=None,
+        metavar="NAME=N",
+        help=_SEEDS_FOR_HELP,
+    )
 
 
 _EXTEND_HELP = (
@@ -50,9 +70,16 @@ def _sweep_config(args: argparse.Namespace) -> Any:
     from onlineq.experiments import SweepConfig
 
     if args.config is not None:
-        if args.experiment or args.quick or args.seeds != 1 or args.world is not None:
+        if (
+            args.experiment
+            or args.quick
+            or args.seeds != 1
+            or args.seeds_for
+            or args.world is not None
+        ):
             raise CliError(
-                "config: give a config file or --experiment/--quick/--seeds/--world, not both"
+                "config: give a config file or --experiment/--quick/--seeds/--seeds-for/--world,"
+                " not both"
             )
         data = load_config_file(args.config)
         try:
@@ -65,7 +92,11 @@ def _sweep_config(args: argparse.Namespace) -> Any:
         )
     try:
         return SweepConfig(
-            experiments=args.experiment, quick=args.quick, seeds=args.seeds, world=args.world
+            experiments=args.experiment,
+            quick=args.quick,
+            seeds=args.seeds,
+            experiment_seeds=dict(args.seeds_for or ()),
+            world=args.world,
         )
     except ValidationError as e:
         raise CliError(validation_message(e)) from None
@@ -153,6 +184,7 @@ def _reproduce(args: argparse.Namespace) -> int:
         out,
         quick=args.quick,
         seeds=args.seeds,
+        experiment_seeds=dict(args.seeds_for or ()),
         backend=args.backend,
         workers=args.workers,
         address=args.address,
@@ -192,7 +224,7 @@ def register(sub: Any) -> None:
         help=f"a registered experiment (repeatable): {names}, or all (the paper's)",
     )
     p.add_argument("--quick", action="store_true", help="the experiments' reduced runs")
-    p.add_argument("--seeds", type=positive_int, default=1, help="robots per cell")
+    add_seeds_options(p, "robots per cell")
     add_world_option(p, default=None)
     p.add_argument("--out", required=True, help="store directory (required)")
     add_backend_options(p)
@@ -251,12 +283,7 @@ def register(sub: Any) -> None:
         help="reduced: each experiment's quick runs (the paper's: 3x3 (eta, lambda) sub-grid), "
         "300 trials, 100 test rooms",
     )
-    p.add_argument(
-        "--seeds",
-        type=positive_int,
-        default=1,
-        help="robots per cell (1 like the paper; more gives intervals)",
-    )
+    add_seeds_options(p, "robots per cell (1 like the paper; more gives intervals)")
     add_world_option(p, default=None)
     p.add_argument("--beyond", action="store_true", help="also the experiments of group 'beyond'")
     p.add_argument(

@@ -63,6 +63,15 @@ def positive_int(text: str) -> int:
     return value
 
 
+def name_seeds(text: str) -> tuple[str, int]:
+    """``NAME=N``: an experiment's robots per cell (an argparse ``type``; the name is checked
+    by the sweep's config)."""
+    name, sep, count = text.partition("=")
+    if not sep or not name:
+        raise argparse.ArgumentTypeError(f"expected NAME=N, e.g. robustness=5 (got {text!r})")
+    return name, positive_int(count)
+
+
 def nonnegative(what: str = "number") -> Callable[[str], float]:
     """An argparse ``type``: a finite number >= 0; `what` names it in messages (``"number of
     seconds"``)."""

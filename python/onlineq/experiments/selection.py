@@ -8,7 +8,7 @@ Rummery & Niranjan (1994), §5.3-§6.
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from .registry import REGISTRY, Experiment
@@ -34,19 +34,28 @@ def experiment_sweep(
     seeds: int = 1,
     world: str | None = None,
     name: str | None = None,
+    experiment_seeds: Mapping[str, int] | None = None,
 ) -> SweepConfig:
     """The one sweep of the union of the runs the `selected` experiments need.
 
     The sweep names the experiments with runs of their own; a derived one (`Experiment.uses`) is
     named only when not all the experiments it uses are (else it is analysed from theirs anyway).
     Its name: the groups, ``-quick``, ``-<world>`` (``paper-quick`` for the quick paper).
+    `experiment_seeds`: `SweepConfig.experiment_seeds`.
     """
     own = {e.name for e in selected if not e.derived}
     listed = [e.name for e in selected if not e.derived or not set(e.uses) <= own]
     if name is None:
         groups = "-".join(sorted({e.group for e in selected})) or "none"
         name = groups + ("-quick" if quick else "") + (f"-{world}" if world is not None else "")
-    return SweepConfig(name=name, experiments=listed, quick=quick, seeds=seeds, world=world)
+    return SweepConfig(
+        name=name,
+        experiments=listed,
+        quick=quick,
+        seeds=seeds,
+        experiment_seeds=dict(experiment_seeds or {}),
+        world=world,
+    )
 
 
 def paper_sweep(quick: bool = False, seeds: int = 1, world: str | None = None) -> SweepConfig:

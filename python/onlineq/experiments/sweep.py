@@ -27,7 +27,7 @@ import hashlib
 import json
 import math
 import re
-from typing import Any, get_args
+from typing import Annotated, Any, get_args
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
@@ -235,6 +235,10 @@ class SweepConfig(BaseModel):
     - `quick`: the reduced experiments: their quick cells, `QUICK_TRIALS` trials, the T schedule
       scaled by the same factor. Only with `experiments`.
     - `seeds`: independent robots per cell (replicates), each with its own derived seed.
+    - `experiment_seeds`: ``{experiment: replicates}`` instead of `seeds` for the cells of a
+      named experiment (e.g. the paper's at ``seeds = 10`` beside ``{"robustness": 5}``); a cell
+      that several experiments need gets the most any of them asks for. Only with
+      `experiments`.
     - `world`: a named world preset (`onlineq.config.world_from`, e.g. ``"circle"``) used as
       every run's world; then `base` keeps the default world.
     """
@@ -247,6 +251,9 @@ class SweepConfig(BaseModel):
     experiments: list[str] | None = Field(None, description="experiments by name")
     quick: bool = Field(False, description="reduced experiments (smoke tests)")
     seeds: int = Field(1, ge=1, le=10_000, description="independent robots per cell")
+    experiment_seeds: dict[str, Annotated[int, Field(ge=1, le=10_000)]] = Field(
+        default_factory=dict, description="experiment -> robots per cell, instead of seeds"
+    )
     world: str | None = Field(None, min_length=1, description="named world preset of every run")
 
     @model_validator(mode="after")
@@ -256,6 +263,8 @@ class SweepConfig(BaseModel):
             raise SweepConfigError("grid / cells / experiments: give exactly one of them")
         if self.quick and self.experiments is None:
             raise SweepConfigError("quick: only for experiments, not a grid or cells")
+        if self.experiment_seeds and self.experiments is None:
+            raise SweepConfigError("experiment_seeds: only for experiments, not a grid or cells")
         if self.world is not None:
             if self.base.world != WorldConfig():
                 raise SweepConfigError("world: give a world preset or base.world, not both")
@@ -285,6 +294,13 @@ class SweepConfig(BaseModel):
                     raise SweepConfigError(
                         f"experiments: unknown experiment {name!r}; "
                         f"known: {', '.join(REGISTRY)} (or 'all')"
+                    )
+            listed = self.experiment_names
+            for name in self.experiment_seeds:
+                if name not in listed:
+                    raise SweepConfigError(
+                        f"experiment_seeds: {name!r} is not an experiment of this sweep; "
+                        f"give one of {', '.join(listed)}"
                     )
         runs = self._count_runs()
         if runs > MAX_RUNS:  # checked before the runs are built: each costs ~20 KB
@@ -337,9 +353,10 @@ class SweepConfig(BaseModel):
         out: dict[str, tuple[dict[str, Any], int]] = {}
         for name in self.experiment_names:
             exp = REGISTRY[name]
+            wanted = self.experiment_seeds.get(name, self.seeds)
             for cell, least in exp.cell_seeds(self.quick):
                 key = json.dumps(cell, sort_keys=True)
-                seeds = max(self.seeds, least, out.get(key, (cell, 0))[1])
+                seeds = max(wanted, least, out.get(key, (cell, 0))[1])
                 out[key] = (out.get(key, (cell, 0))[0], seeds)
         return list(out.values())
 
