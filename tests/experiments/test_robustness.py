@@ -8,6 +8,7 @@ import json
 from pathlib import Path
 
 from onlineq.cli import main
+from onlineq.experiments.findings import REPLAY_KEYS
 from onlineq.experiments.registry import REGISTRY, Runs, experiment
 
 rb = importlib.import_module("onlineq.experiments.robustness")
@@ -26,8 +27,14 @@ def test_each_world_has_the_findings_cells_and_the_default_reuses_the_papers() -
 
 
 def test_a_quick_run_judges_every_finding_on_every_world(tmp_path: Path) -> None:
-    """One seed per cell (a toy copy of the experiment): shown, not judged."""
-    toy = Runs(full=rb.RUNS.full, quick=rb.RUNS.quick, seeds=1)
+    """One seed per cell (a toy copy of the experiment): shown, not judged. The toy also runs the
+    calibrated world's replay cells with frozen targets: rows ′ measure them there, and say "not
+    run" on the worlds without them."""
+    frozen = tuple(
+        {**c, **rb.FROZEN} for c in rb.RUNS.quick if c["mode"] == "replay" and "world" not in c
+    )
+    assert frozen
+    toy = Runs(full=rb.RUNS.full, quick=rb.RUNS.quick + frozen, seeds=1)
     experiment("robustness_toy", "toy", group="beyond", runs=toy)(rb.robustness)
     try:
         out = tmp_path / "rb"
@@ -43,5 +50,13 @@ def test_a_quick_run_judges_every_finding_on_every_world(tmp_path: Path) -> None
         assert len(set(est)) == len(est)
         md = (out / "robustness.md").read_text()
         assert "fewer than 5 seeds: not judged" in md
+        first, *others = data["frozen"].values()  # the calibrated world, then the v0.1 ones
+        assert first["seeds"] == 1 and set(first["verdicts"]) == set(REPLAY_KEYS)
+        assert others and all(o is None for o in others)
+        row6 = next(line for line in md.splitlines() if line.startswith("| 6′ |"))
+        assert row6.count("not run") == len(others) and "not judged: " in row6
+        # frozen targets are other runs: the spread of their final payoffs (7′) is not 7's
+        assert first["estimates"]["7"] != data["estimates"][next(iter(rb.WORLDS))]["7"]
+        assert "With frozen replay targets: calibrated (v0.2): 6′ not judged" in md
     finally:
         REGISTRY.pop("robustness_toy", None)

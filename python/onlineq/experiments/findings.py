@@ -40,7 +40,16 @@ from .stats import Estimate, paired_by_cell, seed_bootstrap
 from .sweep import FULL_TRIALS
 from .table_3 import TABLE3_CELL
 
-__all__ = ["FINDINGS", "MIN_SEEDS", "Finding", "findings", "judge", "measure_findings"]
+__all__ = [
+    "FINDINGS",
+    "MIN_SEEDS",
+    "REPLAY_KEYS",
+    "Finding",
+    "findings",
+    "judge",
+    "measure_findings",
+    "measure_replay_findings",
+]
 
 TITLE = "The paper's findings over seeds: measured differences, intervals, verdicts"
 MIN_SEEDS = 5
@@ -323,17 +332,15 @@ def _diff(a: list[float], b: list[float]) -> Estimate:
     return seed_bootstrap([a, b], lambda x, y, axis: np.mean(x, axis=axis) - np.mean(y, axis=axis))
 
 
-def measure_findings(st: Any, world: World = None, learning: bool = True) -> dict[str, Any]:
-    """Every finding's Δ with its interval and verdict, plus the Table 3 robots' tests."""
-    quick = st.config.quick
-    rooms = 100 if quick else paper_data.TABLE_3_ROOMS
-    g = {
-        mode: {r: _grid(st, mode, r, world, fig6=mode == "online") for r in RULES}
-        for mode in ("replay", "online")
-    }
-    seeds = min(a["success"].shape[1] for m in g.values() for a in m.values())
+REPLAY_KEYS = ("1", "2", "6", "6a", "6b", "6c", "7")
+"""The findings that read the replay grid (Fig. 4's cells): those a replay option can move."""
+
+
+def _grid_estimates(
+    on: dict[str, dict[str, np.ndarray]], re: dict[str, dict[str, np.ndarray]]
+) -> dict[str, Estimate]:
+    """Findings 1-11 from the on-line and replay grids (`_grid` per rule), paired by cell."""
     est: dict[str, Estimate] = {}
-    on, re = g["online"], g["replay"]
     est["1"] = paired_by_cell(re["mcql"]["success"], re["standard"]["success"])
     est["2"] = paired_by_cell(re["qlambda"]["success"], re["standard"]["success"])
     est["3"] = paired_by_cell(on["mcql"]["success"], on["standard"]["success"])
@@ -351,6 +358,53 @@ def measure_findings(st: Any, world: World = None, learning: bool = True) -> dic
     est["9"] = paired_by_cell(on["qlambda"]["above"], on["standard"]["above"])
     est["10"] = paired_by_cell(on["mcql"]["updates"], on["qlambda"]["updates"])
     est["11"] = paired_by_cell(on["qlambda"]["updates"], on["standard"]["updates"])
+    return est
+
+
+def _pin(world: World) -> dict[str, Any]:
+    return {} if world is None else {"world": world} if isinstance(world, str) else dict(world)
+
+
+def measure_replay_findings(
+    st: Any, world: World = None, replay_pin: dict[str, Any] | None = None
+) -> dict[str, Any] | None:
+    """The findings of `REPLAY_KEYS` with the replay cells pinned further by `replay_pin` (e.g.
+    ``{"replay_targets": "frozen"}``, issue 18) and the on-line cells as `measure_findings`
+    reads them; None if the store has no run of those replay cells (not run). Same Δ, intervals
+    and verdict rule as `measure_findings`."""
+    extra = dict(replay_pin or {})
+    etas, lams = axes(st)
+    pin = {**_pin(world), **extra}
+    if not any(st.find({**pin, **grid_cell("replay", r, etas[0], lams[0])}) for r in RULES):
+        return None  # not run (a store with some of these cells but not all is an error)
+    re = {r: _grid(st, "replay", r, pin, fig6=False) for r in RULES}
+    on = {r: _grid(st, "online", r, world, fig6=False) for r in RULES}  # 8-9 not needed
+    seeds = min(a["success"].shape[1] for m in (on, re) for a in m.values())
+    est = _grid_estimates(on, re)
+    results = [
+        {
+            "finding": f,
+            "estimate": est[f.key],
+            "seeds": seeds,
+            "verdict": judge(est[f.key], f.sign, f.margin, seeds),
+        }
+        for f in FINDINGS
+        if f.key in REPLAY_KEYS
+    ]
+    return {"results": results, "seeds": seeds, "replay_pin": extra}
+
+
+def measure_findings(st: Any, world: World = None, learning: bool = True) -> dict[str, Any]:
+    """Every finding's Δ with its interval and verdict, plus the Table 3 robots' tests."""
+    quick = st.config.quick
+    rooms = 100 if quick else paper_data.TABLE_3_ROOMS
+    g = {
+        mode: {r: _grid(st, mode, r, world, fig6=mode == "online") for r in RULES}
+        for mode in ("replay", "online")
+    }
+    seeds = min(a["success"].shape[1] for m in g.values() for a in m.values())
+    est: dict[str, Estimate] = _grid_estimates(g["online"], g["replay"])
+    on = g["online"]
     robots = [
         _robot_tests(st, r, rooms, learning)
         for r in _replicates(st, _pinned(dict(TABLE3_CELL), world))

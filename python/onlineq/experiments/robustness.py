@@ -21,11 +21,11 @@ import os
 from pathlib import Path
 from typing import Any
 
-from .findings import FINDINGS, MIN_SEEDS, World, measure_findings
+from .findings import FINDINGS, MIN_SEEDS, World, measure_findings, measure_replay_findings
 from .registry import REGISTRY, Runs, experiment
 from .result import ExperimentResult, StoreLike, md_table, open_store, write_result
 
-__all__ = ["SEEDS", "WORLDS", "robustness"]
+__all__ = ["FROZEN", "SEEDS", "WORLDS", "robustness"]
 
 TITLE = "Robustness across worlds: the paper's findings on three plausible worlds"
 NAME = "robustness"
@@ -40,6 +40,10 @@ WORLDS: dict[str, World] = {
 cells (the paper experiments' runs)."""
 USES = ("figure_4", "figure_5", "table_3", "figure_8")
 """The experiments whose cells the findings read (those of `findings`)."""
+FROZEN = {"replay_targets": "frozen"}
+"""The replay protocol of issue 18: the replay findings (`findings.REPLAY_KEYS`) are also
+measured with these replay cells, where the store has them (the `replay_targets` experiment's
+runs, on the calibrated world and v0.1's); elsewhere the row says "not run"."""
 
 
 def _cells(quick: bool) -> tuple[dict[str, Any], ...]:
@@ -51,6 +55,49 @@ def _cells(quick: bool) -> tuple[dict[str, Any], ...]:
 
 
 RUNS = Runs(full=_cells(False), quick=_cells(True), seeds=SEEDS)
+
+
+def _frozen_rows(frozen: dict[str, dict[str, Any] | None], labels: list[str]) -> list[list[str]]:
+    """The replay findings again with frozen replay targets (issue 18), one row each; a world
+    whose store has no frozen runs reads "not run"."""
+    claims = {f.key: f.claim for f in FINDINGS}
+    keys = next((m["results"] for m in frozen.values() if m is not None), [])
+    rows = []
+    for i, r0 in enumerate(keys):
+        key = r0["finding"].key
+        cells = []
+        for label in labels:
+            m = frozen[label]
+            if m is None:
+                cells.append("not run")
+                continue
+            r = m["results"][i]
+            cells.append(f"{r['verdict']}: {r['estimate'].text(2)}")
+        rows.append([f"{key}′", f"{claims[key]}, replay with frozen targets", *cells])
+    return rows
+
+
+def _frozen_verdict(frozen: dict[str, dict[str, Any] | None]) -> str:
+    """One clause: findings 6 and 7 with frozen replay targets, per world that has them."""
+    parts = []
+    for label, m in frozen.items():
+        if m is not None:
+            v = {r["finding"].key: r["verdict"] for r in m["results"]}
+            parts.append(f"{label}: 6′ {v['6']}, 7′ {v['7']} ({m['seeds']} seeds)")
+    return f" With frozen replay targets: {'; '.join(parts)}." if parts else ""
+
+
+def _frozen_data(frozen: dict[str, dict[str, Any] | None]) -> dict[str, Any]:
+    return {
+        label: None
+        if m is None
+        else {
+            "seeds": m["seeds"],
+            "verdicts": {r["finding"].key: r["verdict"] for r in m["results"]},
+            "estimates": {r["finding"].key: r["estimate"].as_dict() for r in m["results"]},
+        }
+        for label, m in frozen.items()
+    }
 
 
 @experiment(NAME, TITLE, group="calibration", runs=RUNS, paper=FINDINGS)
@@ -69,6 +116,8 @@ def robustness(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResul
             if r["verdict"] == "holds":
                 held.setdefault(f.key, []).append(label)
         rows.append([f.key, f.claim, *cells])
+    frozen = {label: measure_replay_findings(st, w, FROZEN) for label, w in WORLDS.items()}
+    rows += _frozen_rows(frozen, labels)
     table = md_table(["#", "finding", *labels], rows)
     seeds = min(m["seeds"] for m in measured.values())
     everywhere = [k for k, w in held.items() if len(w) == len(labels)]
@@ -80,6 +129,7 @@ def robustness(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResul
         f" in some worlds only: {partly};"
         f" in none: {', '.join(nowhere) or 'none'}"
         + (" (fewer than 5 seeds: not judged)." if seeds < MIN_SEEDS else ".")
+        + _frozen_verdict(frozen)
     )
     data = {
         "seeds": seeds,
@@ -92,6 +142,7 @@ def robustness(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResul
             label: {r["finding"].key: r["estimate"].as_dict() for r in m["results"]}
             for label, m in measured.items()
         },
+        "frozen": _frozen_data(frozen),
     }
     return write_result(
         out,
@@ -101,7 +152,10 @@ def robustness(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResul
             TITLE,
             "The runs of Figs. 4, 5 and 8 and Table 3 on each world (the calibrated world's are "
             f"the paper experiments' own), ≥ {SEEDS} seeds per cell; each cell: verdict and Δ "
-            '[95 % interval] by the rule of docs/results.md, "How each finding is judged".',
+            '[95 % interval] by the rule of docs/results.md, "How each finding is judged". '
+            "The rows marked ′ measure the replay findings again with the replay cells of "
+            '`replay_targets = "frozen"` (issue 18; the `replay_targets` experiment\'s runs), '
+            "beside the same on-line cells.",
             table,
             "The claims of §5.3-§6.3, on the paper's one (unspecified) world.",
             verdict,
