@@ -156,7 +156,14 @@ def _group_ends(pgid: int, timeout: float = 60) -> bool:
     return False
 
 
-def test_sigint_to_onlineq_reproduce_stops_workers_quietly_and_a_rerun_resumes(tmp_path: Path):
+@pytest.mark.parametrize(
+    "how",
+    ["sigint-group", "sigterm-parent"],
+    ids=["ctrl-c", "kill"],  # a terminal's Ctrl-C; `kill PID` (a background job ignores SIGINT)
+)
+def test_sigint_to_onlineq_reproduce_stops_workers_quietly_and_a_rerun_resumes(
+    tmp_path: Path, how: str
+):
     out = tmp_path / "rep"
     cmd = [sys.executable, "-m", "onlineq", "reproduce", "--quick", "--experiment", "figure_4"]
     cmd += ["--seeds", "3", "--workers", "2", "--no-progress", "--out", str(out)]
@@ -174,7 +181,10 @@ def test_sigint_to_onlineq_reproduce_stops_workers_quietly_and_a_rerun_resumes(t
             while not list(runs.glob("*/summary.json")):  # a run is complete
                 assert child.poll() is None and time.monotonic() < deadline
                 time.sleep(0.05)
-            os.killpg(child.pid, signal.SIGINT)
+            if how == "sigint-group":
+                os.killpg(child.pid, signal.SIGINT)
+            else:
+                os.kill(child.pid, signal.SIGTERM)  # the parent alone
             stdout, stderr = child.communicate(timeout=120)
         finally:
             child.kill()

@@ -12,8 +12,12 @@ with code 2 and one line on stderr, before anything is written.
 
 from __future__ import annotations
 
+import contextlib
+import signal
 import sys
-from collections.abc import Sequence
+import threading
+from collections.abc import Iterator, Sequence
+from typing import Any
 
 from pydantic import ValidationError
 
@@ -93,15 +97,37 @@ def _silence_stdout() -> None:
         pass
 
 
+def _terminate(signum: int, frame: Any) -> None:
+    """SIGTERM handler: stop as Ctrl-C does (the same clean stop, line and exit code)."""
+    raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def _sigterm_as_ctrl_c() -> Iterator[None]:
+    """While a command runs, SIGTERM (`kill PID`) stops it as Ctrl-C does. A command started
+    in the background of a non-interactive shell (`onlineq reproduce ... &`) ignores SIGINT (the
+    shell's rule for background jobs, which Python keeps), so `kill` is how such a sweep is
+    stopped cleanly. Only in the main thread; the previous handler comes back afterwards."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the `onlineq` command: 0 on success, 2 on bad input, 1 if runs failed,
-    130 after Ctrl-C (one line on stderr: what was kept, how to resume)."""
+    130 after Ctrl-C or SIGTERM (one line on stderr: what was kept, how to resume)."""
     from onlineq.experiments.runner import SweepError, SweepInterrupted
     from onlineq.experiments.store import StoreError
 
     args = parse(build_parser(), argv)
     try:
-        return int(args.func(args))
+        with _sigterm_as_ctrl_c():
+            return int(args.func(args))
     except SweepInterrupted as e:
         return _fail(args.command, str(e), INTERRUPTED, prefix="")
     except KeyboardInterrupt:
