@@ -216,10 +216,16 @@ pub fn select_action(q: &[f64], temperature: f64, rng: &mut Rng, scratch: &mut [
         return greedy_action(q);
     }
     boltzmann_into(q, temperature, scratch);
-    let u = rng.uniform();
+    pick_by_uniform(q, scratch, rng.uniform())
+}
+
+/// The inverse-CDF step of [`select_action`] for a given draw `u` (in use, `rng.uniform()` in
+/// [0, 1)): the first action whose cumulative probability in `probs` exceeds `u`; if none does
+/// (rounding left the sum ≤ u), the last action with positive probability, else the greedy one.
+fn pick_by_uniform(q: &[f64], probs: &[f64], u: f64) -> usize {
     let mut cum = 0.0;
     let mut last_positive = None;
-    for (a, &p) in scratch.iter().enumerate() {
+    for (a, &p) in probs.iter().enumerate() {
         cum += p;
         if cum > u {
             return a;
@@ -234,6 +240,31 @@ pub fn select_action(q: &[f64], temperature: f64, rng: &mut Rng, scratch: &mut [
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_draw_equal_to_a_cumulative_probability_takes_the_next_action() {
+        // equal values: p = [1/2, 1/2] exactly; u = 1/2 is not below the first cumulative
+        // probability (eq. 15 sampled by "first cumulative probability > u")
+        let q = [0.3, 0.3];
+        let mut p = [0.0; 2];
+        boltzmann_into(&q, 0.05, &mut p);
+        assert_eq!(p, [0.5, 0.5]);
+        assert_eq!(pick_by_uniform(&q, &p, 0.5), 1);
+        assert_eq!(pick_by_uniform(&q, &p, 0.5 - f64::EPSILON), 0);
+    }
+
+    #[test]
+    fn past_the_sum_the_last_positive_action_is_taken_not_the_greedy_one() {
+        // p[2] underflows to 0; a draw past the sum (rounding) falls back to action 1, the last
+        // with positive probability, which is not the greedy action 0
+        let q = [1.0, 0.9, -1000.0];
+        let mut p = [0.0; 3];
+        boltzmann_into(&q, 0.1, &mut p);
+        assert!(p[0] > p[1] && p[1] > 0.0 && p[2] == 0.0, "{p:?}");
+        assert_eq!(pick_by_uniform(&q, &p, 2.0), 1);
+        // no positive probability at all (not reachable from eq. 15): the greedy action
+        assert_eq!(pick_by_uniform(&q, &[0.0; 3], 2.0), 0);
+    }
 
     #[test]
     fn greedy_takes_the_first_maximum() {
