@@ -104,3 +104,30 @@ def test_the_learning_test_uses_the_test_rooms_of_evaluate() -> None:
         traj = onlineq.trajectory(agent, world=w, seed=7, index=k)
         room = traj.room if hasattr(traj, "room") else traj["room"]
         assert json.loads(core.room_json()) == room
+
+
+def test_grids_of_unequal_seeds_are_cut_to_the_common_replicates() -> None:
+    """10-seed on-line cells beside 5-seed replay-variant cells (the robustness rows ′): the
+    estimates use replicates 0-4 of both, as if both had 5."""
+    import importlib
+
+    import numpy as np
+
+    fd = importlib.import_module("onlineq.experiments.findings")
+
+    rng = np.random.default_rng(7)
+
+    def grid(seeds: int) -> dict[str, dict[str, np.ndarray]]:
+        return {
+            r: {k: rng.random((36, seeds)) for k in ("success", "payoff", "updates", "above")}
+            for r in fd.RULES
+        }
+
+    on, re = grid(10), grid(5)
+    n, (on5, re5) = fd._common_seeds(on, re)
+    assert n == 5
+    assert all(a.shape == (36, 5) for g in (on5, re5) for m in g.values() for a in m.values())
+    assert np.array_equal(on5["mcql"]["payoff"], on["mcql"]["payoff"][:, :5])
+    est = fd._grid_estimates(on5, re5)
+    cut = {r: {k: a[:, :5] for k, a in m.items()} for r, m in on.items()}
+    assert est["6"].as_dict() == fd._grid_estimates(cut, re)["6"].as_dict()

@@ -361,6 +361,17 @@ def _grid_estimates(
     return est
 
 
+Grids = dict[str, dict[str, np.ndarray]]
+"""rule -> quantity -> (cells, seeds) array (`_grid`)."""
+
+
+def _common_seeds(*grids: Grids) -> tuple[int, list[Grids]]:
+    """The grids cut to the seeds they all have (the first n replicates of each): a comparison
+    pairs replicate k with replicate k, e.g. 10-seed on-line cells with 5-seed variant cells."""
+    n = min(a.shape[1] for g in grids for m in g.values() for a in m.values())
+    return n, [{r: {k: a[:, :n] for k, a in m.items()} for r, m in g.items()} for g in grids]
+
+
 def _pin(world: World) -> dict[str, Any]:
     return {} if world is None else {"world": world} if isinstance(world, str) else dict(world)
 
@@ -379,7 +390,7 @@ def measure_replay_findings(
         return None  # not run (a store with some of these cells but not all is an error)
     re = {r: _grid(st, "replay", r, pin, fig6=False) for r in RULES}
     on = {r: _grid(st, "online", r, world, fig6=False) for r in RULES}  # 8-9 not needed
-    seeds = min(a["success"].shape[1] for m in (on, re) for a in m.values())
+    seeds, (on, re) = _common_seeds(on, re)
     est = _grid_estimates(on, re)
     results = [
         {
