@@ -192,11 +192,13 @@ it, ``{"world": name}``) or the pinning cell keys themselves (``{"world": "v0.1"
 "world.room_size": 15.0}``)."""
 
 
+def _pin(world: World) -> dict[str, Any]:
+    """The cell keys that pin `world` (none for the sweep's own cells)."""
+    return {} if world is None else {"world": world} if isinstance(world, str) else dict(world)
+
+
 def _pinned(cell: dict[str, Any], world: World) -> dict[str, Any]:
-    if world is None:
-        return cell
-    pin = {"world": world} if isinstance(world, str) else world
-    return {**pin, **cell}
+    return {**_pin(world), **cell}
 
 
 def _replicates(st: Any, cell: dict[str, Any]) -> list[Any]:
@@ -372,10 +374,6 @@ def _common_seeds(*grids: Grids) -> tuple[int, list[Grids]]:
     return n, [{r: {k: a[:, :n] for k, a in m.items()} for r, m in g.items()} for g in grids]
 
 
-def _pin(world: World) -> dict[str, Any]:
-    return {} if world is None else {"world": world} if isinstance(world, str) else dict(world)
-
-
 def measure_replay_findings(
     st: Any, world: World = None, replay_pin: dict[str, Any] | None = None
 ) -> dict[str, Any] | None:
@@ -413,9 +411,8 @@ def measure_findings(st: Any, world: World = None, learning: bool = True) -> dic
         mode: {r: _grid(st, mode, r, world, fig6=mode == "online") for r in RULES}
         for mode in ("replay", "online")
     }
-    seeds = min(a["success"].shape[1] for m in g.values() for a in m.values())
-    est: dict[str, Estimate] = _grid_estimates(g["online"], g["replay"])
-    on = g["online"]
+    seeds, (on, re) = _common_seeds(g["online"], g["replay"])
+    est: dict[str, Estimate] = _grid_estimates(on, re)
     robots = [
         _robot_tests(st, r, rooms, learning)
         for r in _replicates(st, _pinned(dict(TABLE3_CELL), world))

@@ -57,6 +57,19 @@ def _cells(quick: bool) -> tuple[dict[str, Any], ...]:
 RUNS = Runs(full=_cells(False), quick=_cells(True), seeds=SEEDS)
 
 
+def _cell(r: dict[str, Any]) -> str:
+    """A table cell: the verdict and Δ [95 % interval] of one judged finding."""
+    return f"{r['verdict']}: {r['estimate'].text(2)}"
+
+
+def _keyed(m: dict[str, Any]) -> dict[str, Any]:
+    """Verdicts and estimates of one measurement's results, by finding key (the JSON)."""
+    return {
+        "verdicts": {r["finding"].key: r["verdict"] for r in m["results"]},
+        "estimates": {r["finding"].key: r["estimate"].as_dict() for r in m["results"]},
+    }
+
+
 def _frozen_rows(frozen: dict[str, dict[str, Any] | None], labels: list[str]) -> list[list[str]]:
     """The replay findings again with frozen replay targets (issue 18), one row each; a world
     whose store has no frozen runs reads "not run"."""
@@ -71,8 +84,7 @@ def _frozen_rows(frozen: dict[str, dict[str, Any] | None], labels: list[str]) ->
             if m is None:
                 cells.append("not run")
                 continue
-            r = m["results"][i]
-            cells.append(f"{r['verdict']}: {r['estimate'].text(2)}")
+            cells.append(_cell(m["results"][i]))
         rows.append([f"{key}′", f"{claims[key]}, replay with frozen targets", *cells])
     return rows
 
@@ -82,20 +94,14 @@ def _frozen_verdict(frozen: dict[str, dict[str, Any] | None]) -> str:
     parts = []
     for label, m in frozen.items():
         if m is not None:
-            v = {r["finding"].key: r["verdict"] for r in m["results"]}
+            v = _keyed(m)["verdicts"]
             parts.append(f"{label}: 6′ {v['6']}, 7′ {v['7']} ({m['seeds']} seeds)")
     return f" With frozen replay targets: {'; '.join(parts)}." if parts else ""
 
 
 def _frozen_data(frozen: dict[str, dict[str, Any] | None]) -> dict[str, Any]:
     return {
-        label: None
-        if m is None
-        else {
-            "seeds": m["seeds"],
-            "verdicts": {r["finding"].key: r["verdict"] for r in m["results"]},
-            "estimates": {r["finding"].key: r["estimate"].as_dict() for r in m["results"]},
-        }
+        label: None if m is None else {"seeds": m["seeds"], **_keyed(m)}
         for label, m in frozen.items()
     }
 
@@ -112,7 +118,7 @@ def robustness(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResul
         cells = []
         for label in labels:
             r = measured[label]["results"][i]
-            cells.append(f"{r['verdict']}: {r['estimate'].text(2)}")
+            cells.append(_cell(r))
             if r["verdict"] == "holds":
                 held.setdefault(f.key, []).append(label)
         rows.append([f.key, f.claim, *cells])
@@ -134,14 +140,8 @@ def robustness(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResul
     data = {
         "seeds": seeds,
         "worlds": {label: w for label, w in WORLDS.items()},
-        "verdicts": {
-            label: {r["finding"].key: r["verdict"] for r in m["results"]}
-            for label, m in measured.items()
-        },
-        "estimates": {
-            label: {r["finding"].key: r["estimate"].as_dict() for r in m["results"]}
-            for label, m in measured.items()
-        },
+        "verdicts": {label: _keyed(m)["verdicts"] for label, m in measured.items()},
+        "estimates": {label: _keyed(m)["estimates"] for label, m in measured.items()},
         "frozen": _frozen_data(frozen),
     }
     return write_result(
