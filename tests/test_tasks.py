@@ -169,6 +169,31 @@ def test_truncation_bootstraps_only_when_asked():
     assert not np.array_equal(runs[False], runs[True])
 
 
+@pytest.mark.parametrize("bootstrap", [False, True])
+def test_max_steps_cuts_the_episode_in_progress_as_a_time_limit_would(bootstrap):
+    """`max_steps` = the steps of all episodes together: the episode in progress ends there as
+    a truncation (the same calls as a TimeLimit at that step), and no further episode starts."""
+    a, b = tabular(rule="standard"), tabular(rule="standard")
+    full = run_episodes(Chain(), tabular(rule="standard"), 40, epsilon=0.5)
+    ends = np.cumsum(full.lengths)
+    m = int(ends[5]) + max(1, int(full.lengths[6]) // 2)  # inside the 7th episode
+    assert m < ends[6], "the cut falls inside an episode"
+    log = run_episodes(Chain(), a, 40, epsilon=0.5, bootstrap_timeout=bootstrap, max_steps=m)
+    assert len(log.lengths) == 7 and int(log.lengths.sum()) == m == a.updates
+    assert log.truncated[-1] and not log.truncated[:-1].any()
+    np.testing.assert_array_equal(log.lengths[:6], full.lengths[:6])
+    # the same agent calls, written with a time limit on the last episode
+    head = run_episodes(Chain(), b, 6, epsilon=0.5, bootstrap_timeout=bootstrap)
+    last = m - int(head.lengths.sum())
+    run_episodes(TimeLimit(Chain(), last), b, 1, epsilon=0.5, bootstrap_timeout=bootstrap)
+    for k, w in a.weights.items():
+        np.testing.assert_array_equal(w, b.weights[k])
+    # a budget met exactly at an episode's end starts no new episode
+    c = run_episodes(Chain(), tabular(rule="standard"), 40, epsilon=0.5, max_steps=int(ends[2]))
+    np.testing.assert_array_equal(c.lengths, full.lengths[:3])
+    assert not c.truncated.any()
+
+
 def test_run_episodes_learns_the_chain():
     agent = tabular(rule="expected")
     log = run_episodes(Chain(), agent, 200, epsilon=0.1)
@@ -185,6 +210,9 @@ def test_run_episodes_errors():
         run_episodes(Chain(), agent, 1, temperature=0.1, epsilon=0.1)
     with pytest.raises(ValueError, match="episodes"):
         run_episodes(Chain(), agent, -1, epsilon=0.1)
+    for bad in (0, -3, True, 2.0):
+        with pytest.raises(ValueError, match="max_steps"):
+            run_episodes(Chain(), agent, 1, epsilon=0.1, max_steps=bad)
     with pytest.raises(ValueError, match="actions"):
         run_episodes(Chain(), tabular(n_actions=3), 1, epsilon=0.1)
     with pytest.raises(ValueError, match="n_inputs"):

@@ -222,6 +222,7 @@ def run_episodes(
     encoder: Encoder | None = None,
     bootstrap_timeout: bool = False,
     seed: int | None = None,
+    max_steps: int | None = None,
 ) -> Episodes:
     """Runs `episodes` episodes of `env`, `agent` learning on-line (or replaying at each end).
 
@@ -229,12 +230,20 @@ def run_episodes(
     a function of the episode index. The reward of each step is the payoff of the transition
     (`Agent.step`); `terminated` ends the trial at a terminal state, `truncated` with the payoff
     alone unless `bootstrap_timeout`. `seed` seeds the environment at its first reset (the
-    agent's own streams come from its seed).
+    agent's own streams come from its seed). `max_steps` bounds the steps of all the episodes
+    together: the episode in progress when it is reached ends there as if truncated, and no
+    further episode starts (the result then has fewer than `episodes` entries); a task without
+    a time limit can otherwise loop for as long as a poor policy lasts.
     """
     if (temperature is None) == (epsilon is None):
         raise ValueError("temperature, epsilon: give exactly one (a constant or a schedule)")
     if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 0:
         raise ValueError(f"episodes = {episodes!r}: must be an integer >= 0")
+    if max_steps is not None and (
+        isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1
+    ):
+        raise ValueError(f"max_steps = {max_steps!r}: must be an integer >= 1 (or None)")
+    budget = max_steps if max_steps is not None else -1
     enc = check_task(env, agent, encoder)
     name, schedule = (
         ("temperature", temperature) if temperature is not None else ("epsilon", epsilon)
@@ -244,7 +253,11 @@ def run_episodes(
     returns = np.zeros(episodes)
     lengths = np.zeros(episodes, dtype=np.int64)
     cut = np.zeros(episodes, dtype=bool)
+    run = episodes
     for k in range(episodes):
+        if budget == 0:  # max_steps reached: no episode starts
+            run = k
+            break
         policy = {name: float(schedule(k) if callable(schedule) else schedule)}
         obs, _ = env.reset(seed=seed if k == 0 else None)
         a = agent.begin(enc(obs), **policy)  # Fig. 1/2 steps 1-6 at t = 0
@@ -253,10 +266,11 @@ def run_episodes(
             r = float(reward)
             returns[k] += r
             lengths[k] += 1
+            budget -= 1
             if terminated:
                 agent.end(r)  # terminal state: Q = 0 beyond it
                 break
-            if truncated:
+            if truncated or budget == 0:
                 cut[k] = True
                 if bootstrap_timeout:
                     agent.end(r, enc(obs), **policy)
@@ -264,4 +278,4 @@ def run_episodes(
                     agent.end(r)
                 break
             a = agent.step(r, enc(obs), **policy)  # Fig. 1/2 steps 3-7
-    return Episodes(returns=returns, lengths=lengths, truncated=cut)
+    return Episodes(returns=returns[:run], lengths=lengths[:run], truncated=cut[:run])

@@ -148,3 +148,74 @@ def test_nothing_is_read_through_a_link(store: Store, tmp_path: Path) -> None:
     with pytest.raises(LayoutError, match="not a directory of the store"):
         run_side(store, "linked", _runs(2), square, workers=1)
     assert not any(outside.iterdir())
+
+
+_SLOW_MODULE = """
+import time
+import numpy as np
+
+def nap(spec, store_dir):
+    time.sleep(spec["sleep"])
+    return {"slept": np.asarray(float(spec["sleep"]))}
+"""
+
+_SIDE_CHILD = """
+import sys
+from onlineq.experiments.side import SideRun, run_side
+from onlineq.experiments.store import Store
+from slow_side import nap
+runs = [SideRun("quick", {{"sleep": 0}})]
+runs += [SideRun(f"slow{{k}}", {{"sleep": 600}}) for k in range(6)]
+try:
+    run_side(Store.open({store!r}), "naps", runs, nap, workers=2)
+except KeyboardInterrupt:
+    print("interrupted", flush=True)
+    sys.exit(130)
+"""
+
+
+def test_ctrl_c_stops_side_runs_at_once_and_keeps_the_finished(
+    store: Store, tmp_path: Path
+) -> None:
+    """Ctrl-C (the process group's SIGINT) during side runs stops their workers instead of
+    waiting for every queued run (6 × 600 s here): a hang fails by the timeout; the run that
+    finished is kept, the interrupted ones are not complete."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from onlineq.experiments.side import side_state
+
+    (tmp_path / "slow_side.py").write_text(_SLOW_MODULE)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), *sys.path]))
+    code = _SIDE_CHILD.format(store=str(store.path))
+    child = subprocess.Popen(
+        [sys.executable, "-c", code],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    quick = SideRun("quick", {"sleep": 0})
+    d = side_dir(store, "naps", create=True)
+    deadline = time.monotonic() + 120
+    while side_state(d, quick)[0] != "complete":
+        if child.poll() is not None:
+            pytest.fail(f"the child ended early: {child.stderr.read()}")
+        assert time.monotonic() < deadline, "the quick side run never completed"
+        time.sleep(0.1)
+    os.killpg(child.pid, signal.SIGINT)  # as a terminal's Ctrl-C
+    try:
+        out, err = child.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        os.killpg(child.pid, signal.SIGKILL)
+        child.communicate()
+        pytest.fail("side runs did not stop within 60 s of Ctrl-C")
+    assert child.returncode == 130 and "interrupted" in out, err
+    assert side_state(d, quick)[0] == "complete"
+    assert all(
+        side_state(d, SideRun(f"slow{k}", {"sleep": 600}))[0] != "complete" for k in range(6)
+    )

@@ -70,7 +70,7 @@ def _die_with_parent(sweep_pid: int) -> None:
 
     import signal
 
-    # Ctrl-C goes to the whole process group: the sweep stops its workers (`_stop_workers`), so
+    # Ctrl-C goes to the whole process group: the sweep stops its workers (`stop_workers`), so
     # a worker never sees it (no traceback, no Rust panic from a run cut mid-call)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     threading.Thread(target=watch, name="onlineq-sweep-watch", daemon=True).start()
@@ -154,7 +154,7 @@ class LocalBackend(Backend):
                 try:
                     lost, alone = flight.drain(n, todo, suspects)
                 except KeyboardInterrupt:
-                    _stop_workers(pool)
+                    stop_workers(pool)
                     raise
             if alone:  # a suspect that ran alone and killed its worker again
                 on_done(lost[0], None, WORKER_DIED)
@@ -162,7 +162,7 @@ class LocalBackend(Backend):
                 suspects.extend(lost)
 
 
-def _stop_workers(pool: ProcessPoolExecutor) -> None:
+def stop_workers(pool: ProcessPoolExecutor) -> None:
     """Ends a pool's workers now (Ctrl-C): SIGTERM, which ends a worker at once wherever it is
     (no Python handler, no output), and waits for them, so every run lock they held is released
     when this returns; the runs they were writing are partial and redone by a resumed sweep."""

@@ -50,6 +50,7 @@ import numpy as np
 from onlineq.atomic import atomic_write, atomic_write_bytes
 from onlineq.safe_read import read_bytes, read_json, sha256
 
+from .backends import stop_workers
 from .store import Store, StoreError, package_version, run_lock
 from .store.layout import own_dir
 
@@ -225,9 +226,15 @@ def _run_all(
     method = "forkserver" if sys.platform.startswith("linux") else "spawn"
     with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context(method)) as pool:
         futures = {pool.submit(_compute, str(d), r.key, r.spec, fn, lock_root): r for r in todo}
-        for fut in as_completed(futures):
-            try:
-                fut.result()
-            except Exception as e:
-                failed.append((futures[fut].key, f"{type(e).__name__}: {e}"))
+        try:
+            for fut in as_completed(futures):
+                try:
+                    fut.result()
+                except Exception as e:
+                    failed.append((futures[fut].key, f"{type(e).__name__}: {e}"))
+        except KeyboardInterrupt:
+            # Ctrl-C or SIGTERM: leaving the `with` would wait for every queued run; stop the
+            # workers now (the runs they were computing are redone by a resumed sweep)
+            stop_workers(pool)
+            raise
     return failed

@@ -36,6 +36,10 @@ sparse linear solve, against the optimum V* by value iteration. A run has conver
 check where V^π ≥ V* − 0.05·|V*| (within 5 % of the optimal return: on the cliff only the
 shortest path, the next one is 0.9 worse), and stops there. Its *cost* is the steps (= updates)
 taken by then as a fraction of the budget, 1 for a run that never converges (a restricted mean).
+The budget holds within an episode too (`run_episodes(max_steps=)`: the episode in progress is
+cut there, as a time limit would): the cliff has no time limit, and a diverged table's greedy
+walk went on for 7-11 M steps in one block of 10 episodes before this cut (seen in the first
+full run, standard at η = 1, λ = 0.9; a run of minutes where the budget is 30,000 steps).
 
 Measured per (grid, exploration, rule), over the η × λ cells and seeds: the rate of converged
 runs and the mean cost; differences paired by cell with 95 % bootstrap intervals over seeds:
@@ -240,10 +244,11 @@ def _run(spec: dict[str, Any], store_dir: Path) -> dict[str, np.ndarray]:
             encoder=enc,
             seed=spec["seed"] if episodes == 0 else None,
             bootstrap_timeout=True,
+            max_steps=spec["budget"] - steps,  # the budget holds within an episode too
             **_explore(spec, steps),
         )
         steps += int(log.lengths.sum())
-        episodes += spec["check_every"]
+        episodes += len(log.lengths)
         v = float(d0 @ greedy_value(P, R, agent.weights["w_out"], spec["gamma"]))
         checks.append(steps)
         values.append(v)
@@ -302,6 +307,9 @@ def side_runs(st: Store) -> tuple[list[SideRun], dict[tuple[str, str, str], list
                             "env_kwargs": dict(e.kwargs),
                             "gamma": GAMMA,
                             "budget": QUICK_BUDGET if quick else e.budget,
+                            # the budget cuts an episode (run_episodes' max_steps); the runs
+                            # made before it could overrun it by millions of steps
+                            "budget_cuts_episodes": True,
                             "check_every": e.check_every,
                             "epsilon": list(EPSILON),
                             "temperature": list(e.temperature),
