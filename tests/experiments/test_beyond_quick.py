@@ -84,6 +84,11 @@ def test_continuing_learners_are_paired_with_the_episodic_robots(beyond: Path) -
     d = side_dir(st, "continuing_world-frozen")
     goals = [cw.rates(load_side(d, r), None)["goals"] for r in frozen]
     assert data["frozen"]["goals"]["value"] == pytest.approx(np.mean(goals))
+    # Δ payoff: the learner's payoff rate minus its own episodic robot's, seed by seed
+    ref = {f"s{i}": p for i, p in enumerate(data["frozen"]["per_seed"])}
+    for row in data["learners"]:
+        diffs = [p["payoff"] - ref[f"s{i}"]["payoff"] for i, p in enumerate(row["per_seed"])]
+        assert row["diff_payoff"]["value"] == pytest.approx(np.mean(diffs))
 
 
 def test_tabular_rates_are_the_side_runs(beyond: Path) -> None:

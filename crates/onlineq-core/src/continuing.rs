@@ -222,7 +222,7 @@ pub fn train(
         log.record(&s, agent.updates() - before);
         let done = step + 1;
         if (done % run.window == 0 || done == run.steps)
-            && !agent.net().params().iter().all(|w| w.is_finite())
+            && !crate::fastmath::all_finite(agent.net().params())
         {
             diverged_at = Some(done);
             break;

@@ -121,9 +121,39 @@ pub fn exact_reciprocal(s: f64) -> Option<f64> {
     (s.is_normal() && fraction == 0).then(|| 1.0 / s)
 }
 
+/// Whether every value is finite, without an early exit: an integer `|` over the slice of "the
+/// exponent bits are all ones" (the IEEE 754 mark of ±∞ and NaN), which the compiler vectorises
+/// (the early-exit `iter().all(is_finite)` does not); the same answer. For the checks that run
+/// on every step (the observation) and after every trial (divergence).
+#[inline]
+pub fn all_finite(xs: &[f64]) -> bool {
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+    xs.iter().fold(0u64, |bad, v| {
+        bad | u64::from(v.to_bits() & EXPONENT == EXPONENT)
+    }) == 0
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn all_finite_is_iter_all_is_finite() {
+        let specials = [0.0, -0.0, 1.5, f64::MAX, f64::MIN_POSITIVE, 5e-324];
+        let bad = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+        for n in 0..40 {
+            let mut xs: Vec<f64> = (0..n).map(|i| specials[i % specials.len()]).collect();
+            assert!(all_finite(&xs), "n = {n}");
+            for at in 0..n {
+                for b in bad {
+                    let keep = xs[at];
+                    xs[at] = b;
+                    assert!(!all_finite(&xs), "n = {n}, {b} at {at}");
+                    xs[at] = keep;
+                }
+            }
+        }
+    }
 
     #[test]
     fn fast_sigmoid_is_within_a_few_ulp_of_libm() {

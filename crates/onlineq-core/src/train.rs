@@ -400,7 +400,7 @@ pub fn train_from(
             world.reset(rooms.next(&cfg.world)?);
         }
         run_logged_trial(cfg, trial, &mut agent, &mut world, &mut obs, &mut log)?;
-        if !agent.net().params().iter().all(|w| w.is_finite()) {
+        if !crate::fastmath::all_finite(agent.net().params()) {
             diverged_at = Some(trial);
             break;
         }

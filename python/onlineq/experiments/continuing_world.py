@@ -37,7 +37,8 @@ greedy, for 500,000 steps of the stream):
 Measured per learner and seed over the last 10 % of the stream: goals, crashes, time-outs and
 payoff per 1,000 steps; for the frozen robot over its whole stream. Paired by seed:
 Δ goals = learner − frozen robot, Δ crashes = learner − frozen robot, with 95 % bootstrap
-intervals over seeds (`stats.paired_diff`).
+intervals over seeds (`stats.paired_diff`); Δ payoff the same way, shown beside them and not
+judged (it is what the learner maximises, crashes included).
 
 **Verdict rule** (non-inferiority, `stats.judge_noninferior`), for MCQ-L at `CHOSEN_GAMMA`: the
 claim holds if the learner is not worse than the episodic robot by more than the margins: the
@@ -310,7 +311,7 @@ def continuing_world(store: StoreLike, out: str | os.PathLike[str]) -> Experimen
             }
             diff = {
                 k: paired_diff([p[k] for p in per], [f[k] for f in ref])
-                for k in ("goals", "crashes")
+                for k in ("goals", "crashes", "payoff")
             }
             j = {
                 "goals": judge_noninferior(diff["goals"], ">", MARGIN["goals"]),
@@ -328,6 +329,7 @@ def continuing_world(store: StoreLike, out: str | os.PathLike[str]) -> Experimen
                     est["payoff"].text(1),
                     f"{diff['goals'].text(1)} ({j['goals']})",
                     f"{diff['crashes'].text(1)} ({j['crashes']})",
+                    diff["payoff"].text(1),
                     f"{diverged}/{len(per)}",
                 ]
             )
@@ -338,6 +340,7 @@ def continuing_world(store: StoreLike, out: str | os.PathLike[str]) -> Experimen
                     **{k: e.as_dict() for k, e in est.items()},
                     "diff_goals": diff["goals"].as_dict(),
                     "diff_crashes": diff["crashes"].as_dict(),
+                    "diff_payoff": diff["payoff"].as_dict(),
                     "judged": j,
                     "diverged": diverged,
                     "per_seed": per,
@@ -356,6 +359,7 @@ def continuing_world(store: StoreLike, out: str | os.PathLike[str]) -> Experimen
             "—",
             "—",
             "—",
+            "—",
         ]
     )
     main = judged[f"g{CHOSEN_GAMMA:g}-mcql"]
@@ -366,7 +370,9 @@ def continuing_world(store: StoreLike, out: str | os.PathLike[str]) -> Experimen
         f"At γ = {CHOSEN_GAMMA:g}, over the last {LATE:.0%} of {steps:,} steps, "
         f"{len(robots)} seed(s): Δ goals per 1,000 steps (learner − frozen episodic robot) "
         f"{mcql['goals'].text(1)} ({main['goals']}, margin −{MARGIN['goals']:g}); Δ crashes "
-        f"{mcql['crashes'].text(1)} ({main['crashes']}, margin +{MARGIN['crashes']:g})."
+        f"{mcql['crashes'].text(1)} ({main['crashes']}, margin +{MARGIN['crashes']:g}). "
+        f"Δ payoff per 1,000 steps {mcql['payoff'].text(1)} (shown, not judged: §5.2's payoffs, "
+        f"which pay a crash up to 0.5, are what the learner maximises)."
     )
     png = _figure(out, results, robots, steps)
     header = [
@@ -377,6 +383,7 @@ def continuing_world(store: StoreLike, out: str | os.PathLike[str]) -> Experimen
         "payoff / 1,000 steps",
         "Δ goals vs episodic",
         "Δ crashes vs episodic",
+        "Δ payoff vs episodic",
         "diverged",
     ]
     setting = (

@@ -385,6 +385,9 @@ impl Agent {
                 &format!("must have length n_inputs = {n}"),
             ));
         }
+        if crate::fastmath::all_finite(obs) {
+            return Ok(()); // every step: the vectorised check first, the position only for the error
+        }
         match obs.iter().position(|v| !v.is_finite()) {
             Some(i) => Err(Error::argument(
                 &format!("{field}[{i}]"),
