@@ -216,3 +216,11 @@ def test_animation_writer_names_the_suffix_and_ffmpeg(tmp_path, monkeypatch):
     monkeypatch.setattr(animation.writers, "is_available", lambda name: name != "ffmpeg")
     with pytest.raises(ValueError, match="needs the ffmpeg program"):
         plots.animation_writer(tmp_path / "a.mp4")
+
+
+def test_save_makes_the_folder_and_writes_a_png(tmp_path):
+    fig = plots.new_figure(2, 2)
+    fig.subplots().plot([0, 1], [1, 0])
+    path = plots.save(fig, tmp_path / "new" / "deeper" / "fig.png")
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(p.name for p in path.parent.iterdir()) == ["fig.png"]  # no temporary left

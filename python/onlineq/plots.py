@@ -234,7 +234,9 @@ def new_figure(width: float, height: float) -> Any:
 
 
 def save(fig: Any, path: Path) -> Path:
-    """Saves `fig` as PNG (via a temporary file, atomically) and returns the path."""
+    """Saves `fig` as PNG (via a temporary file, atomically) and returns the path; its folder
+    is made if absent (an experiment called with a new `out` saves its figure first)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
     atomic_write(path, lambda p: fig.savefig(p, dpi=110, format="png"), suffix=".png")
     return path
 
