@@ -137,6 +137,17 @@ def test_every_summary_field_by_hand() -> None:
     log.diverged_at = 9
     d = summarise_run(log, 10)
     assert (d.status, d.diverged_at, d.final_payoff, d.successful) == ("diverged", 9, None, False)
+    # a final window without a goal and with a time-out: no trial length, one final time-out
+    log.diverged_at = None
+    log.outcome = np.array([2, 3, 1, 2, 1, 2, 3, 1, 3, 2], np.uint8)
+    w = summarise_run(log, 10)
+    assert (w.final_trial_length, w.goals_final, w.crashes_final, w.timeouts_final) == (
+        None,
+        0,
+        1,
+        1,
+    )
+    assert (w.goals, w.crashes, w.timeouts) == (3, 4, 3)
     # a run shorter than its window (stopped early) averages all it has
     short = summarise_run(_log([0.5, 1.0]), 100)
     assert (short.final_window, short.final_payoff, short.trials) == (20, 0.75, 2)
