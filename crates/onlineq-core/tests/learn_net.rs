@@ -48,7 +48,17 @@ fn random_net(arch: Architecture, dims: (usize, usize, usize), rng: &mut Rng) ->
 fn forward_matches_the_closed_form_of_eqs_16_17() {
     let mut rng = Rng::from_seed(3);
     for arch in [Architecture::Separate, Architecture::Shared] {
-        for &dims in &[(1, 1, 2), (3, 2, 4), (26, 3, 6)] {
+        // the paper's 26-3-1 ×6, and nets on both sides of the batched path's 64 hidden units
+        // in all (6 × 10 = 60 and 64 batched; 6 × 12 = 72 and 65 unit by unit)
+        for &dims in &[
+            (1, 1, 2),
+            (3, 2, 4),
+            (26, 3, 6),
+            (26, 10, 6),
+            (26, 12, 6),
+            (5, 64, 3),
+            (5, 65, 3),
+        ] {
             let net = random_net(arch, dims, &mut rng);
             let x: Vec<f64> = (0..dims.0).map(|_| rng.range(-1.0, 1.0)).collect();
             let mut q = vec![0.0; dims.2];
@@ -201,5 +211,24 @@ fn separate_gradient_touches_only_the_selected_actions_network() {
             || (j >= off_wo + a * h_n && j < off_wo + (a + 1) * h_n)
             || j == off_bo + a;
         assert_eq!(gj != 0.0, mine, "j={j}");
+    }
+}
+
+#[test]
+fn a_network_reports_the_shape_it_was_built_with() {
+    for (arch, output, bias) in kinds() {
+        for &(i, h, a) in &[(26, 3, 6), (4, 7, 2)] {
+            let net = QNet::with_units(arch, output, bias, i, h, a);
+            let hidden = if arch == Architecture::Linear { 0 } else { h };
+            assert_eq!(
+                (net.architecture(), net.output(), net.bias()),
+                (arch, output, bias)
+            );
+            assert_eq!(
+                (net.n_inputs(), net.n_hidden(), net.n_actions()),
+                (i, hidden, a),
+                "{arch}"
+            );
+        }
     }
 }

@@ -438,6 +438,57 @@ mod tests {
     use super::*;
     use crate::world::room::Pose;
 
+    #[test]
+    fn rem_tau_is_rem_euclid_bit_for_bit() {
+        // every branch and its edges: [0, 2π), [2π, 4π), (−2π, 0), and beyond both ends
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            TAU,
+            -TAU,
+            2.0 * TAU,
+            -2.0 * TAU,
+            3.0 * TAU,
+            1e3,
+            -1e3,
+        ];
+        for k in -3..=5 {
+            let edge = f64::from(k) * TAU;
+            xs.extend([
+                edge,
+                edge.next_up(),
+                edge.next_down(),
+                edge + 0.5,
+                edge - 0.5,
+            ]);
+        }
+        let mut rng = crate::rng::Rng::from_seed(11);
+        xs.extend((0..2_000).map(|_| rng.range(-40.0, 40.0)));
+        for x in xs {
+            let (got, want) = (rem_tau(x), x.rem_euclid(TAU));
+            assert_eq!(
+                got.to_bits(),
+                want.to_bits(),
+                "x = {x:e}: {got:e}, want {want:e}"
+            );
+        }
+    }
+
+    #[test]
+    fn may_reach_radius_widens_every_radius_by_the_slack_and_no_more() {
+        // conservative (a tangent hit at exactly r is never rejected), and only just: the
+        // rejects keep their use (r (1 + s) + s, within rounding)
+        for r in [0.0, 1e-6, 0.25, 0.5, 1.0, 2.0, 7.5, 10.0, 1e3, 1e6] {
+            let m = may_reach_radius(r);
+            assert!(m > r, "r = {r}: {m} does not widen it");
+            let want = r + BOUND_SLACK * (1.0 + r);
+            assert!(
+                (m - want).abs() <= 4.0 * f64::EPSILON * want,
+                "r = {r}: {m}, want {want}"
+            );
+        }
+    }
+
     fn square(x0: f64, y0: f64, x1: f64, y1: f64) -> Obstacle {
         let vertices = vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]];
         let centre = [(x0 + x1) / 2.0, (y0 + y1) / 2.0];
