@@ -454,13 +454,13 @@ mod tests {
         ];
         for k in -3..=5 {
             let edge = f64::from(k) * TAU;
-            xs.extend([
-                edge,
-                edge.next_up(),
-                edge.next_down(),
-                edge + 0.5,
-                edge - 0.5,
-            ]);
+            // the neighbours of the edge (an ulp or so each side; 5e-324 around 0)
+            let (above, below) = if k == 0 {
+                (5e-324, -5e-324)
+            } else {
+                (edge * (1.0 + f64::EPSILON), edge * (1.0 - f64::EPSILON))
+            };
+            xs.extend([edge, above, below, edge + 0.5, edge - 0.5]);
         }
         let mut rng = crate::rng::Rng::from_seed(11);
         xs.extend((0..2_000).map(|_| rng.range(-40.0, 40.0)));
