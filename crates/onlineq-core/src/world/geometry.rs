@@ -651,6 +651,21 @@ mod tests {
         };
         let q = closest_point_obstacle([8.0, 5.0], &c);
         assert!((q[0] - 6.0).abs() < 1e-15 && q[1] == 5.0);
+        // off both axes (a 3-4-5 triangle): both coordinates move towards the centre
+        let big = Obstacle::Circle {
+            centre: [5.0, 5.0],
+            radius: 2.5,
+        };
+        let q = closest_point_obstacle([8.0, 9.0], &big);
+        assert!(
+            (q[0] - 6.5).abs() < 1e-15 && (q[1] - 7.0).abs() < 1e-15,
+            "{q:?}"
+        );
+        // a segment of length zero: its one point, not NaN
+        assert_eq!(
+            closest_point_segment([3.0, -1.0], [1.0, 2.0], [1.0, 2.0]),
+            [1.0, 2.0]
+        );
     }
 
     #[test]
