@@ -66,6 +66,8 @@ fn forward_matches_the_closed_form_of_eqs_16_17() {
             for a in 0..dims.2 {
                 let want = q_closed_form(arch, net.params(), dims, &x, a);
                 assert!((q[a] - want).abs() < 1e-14, "{arch} {dims:?} a={a}");
+                let one = net.value(&x, a); // Q(x, a) alone, its own path
+                assert!((one - want).abs() < 1e-14, "value: {arch} {dims:?} a={a}");
                 assert!(q[a] > 0.0 && q[a] < 1.0);
             }
         }

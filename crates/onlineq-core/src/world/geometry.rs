@@ -562,6 +562,11 @@ mod tests {
         let t = ray_circle([5.0, 0.0], [1.0, 0.0], [5.0, 0.0], 1.0).unwrap();
         assert!((t - 1.0).abs() < 1e-15, "exit from inside");
         assert!(ray_circle([0.0, 0.0], [0.0, 1.0], [5.0, 0.0], 1.0).is_none());
+        // exactly tangent (discriminant 0): the ray touches the circle at t = 5
+        assert_eq!(
+            ray_circle([0.0, 1.0], [1.0, 0.0], [5.0, 0.0], 1.0),
+            Some(5.0)
+        );
     }
 
     #[test]
