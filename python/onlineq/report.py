@@ -31,6 +31,7 @@ from onlineq.experiments import ExperimentResult, run_experiments, select
 from onlineq.experiments.result import section
 from onlineq.experiments.runner import run_sweep
 from onlineq.experiments.selection import experiment_sweep
+from onlineq.experiments.side import default_workers
 from onlineq.experiments.store import Store, package_version
 
 __all__ = ["INLINED_IMAGES", "default_out", "markdown_to_html", "reproduce", "write_report"]
@@ -265,4 +266,5 @@ def reproduce(
     for line in report.lines():
         print(line, flush=True)
     names = [e.name for e in chosen]
-    return write_report(out / "store", out, wall_time=time.perf_counter() - t0, names=names)
+    with default_workers(workers):  # --workers holds for the analyses' side runs too
+        return write_report(out / "store", out, wall_time=time.perf_counter() - t0, names=names)

@@ -219,3 +219,22 @@ def test_ctrl_c_stops_side_runs_at_once_and_keeps_the_finished(
     assert all(
         side_state(d, SideRun(f"slow{k}", {"sleep": 600}))[0] != "complete" for k in range(6)
     )
+
+
+def test_default_workers_sets_the_pool_of_side_runs_that_ask_for_none(
+    store: Store, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """`reproduce --workers 1` reaches the side runs: inside `default_workers(1)` they run inline
+    (the counting function sees them), beating $ONLINEQ_SIDE_WORKERS; an explicit `workers`
+    beats both; outside, the old default is back."""
+    from onlineq.experiments.side import _workers, default_workers
+
+    monkeypatch.setenv("ONLINEQ_SIDE_WORKERS", "2")
+    CALLS.clear()
+    with default_workers(1):
+        run_side(store, "toy", _runs(3, 4), square)
+        assert _workers(None, 10) == 1 and _workers(3, 10) == 3
+        with default_workers(None):  # None changes nothing
+            assert _workers(None, 10) == 1
+    assert CALLS == ["r3", "r4"]
+    assert _workers(None, 10) == 2

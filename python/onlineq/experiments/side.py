@@ -39,8 +39,9 @@ import os
 import re
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -168,8 +169,30 @@ def load_side(directory: Path, run: SideRun) -> dict[str, np.ndarray]:
         return {k: z[k] for k in z.files}
 
 
+_default_workers: int | None = None
+"""Workers of the side runs that ask for none, while `default_workers` holds."""
+
+
+@contextmanager
+def default_workers(n: int | None) -> Iterator[None]:
+    """Side runs started inside that ask for no number of workers use `n` (None: no change):
+    how `reproduce --workers N` reaches the side runs of its experiments' analyses."""
+    global _default_workers
+    before = _default_workers
+    if n is not None:
+        _default_workers = n
+    try:
+        yield
+    finally:
+        _default_workers = before
+
+
 def _workers(workers: int | None, todo: int) -> int:
+    """The pool size: `workers`, else `default_workers`', else $ONLINEQ_SIDE_WORKERS, else every
+    core; never more than the runs to do."""
     env = os.environ.get("ONLINEQ_SIDE_WORKERS")
+    if workers is None:
+        workers = _default_workers
     n = workers if workers is not None else int(env) if env else (os.cpu_count() or 1)
     if n < 1:
         raise ValueError(f"workers = {n}: must be >= 1")
@@ -186,9 +209,9 @@ def run_side(
     """Every side run's result (key -> arrays), computing those not yet complete.
 
     `fn` must be a module-level function (it runs in worker processes: ``forkserver`` on Linux,
-    ``spawn`` elsewhere). `workers`: processes (default: ``$ONLINEQ_SIDE_WORKERS``, else every
-    core); 1 runs inline. A side run that raises is reported at the end (`SideRunError`) after the
-    others finished; they are kept.
+    ``spawn`` elsewhere). `workers`: processes (default: the enclosing `default_workers`, else
+    ``$ONLINEQ_SIDE_WORKERS``, else every core); 1 runs inline. A side run that raises is
+    reported at the end (`SideRunError`) after the others finished; they are kept.
     """
     keys = [r.key for r in runs]
     if len(set(keys)) != len(keys):
