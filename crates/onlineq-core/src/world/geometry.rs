@@ -439,6 +439,20 @@ mod tests {
     use crate::world::room::Pose;
 
     #[test]
+    fn the_bounding_reject_of_ray_obstacle_never_drops_a_hit_within_the_limit() {
+        // `may_reach` may only drop polygons the ray cannot meet by `limit`: hits at the limit,
+        // just short of it, and grazing a big polygon far off its centre are all kept
+        let big = square(6.0, 6.0, 14.0, 14.0); // bounding radius 4√2
+        let hit = |o, d, obs: &Obstacle, limit| ray_obstacle(o, d, obs, limit);
+        assert_eq!(hit([0.0, 10.0], [1.0, 0.0], &big, 6.5), Some(6.0));
+        assert_eq!(hit([0.0, 13.5], [1.0, 0.0], &big, 6.5), Some(6.0)); // 3.5 off the centre
+        assert_eq!(hit([0.0, 10.0], [1.0, 0.0], &big, 5.9), None);
+        let near = square(1.0, -2.0, 5.0, 2.0); // bounding radius 2√2, centre 3 away
+        assert_eq!(hit([0.0, 0.0], [1.0, 0.0], &near, 1.0), Some(1.0)); // exactly at the limit
+        assert_eq!(hit([0.0, 0.0], [1.0, 0.0], &near, 0.999), None);
+    }
+
+    #[test]
     fn rem_tau_is_rem_euclid_bit_for_bit() {
         // every branch and its edges: [0, 2π), [2π, 4π), (−2π, 0), and beyond both ends
         let mut xs = vec![
