@@ -439,6 +439,24 @@ mod tests {
     use crate::world::room::Pose;
 
     #[test]
+    fn wall_contact_is_zero_outside_the_box_and_the_distance_on_its_edges() {
+        // the box of the disc's centre is [0.5, 9.5]² (size 10, radius 0.5)
+        let (size, r) = (10.0, 0.5);
+        for p in [[0.2, 5.0], [9.8, 5.0], [5.0, 0.2], [5.0, 9.8]] {
+            assert_eq!(
+                wall_contact(size, r, p, [1.0, 0.0]),
+                Some(0.0),
+                "{p:?} is outside"
+            );
+        }
+        // on an edge, inside: the distance to the far side, along the direction
+        assert_eq!(wall_contact(size, r, [0.5, 5.0], [1.0, 0.0]), Some(9.0));
+        assert_eq!(wall_contact(size, r, [9.5, 5.0], [-1.0, 0.0]), Some(9.0));
+        assert_eq!(wall_contact(size, r, [5.0, 0.5], [0.0, 1.0]), Some(9.0));
+        assert_eq!(wall_contact(size, r, [5.0, 9.5], [0.0, -1.0]), Some(9.0));
+    }
+
+    #[test]
     fn the_bounding_reject_of_ray_obstacle_never_drops_a_hit_within_the_limit() {
         // `may_reach` may only drop polygons the ray cannot meet by `limit`: hits at the limit,
         // just short of it, and grazing a big polygon far off its centre are all kept
