@@ -215,6 +215,7 @@ def test_ctrl_c_stops_side_runs_at_once_and_keeps_the_finished(
         child.communicate()
         pytest.fail("side runs did not stop within 60 s of Ctrl-C")
     assert child.returncode == 130 and "interrupted" in out, err
+    assert "Traceback" not in err, err  # the workers end quietly
     assert side_state(d, quick)[0] == "complete"
     assert all(
         side_state(d, SideRun(f"slow{k}", {"sleep": 600}))[0] != "complete" for k in range(6)

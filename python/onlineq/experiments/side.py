@@ -188,8 +188,8 @@ def default_workers(n: int | None) -> Iterator[None]:
 
 
 def _workers(workers: int | None, todo: int) -> int:
-    """The pool size: `workers`, else `default_workers`', else $ONLINEQ_SIDE_WORKERS, else every
-    core; never more than the runs to do."""
+    """The pool size: `workers`, else the enclosing `default_workers`, else
+    $ONLINEQ_SIDE_WORKERS, else every core; never more than the runs to do."""
     env = os.environ.get("ONLINEQ_SIDE_WORKERS")
     if workers is None:
         workers = _default_workers
