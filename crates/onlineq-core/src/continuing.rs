@@ -218,7 +218,9 @@ pub fn train(
         let s = world.step(action)?;
         world.observe(&mut obs);
         let before = agent.updates();
-        action = agent.step(s.payoff, &obs, t_at(step + 1), None)?;
+        // A validated config's payoffs and temperatures, the world's observations: valid by
+        // construction, the first call (`begin`) checked (Agent::step_trusted).
+        action = agent.step_trusted(s.payoff, &obs, t_at(step + 1).into(), None);
         log.record(&s, agent.updates() - before);
         let done = step + 1;
         if (done % run.window == 0 || done == run.steps)

@@ -331,7 +331,9 @@ pub fn run_trial(
             });
         }
         world.observe(obs);
-        action = agent.step(0.0, obs, t, None)?;
+        // Checked once by `begin` above: the observation's length and the policy; the world's
+        // observations and payoffs are finite by construction (Agent::step_trusted).
+        action = agent.step_trusted(0.0, obs, t, None);
     }
 }
 

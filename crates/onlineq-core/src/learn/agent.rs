@@ -176,6 +176,39 @@ impl Agent {
         self.check_obs("obs", obs)?;
         self.check_action(action)?;
         self.check_policy(policy, action)?;
+        Ok(self.step_trusted(reward, obs, policy, action))
+    }
+
+    /// [`Agent::step`] without its checks, for the core's own training loops (`train`,
+    /// `continuing`), whose arguments are valid by construction: a trial begun by the checked
+    /// [`Agent::begin`] (which checked the observation's length and the policy), observations of
+    /// `World::observe` (sigmoids, finite), payoffs of a validated `WorldConfig` (finite), and
+    /// temperatures of a validated schedule (finite, ≥ 0). Debug builds (the test suite) still
+    /// check every call; release builds skip the per-step checks (≈ 2 % of a training step).
+    ///
+    /// # References
+    /// Fig. 1 steps 3–7, Fig. 2 steps 3–7.
+    pub(crate) fn step_trusted(
+        &mut self,
+        reward: f64,
+        obs: &[f64],
+        policy: Policy,
+        action: Option<usize>,
+    ) -> usize {
+        debug_assert!(
+            self.check_in_trial("step").is_ok(),
+            "step_trusted: no trial"
+        );
+        debug_assert!(
+            check_reward(reward).is_ok(),
+            "step_trusted: reward {reward}"
+        );
+        debug_assert!(self.check_obs("obs", obs).is_ok(), "step_trusted: obs");
+        debug_assert!(self.check_action(action).is_ok(), "step_trusted: action");
+        debug_assert!(
+            self.check_policy(policy, action).is_ok(),
+            "step_trusted: policy {policy:?}"
+        );
         let (a, greedy) = self.select(obs, policy, action); // Fig. 1/2 step 3
         let sel = selection(self.cfg.rule, obs, a, &self.q, greedy, &self.probs);
         self.updates += match &mut self.learner {
@@ -184,7 +217,7 @@ impl Agent {
             Learner::Replay(l) => l.step(reward, &sel),
         };
         self.last_greedy = greedy;
-        Ok(a)
+        a
     }
 
     /// The terminal transition with the final payoff `reward`; ends the trial. The value of the
@@ -434,5 +467,67 @@ fn check_reward(r: f64) -> Result<()> {
         Ok(())
     } else {
         Err(Error::argument("reward", r, "must be finite"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::learn::config::{AgentConfig, Mode, Rule};
+
+    fn agent(rule: Rule, mode: Mode) -> Agent {
+        let cfg = AgentConfig {
+            rule,
+            mode,
+            ..AgentConfig::default()
+        };
+        Agent::new(cfg, 7).expect("a valid config")
+    }
+
+    /// Observations of the default width, varied by step (deterministic, in (0, 1)).
+    fn obs(n: usize, t: usize) -> Vec<f64> {
+        (0..n)
+            .map(|i| 0.5 + 0.4 * ((i * 7 + t * 3) as f64).sin())
+            .collect()
+    }
+
+    /// The trusted step is the checked step without its checks: on valid arguments the same
+    /// actions and the same agent, bit for bit, for every rule and mode.
+    #[test]
+    fn step_trusted_is_step_on_valid_arguments() {
+        for rule in [Rule::Standard, Rule::Mcql, Rule::Qlambda, Rule::Expected] {
+            for mode in [Mode::Online, Mode::Replay] {
+                let (mut a, mut b) = (agent(rule, mode), agent(rule, mode));
+                let n = a.config().n_inputs;
+                let t = Policy::Boltzmann(0.3);
+                assert_eq!(a.begin(&obs(n, 0), t, None), b.begin(&obs(n, 0), t, None));
+                for s in 1..40 {
+                    let r = if s % 9 == 0 { -0.25 } else { 0.0 };
+                    let x = obs(n, s);
+                    let checked = a.step(r, &x, t, None).expect("valid arguments");
+                    assert_eq!(
+                        checked,
+                        b.step_trusted(r, &x, t, None),
+                        "{rule} {mode:?} {s}"
+                    );
+                }
+                a.end(1.0, None).unwrap();
+                b.end(1.0, None).unwrap();
+                assert_eq!(a, b, "{rule} {mode:?}");
+            }
+        }
+    }
+
+    /// Debug builds (the test suite) still check the trusted step's arguments.
+    #[test]
+    #[cfg(debug_assertions)]
+    #[should_panic(expected = "step_trusted: obs")]
+    fn step_trusted_checks_in_debug_builds() {
+        let mut a = agent(Rule::Mcql, Mode::Online);
+        let n = a.config().n_inputs;
+        a.begin(&obs(n, 0), 0.3, None).unwrap();
+        let mut x = obs(n, 1);
+        x[3] = f64::NAN;
+        a.step_trusted(0.0, &x, Policy::Boltzmann(0.3), None);
     }
 }
