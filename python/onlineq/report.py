@@ -31,7 +31,7 @@ from onlineq.experiments import ExperimentResult, run_experiments, select
 from onlineq.experiments.result import section
 from onlineq.experiments.runner import run_sweep
 from onlineq.experiments.selection import experiment_sweep
-from onlineq.experiments.side import default_workers
+from onlineq.experiments.side import default_workers, side_compute
 from onlineq.experiments.store import Store, package_version
 
 __all__ = ["INLINED_IMAGES", "default_out", "markdown_to_html", "reproduce", "write_report"]
@@ -80,6 +80,7 @@ def _header(st: Store, wall_time: float | None) -> str:
         chk = st.check(r.run_id)
         if chk.summary is not None:
             compute += float(chk.summary.get("wall_time", 0.0))
+    side_runs, side_time = side_compute(st)
     states: dict[str, int] = {}
     for chk in st.scan().values():
         states[chk.state] = states.get(chk.state, 0) + 1
@@ -94,6 +95,7 @@ def _header(st: Store, wall_time: float | None) -> str:
         f"- runs: {len(st.runs)} ({', '.join(f'{v} {k}' for k, v in sorted(states.items()))})",
         f"- wall time: sweeps {sweep_time:.1f} s over {len(sessions)} invocation(s); training "
         f"compute {compute:.1f} s (sum over runs)"
+        + (f"; side runs {side_time:.1f} s (sum over {side_runs})" if side_runs else "")
         + (f"; this command {wall_time:.1f} s in total, report included" if wall_time else ""),
         f"- report written {time.strftime('%Y-%m-%d %H:%M:%S %z')}",
         *_config_lines(st),

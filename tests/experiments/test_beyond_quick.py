@@ -16,7 +16,7 @@ import pytest
 from onlineq.cli import main
 from onlineq.experiments import run_experiments
 from onlineq.experiments.registry import REGISTRY
-from onlineq.experiments.side import load_side, side_dir
+from onlineq.experiments.side import load_side, side_compute, side_dir
 from onlineq.experiments.store import Store
 
 cw = importlib.import_module("onlineq.experiments.continuing_world")
@@ -52,6 +52,9 @@ def test_every_beyond_experiment_writes_its_section(beyond: Path) -> None:
         if name in ("continuing_world", "tabular_rules"):
             assert data["verdict"] == "not judged"
     assert "## Figure 4" in md  # --beyond adds to the paper's experiments
+    # the header's compute counts the side runs too
+    count, seconds = side_compute(Store.open(beyond / "store"))
+    assert count > 0 and f"; side runs {seconds:.1f} s (sum over {count})" in md
 
 
 def test_replay_momentum_rates_are_the_stores(beyond: Path) -> None:

@@ -12,7 +12,14 @@ from typing import Any
 import numpy as np
 import pytest
 
-from onlineq.experiments.side import SideRun, SideRunError, load_side, run_side, side_dir
+from onlineq.experiments.side import (
+    SideRun,
+    SideRunError,
+    load_side,
+    run_side,
+    side_compute,
+    side_dir,
+)
 from onlineq.experiments.store import Store, StoreError
 from onlineq.experiments.sweep import SweepConfig
 
@@ -239,3 +246,16 @@ def test_default_workers_sets_the_pool_of_side_runs_that_ask_for_none(
             assert _workers(None, 10) == 1
     assert CALLS == ["r3", "r4"]
     assert _workers(None, 10) == 2
+
+
+def test_side_compute_sums_the_recorded_wall_times_of_every_experiment(store: Store) -> None:
+    assert side_compute(store) == (0, 0.0)  # no side directory yet
+    run_side(store, "toy", _runs(3, 4), square, workers=1)
+    run_side(store, "other", _runs(2), square, workers=1)
+    records = [*side_dir(store, "toy").glob("*.json"), *side_dir(store, "other").glob("*.json")]
+    walls = [json.loads(p.read_text())["wall_time"] for p in records]
+    count, seconds = side_compute(store)
+    assert count == 3 and seconds == pytest.approx(sum(walls)) and seconds > 0
+    # a record that does not parse is not counted; the header's report says what it sums
+    (side_dir(store, "toy") / "r3.json").write_text("{")
+    assert side_compute(store)[0] == 2

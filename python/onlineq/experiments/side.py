@@ -49,7 +49,7 @@ from typing import Any
 import numpy as np
 
 from onlineq.atomic import atomic_write, atomic_write_bytes
-from onlineq.safe_read import read_bytes, read_json, sha256
+from onlineq.safe_read import is_real_dir, read_bytes, read_json, sha256
 
 from .backends import stop_workers
 from .store import Store, StoreError, package_version, run_lock
@@ -61,6 +61,7 @@ __all__ = [
     "SideRunError",
     "load_side",
     "run_side",
+    "side_compute",
     "side_dir",
     "side_state",
     "spec_digest",
@@ -108,6 +109,24 @@ def side_dir(store: Store, experiment: str, create: bool = False) -> Path:
         raise ValueError(f"experiment {experiment!r}: not a safe directory name")
     own_dir(store.path, SIDE, create)
     return own_dir(store.path, f"{SIDE}/{experiment}", create)
+
+
+def side_compute(store: Store) -> tuple[int, float]:
+    """(count, seconds): the side runs recorded in `store`, every experiment's, and the sum of
+    their wall times (compute, like the header's sum over the store's runs). Records that do not
+    parse are not counted; links are not followed."""
+    root = store.path / SIDE
+    count, seconds = 0, 0.0
+    if not is_real_dir(root):
+        return count, seconds
+    for d in sorted(p for p in root.iterdir() if is_real_dir(p)):
+        for record in sorted(d.glob("*.json")):
+            try:
+                seconds += float(read_json(record, MAX_RECORD_BYTES)["wall_time"])
+            except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError):
+                continue
+            count += 1
+    return count, seconds
 
 
 def side_state(directory: Path, run: SideRun) -> tuple[str, str]:
