@@ -21,6 +21,7 @@ grid, differences of spreads); `pointwise_band` gives the bands of curves over s
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -172,7 +173,9 @@ reproducible bit for bit."""
 class Estimate:
     """A statistic over seeds with its 95 % percentile-bootstrap interval (`scipy.stats.bootstrap`,
     resampling the seeds). With one seed, or when every resample gives the same value, the interval
-    is the point itself; with none, everything is NaN."""
+    is the point itself; with none, everything is NaN; when some resamples have no value (e.g. a
+    grid statistic whose finite runs a resample can leave out entirely), the bounds are NaN: no
+    interval, so `judge` says "not judged"."""
 
     value: float
     lo: float
@@ -185,6 +188,8 @@ class Estimate:
         if not math.isfinite(self.value):
             return "—"
         v, lo, hi = (x * scale for x in (self.value, self.lo, self.hi))
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            return f"{v:.{digits}f} [no interval]"
         return f"{v:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
 
     def as_dict(self) -> dict[str, float | int]:
@@ -196,23 +201,28 @@ def _percentile_interval(
     data: Sequence[Any], statistic: Any, value: float, n: int, **kw: Any
 ) -> Estimate:
     """`value` with the 95 % percentile-bootstrap interval of `scipy.stats.bootstrap` over `data`
-    (`BOOTSTRAP_RESAMPLES` resamples from `BOOTSTRAP_SEED`; `kw` as SciPy takes them); degenerate
-    resamples give the point itself."""
+    (`BOOTSTRAP_RESAMPLES` resamples from `BOOTSTRAP_SEED`; `kw` as SciPy takes them); NaN bounds
+    when some resamples have no value."""
     import numpy as np
     from scipy import stats as sps
 
-    res = sps.bootstrap(
-        data,
-        statistic,
-        n_resamples=BOOTSTRAP_RESAMPLES,
-        confidence_level=0.95,
-        method="percentile",
-        rng=np.random.default_rng(BOOTSTRAP_SEED),
-        **kw,
-    )
+    with warnings.catch_warnings():
+        # resamples without a value are handled below, not warned about
+        warnings.simplefilter("ignore", sps.DegenerateDataWarning)
+        res = sps.bootstrap(
+            data,
+            statistic,
+            n_resamples=BOOTSTRAP_RESAMPLES,
+            confidence_level=0.95,
+            method="percentile",
+            rng=np.random.default_rng(BOOTSTRAP_SEED),
+            **kw,
+        )
     lo, hi = (float(x) for x in res.confidence_interval)
-    if not (math.isfinite(lo) and math.isfinite(hi)):  # degenerate resamples
-        lo = hi = value
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        # Some resamples have no value (e.g. every cell NaN in them: a grid whose only finite
+        # run is left out): the interval is undefined, not the point (which would be judged).
+        return Estimate(value, math.nan, math.nan, n)
     return Estimate(value, min(lo, value), max(hi, value), n)
 
 
