@@ -56,6 +56,17 @@ def test_the_least_an_experiment_declares_still_holds() -> None:
     least = REGISTRY["robustness"].runs.seeds  # type: ignore[union-attr]
     cfg = SweepConfig(experiments=["robustness"], quick=True, experiment_seeds={"robustness": 1})
     assert set(_per_cell(cfg).values()) == {least}
+    # and the sweep says so (`run_sweep` prints a note), not silently
+    assert least > 1 and cfg.seeds_raised() == {"robustness": (1, least)}
+    enough = {"robustness": least}
+    assert (
+        SweepConfig(experiments=["robustness"], quick=True, experiment_seeds=enough).seeds_raised()
+        == {}
+    )
+    full = SweepConfig(
+        experiments=["figure_4", "replay_momentum"], experiment_seeds={"replay_momentum": 5}
+    )
+    assert full.seeds_raised() == {"replay_momentum": (5, 10)}
 
 
 def test_without_experiment_seeds_the_sweep_is_unchanged() -> None:

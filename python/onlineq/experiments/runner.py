@@ -115,6 +115,12 @@ def run_sweep(
     t0 = time.perf_counter()
     if tensorboard:
         tensorboard_writer_class()  # installed, or an ImportError before anything is written
+    for name, (asked, given) in config.seeds_raised().items():
+        print(
+            f"note: {asked} replicate(s) asked for {name}, whose design needs at least {given} "
+            f"per cell: its cells get {given}",
+            flush=True,
+        )
     store = Store.create_or_open(out, config, extend=extend)
     runner = make_backend(backend, workers=workers, address=address)
     report = SweepReport(store=store.path, total=len(store.runs))

@@ -360,6 +360,16 @@ class SweepConfig(BaseModel):
                 out[key] = (out.get(key, (cell, 0))[0], seeds)
         return list(out.values())
 
+    def seeds_raised(self) -> dict[str, tuple[int, int]]:
+        """``{experiment: (asked, given)}`` for the experiments of `experiment_seeds` asked fewer
+        replicates than their design's least per cell, which they get instead (`expand`)."""
+        out: dict[str, tuple[int, int]] = {}
+        for name, asked in self.experiment_seeds.items():
+            least = max((n for _, n in REGISTRY[name].cell_seeds(self.quick)), default=0)
+            if least > asked:
+                out[name] = (asked, least)
+        return out
+
     def cells_to_run(self) -> list[dict[str, Any]]:
         """The cells (dicts of varying values, as given), in run order, without duplicates."""
         return [c for c, _ in self._cells_seeds()]
