@@ -316,3 +316,36 @@ proptest! {
         }
     }
 }
+
+/// `train` is `Agent::begin` once, then `Agent::step(payoff, obs, T(step + 1))` after every
+/// action of the continuing world, the temperature of the step about to be selected: the same
+/// agent, bit for bit, as that loop written out with the public API (a fast-falling schedule, so
+/// a temperature one step off changes the draws).
+#[test]
+fn learning_is_the_agent_stepped_through_the_continuing_world() {
+    let cfg = TrainConfig {
+        t_start: 1.0,
+        t_end: 0.01,
+        ..small()
+    };
+    let r = ContinuingRun {
+        steps: 600,
+        window: 100,
+        t_steps: 600,
+        continuing: ContinuingConfig::default(),
+    };
+    let got = train(&cfg, &r, &mut |_| true, 1000).unwrap();
+    let t = |step: u64| temperature(cfg.t_start, cfg.t_end, r.t_steps, step);
+    let mut world =
+        ContinuingWorld::new(cfg.world.clone(), r.continuing.clone(), cfg.seed).unwrap();
+    let mut agent = onlineq_core::learn::Agent::new(cfg.agent_config(), cfg.seed).unwrap();
+    let mut obs = vec![0.0; cfg.world.n_inputs()];
+    world.observe(&mut obs);
+    let mut action = agent.begin(&obs, t(0), None).unwrap();
+    for step in 0..r.steps {
+        let s = world.step(action).unwrap();
+        world.observe(&mut obs);
+        action = agent.step(s.payoff, &obs, t(step + 1), None).unwrap();
+    }
+    assert_eq!(got.agent, agent);
+}
