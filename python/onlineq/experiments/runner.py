@@ -117,8 +117,8 @@ def run_sweep(
         tensorboard_writer_class()  # installed, or an ImportError before anything is written
     for name, (asked, given) in config.seeds_raised().items():
         print(
-            f"note: {asked} replicate(s) asked for {name}, whose design needs at least {given} "
-            f"per cell: its cells get {given}",
+            f"note: {asked} replicate(s) asked for {name}, fewer than its design needs (up to "
+            f"{given} per cell): those cells get the design's count",
             flush=True,
         )
     store = Store.create_or_open(out, config, extend=extend)

@@ -362,7 +362,9 @@ class SweepConfig(BaseModel):
 
     def seeds_raised(self) -> dict[str, tuple[int, int]]:
         """``{experiment: (asked, given)}`` for the experiments of `experiment_seeds` asked fewer
-        replicates than their design's least per cell, which they get instead (`expand`)."""
+        replicates than their design needs for some cell; `given` is the most any of its cells
+        needs (a design may need more for some cells: `Runs.more_seeds`), and each such cell gets
+        its design's count instead (`expand`)."""
         out: dict[str, tuple[int, int]] = {}
         for name, asked in self.experiment_seeds.items():
             least = max((n for _, n in REGISTRY[name].cell_seeds(self.quick)), default=0)
