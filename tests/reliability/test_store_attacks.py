@@ -774,6 +774,21 @@ def _gone(pid: int, within: float) -> bool:
     return False
 
 
+def _describe(pids: set[int]) -> str:
+    """`pids` with the name, state and parent of each (from /proc), to tell which survived."""
+    out = []
+    for pid in sorted(pids):
+        try:
+            stat = Path(f"/proc/{pid}/stat").read_bytes()
+        except OSError:
+            out.append(f"{pid} (gone)")
+            continue
+        comm = stat[stat.index(b"(") + 1 : stat.rindex(b")")].decode(errors="replace")
+        state, ppid = stat[stat.rindex(b")") + 2 :].split()[:2]
+        out.append(f"{pid} {comm} state {state.decode()} parent {int(ppid)}")
+    return "; ".join(out)
+
+
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the reaper reads /proc")
 def test_the_reaper_kills_what_a_killed_sweep_started_and_nothing_else() -> None:
     proc = subprocess.Popen([sys.executable, "-c", _FAKE_SWEEP], stdout=subprocess.PIPE, text=True)
@@ -825,7 +840,7 @@ def test_a_sigkilled_ray_sweep_leaves_no_ray_process_behind(tmp_path: Path) -> N
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait()
         alive = {pid for pid, _ in tree if not _gone(pid, 15)}
-        assert not alive, f"Ray processes outlived the killed sweep: {sorted(alive)}"
+        assert not alive, f"Ray processes outlived the killed sweep: {_describe(alive)}"
     finally:
         if proc.poll() is None:
             proc.kill()
