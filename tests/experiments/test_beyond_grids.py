@@ -139,3 +139,43 @@ def test_modern_rules_verdict_needs_one_kappa_for_every_rule() -> None:
     assert verdict({1.0: (h, h, n), 2.0: (h, n, h), 4.0: (n, h, h)}) == ("does not hold", False)
     assert verdict({1.0: (h, h, i), 2.0: (h, n, h), 4.0: (n, h, h)}) == ("inconclusive", None)
     assert verdict({1.0: (h, h, h), 2.0: (h, h, "not judged"), 4.0: (h, h, h)})[0] == "not judged"
+
+
+def _effective_arrays(offset: float) -> dict[tuple[str, str], dict[str, np.ndarray]]:
+    """Success and final payoff of every cell a function of the effective step η / (1 − μ)
+    only (plus `offset` for μ > 0), λ outer, η inner, 4 identical seeds."""
+    etas, lams = rm.DESIGN.axes(False)
+    f = lambda step: 1.0 / (1.0 + step)  # noqa: E731
+    out = {}
+    for m, rule in product((0.0, *rm.MOMENTA), ("standard", "qlambda", "mcql")):
+        key = "replay" if m == 0 else f"replay-mu{m:g}"
+        v = np.array([f(eta / (1 - m)) + (offset if m else 0.0) for _ in lams for eta in etas])
+        out[(key, rule)] = {
+            "success": np.repeat(v[:, None], 4, 1),
+            "final": np.repeat(v[:, None], 4, 1),
+        }
+    return out
+
+
+def test_effective_step_pairs_each_momentum_cell_with_the_plain_cell_at_eta_over_1_minus_mu() -> (
+    None
+):
+    etas, lams = rm.DESIGN.axes(False)
+    pairs = rm._effective_pairs(0.5, False)
+    assert len(pairs) == 3 * len(lams)  # η ∈ {0.5, 1, 2} → {1, 2, 4}, every λ
+    for a, b in pairs:
+        assert a // len(etas) == b // len(etas)  # the same λ
+        assert etas[b % len(etas)] == pytest.approx(2 * etas[a % len(etas)])
+    assert {etas[a % len(etas)] for a, _ in rm._effective_pairs(0.9, False)} == {0.1}
+    # a grid where a cell's outcome depends on the effective step alone: Δ = 0; shifted: Δ = shift
+    for offset in (0.0, -0.2):
+        text, data = rm.effective_step(_effective_arrays(offset), False)
+        rows = data["effective_step"]
+        assert len(rows) == 2 * 4  # two momenta × (pooled + three rules)
+        for row in rows:
+            assert row["success"]["value"] == pytest.approx(offset)
+            assert row["final_payoff"]["value"] == pytest.approx(offset)
+        assert [r["cells"] for r in rows[:4]] == [54, 18, 18, 18]
+        assert "not judged" in text
+    # the quick grid (η ∈ {0.5, 2}) has no such pair: no table
+    assert rm.effective_step(_effective_arrays(0.0), True) == ("", {})

@@ -170,9 +170,11 @@ def _robot(st: Store, run_id: str, trials: int) -> dict[str, float]:
     }
 
 
-def grid_arrays(
-    st: Store, design: GridDesign, quick: bool
-) -> dict[tuple[str, str], dict[str, np.ndarray]]:
+Arrays = dict[tuple[str, str], dict[str, np.ndarray]]
+"""Per (variant key, rule): the (cells, seeds) arrays of `METRICS`, and ``run_ids``."""
+
+
+def grid_arrays(st: Store, design: GridDesign, quick: bool) -> Arrays:
     """Per (variant key, rule): the (cells, seeds) arrays of `METRICS`, and ``run_ids``.
 
     Seeds are the replicate indices 0 .. n−1, n the fewest replicates of any cell of the study,
@@ -183,7 +185,7 @@ def grid_arrays(
         for rule in design.rules(v, quick)
     }
     n = min(len(runs) for cells in found.values() for runs in cells)
-    out: dict[tuple[str, str], dict[str, np.ndarray]] = {}
+    out: Arrays = {}
     for key, cells in found.items():
         arr = {m: np.full((len(cells), n), np.nan) for m in METRICS}
         ids = []
@@ -215,15 +217,11 @@ class Comparison:
     """A name the experiment's verdict refers to it by (``"gap0"``); empty if none."""
 
 
-def _stack(
-    arrays: dict[tuple[str, str], dict[str, np.ndarray]], v: str, rules: Sequence[str], m: str
-) -> np.ndarray:
+def _stack(arrays: Arrays, v: str, rules: Sequence[str], m: str) -> np.ndarray:
     return np.concatenate([arrays[(v, r)][m] for r in rules], axis=0)
 
 
-def compare(
-    arrays: dict[tuple[str, str], dict[str, np.ndarray]], c: Comparison
-) -> tuple[Estimate, str]:
+def compare(arrays: Arrays, c: Comparison) -> tuple[Estimate, str]:
     """The measured difference of a `Comparison` (paired by cell) and its judgement."""
     b_rules = c.b_rules or c.rules
     if c.metric == "spread":
@@ -238,7 +236,7 @@ def compare(
 
 
 def variant_rows(
-    design: GridDesign, arrays: dict[tuple[str, str], dict[str, np.ndarray]], quick: bool
+    design: GridDesign, arrays: Arrays, quick: bool
 ) -> tuple[list[list[str]], list[dict[str, Any]]]:
     """The table of every variant and rule (markdown rows) and its numbers (JSON)."""
     rows, data = [], []
@@ -298,7 +296,7 @@ COMPARISON_HEADER = ["comparison", "measure", "claim", "Δ [95 % interval]", "ve
 
 
 def comparison_rows(
-    comparisons: Sequence[Comparison], arrays: dict[tuple[str, str], dict[str, np.ndarray]]
+    comparisons: Sequence[Comparison], arrays: Arrays
 ) -> tuple[list[list[str]], list[dict[str, Any]], list[tuple[Comparison, Estimate, str]]]:
     """The comparisons as table rows, JSON, and (comparison, estimate, judgement) triples."""
     rows, data, done = [], [], []
@@ -345,7 +343,7 @@ def variant_figure(
     out: Path,
     name: str,
     design: GridDesign,
-    arrays: dict[tuple[str, str], dict[str, np.ndarray]],
+    arrays: Arrays,
     done: Sequence[tuple[Comparison, Estimate, str]],
     quick: bool,
     title: str,
@@ -397,7 +395,7 @@ def variant_figure(
         tolerance=shown[0][0].margin if shown else None,
         highlight=[j == "holds" for _, _, j in shown],
     )
-    axf.set_title("success rate: Δ with 95 % interval (paired by cell)", fontsize=9)
+    axf.set_title("success rate: Δ with 95 % interval\n(paired by cell)", fontsize=9)
     fig.suptitle(title, fontsize=11)
     png = f"{name}.png"
     save(fig, out / png)
@@ -440,6 +438,9 @@ class Study:
     paper: list[str]
     extra: dict[str, Any] = field(default_factory=dict)
     """Added to the JSON."""
+    more: Callable[[Arrays, bool], tuple[str, dict[str, Any]]] | None = None
+    """A study's own descriptive part, from its arrays (quick or not): markdown appended to
+    "Ours" ("" for none) and JSON added under ``"more"``; it feeds no verdict."""
 
 
 def run_study(study: Study, st: Store, out: Path) -> ExperimentResult:
@@ -479,6 +480,9 @@ def run_study(study: Study, st: Store, out: Path) -> ExperimentResult:
         "verdict": word,
     }
     ours = ours_md(png, vrows, rows)
+    if study.more is not None:
+        more_md, data["more"] = study.more(arrays, quick)
+        ours += f"\n\n{more_md}" if more_md else ""
     result = ExperimentResult(
         name, study.title, where, ours, claims(study.paper), sentence, holds, [png], data
     )

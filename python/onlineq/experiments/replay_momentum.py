@@ -17,6 +17,12 @@ bootstrap intervals over seeds:
   (claim > 0: momentum makes replay less sensitive to η and λ; margin 0.01), and the rate of
   robots above 0.95 within 1.5 M updates (Fig. 6's measure), replay μ − replay μ = 0 (> 0, 0.05).
 
+Also shown, not judged (added after the 10-seed results were seen, so descriptive only): classical
+momentum's steady-state step is η / (1 − μ), so each μ > 0 cell is set beside the μ = 0 cell of
+the same λ whose η equals that *effective step* (where the grid has one: μ = 0.5 at η ∈
+{0.5, 1, 2} against η ∈ {1, 2, 4}; μ = 0.9 at η = 0.1 against η = 1), Δ success and Δ mean final
+payoff paired by cell (`effective_step`): is momentum more than a larger step?
+
 **Verdict rule** (each Δ judged by `stats.judge`: the rule of docs/results.md), on the pooled
 success rates: *not judged* with fewer than 5 seeds; *inconclusive* ("no gap to close") unless
 gap(0) holds; else *holds* if for some μ help(μ) holds and gap(μ) does not hold (momentum helps
@@ -33,8 +39,11 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+import numpy as np
+
 from .grid_variants import (
     NAMES,
+    Arrays,
     Comparison,
     GridDesign,
     Study,
@@ -43,9 +52,10 @@ from .grid_variants import (
     values_text,
 )
 from .registry import experiment
-from .result import ExperimentResult, StoreLike, open_store
+from .result import ExperimentResult, StoreLike, md_table, open_store
+from .stats import mean_diff_by_cell
 
-__all__ = ["DESIGN", "MOMENTA", "SEEDS", "replay_momentum", "verdict"]
+__all__ = ["DESIGN", "MOMENTA", "SEEDS", "effective_step", "replay_momentum", "verdict"]
 
 TITLE = "Beyond the paper (§6.2): backward replay with momentum"
 NAME = "replay_momentum"
@@ -128,6 +138,68 @@ def _all_comparisons(rules: tuple[str, ...]) -> list[Comparison]:
     return out
 
 
+def _effective_pairs(m: float, quick: bool) -> list[tuple[int, int]]:
+    """(cell of μ = `m` at η, cell of μ = 0 at η / (1 − m)), same λ, where the grid has both
+    (indices in `GridDesign.cells`' order: λ outer, η inner)."""
+    etas, lams = DESIGN.axes(quick)
+    pairs = []
+    for i, _ in enumerate(lams):
+        for j, eta in enumerate(etas):
+            k = next((k for k, e in enumerate(etas) if np.isclose(e, eta / (1 - m))), None)
+            if k is not None:
+                pairs.append((i * len(etas) + j, i * len(etas) + k))
+    return pairs
+
+
+def effective_step(arrays: Arrays, quick: bool) -> tuple[str, dict[str, object]]:
+    """Each μ > 0 cell against the μ = 0 cell at its effective step η / (1 − μ) (module
+    docstring): Δ success and Δ mean final payoff, paired by cell, pooled over the rules and
+    per rule. Descriptive (no verdict); ("", {}) when the grid has no such pair (`--quick`)."""
+    rules = DESIGN.rules(DESIGN.variants[0], quick)
+    grid_etas, _ = DESIGN.axes(quick)
+    rows, data = [], []
+    for m in MOMENTA:
+        pairs = _effective_pairs(m, quick)
+        if not pairs:
+            continue
+        mu, at = [p[0] for p in pairs], [p[1] for p in pairs]
+        etas = sorted({grid_etas[c % len(grid_etas)] for c in mu})
+        for group in [rules] if len(rules) == 1 else [rules, *[(r,) for r in rules]]:
+            cells = {
+                metric: (
+                    np.concatenate([arrays[(f"replay-mu{m:g}", r)][metric][mu] for r in group]),
+                    np.concatenate([arrays[("replay", r)][metric][at] for r in group]),
+                )
+                for metric in ("success", "final")
+            }
+            succ = mean_diff_by_cell(*cells["success"])
+            final = mean_diff_by_cell(*cells["final"])
+            who = "pooled" if len(group) > 1 else NAMES[group[0]]
+            label = f"μ = {m:g} at η ∈ {values_text(etas)} − μ = 0 at η / (1 − μ)"
+            cells_n = len(pairs) * len(group)
+            rows.append([label, who, str(cells_n), succ.text(2), final.text(3)])
+            data.append(
+                {
+                    "momentum": m,
+                    "etas": etas,
+                    "rules": list(group),
+                    "cells": cells_n,
+                    "success": succ.as_dict(),
+                    "final_payoff": final.as_dict(),
+                }
+            )
+    if not rows:
+        return "", {}
+    header = ["comparison (same λ)", "rules", "cells", "Δ success rate", "Δ mean final payoff"]
+    text = (
+        "**At the same effective step** (descriptive, not judged: added after the results were "
+        "seen). Momentum's steady-state step is η / (1 − μ); each μ > 0 cell beside the μ = 0 "
+        "cell of the same λ at that step, paired by cell, 95 % bootstrap intervals over seeds:"
+        f"\n\n{md_table(header, rows)}"
+    )
+    return text, {"effective_step": data}
+
+
 def _setting(rules: tuple[str, ...]) -> str:
     names = ", ".join(NAMES[r] for r in rules)
     return (
@@ -146,6 +218,7 @@ STUDY = Study(
     _setting,
     PAPER,
     {"momenta": list(MOMENTA)},
+    effective_step,
 )
 
 
