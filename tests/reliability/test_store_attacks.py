@@ -807,6 +807,74 @@ def test_the_reaper_kills_what_a_killed_sweep_started_and_nothing_else() -> None
                 os.kill(pid, signal.SIGKILL)
 
 
+_RAYLET_SWEEP = """
+import subprocess, sys
+from onlineq.experiments.backends import reaper_tag
+sleep = [sys.executable, "-c", "import time; time.sleep(600)"]
+sys.stdin.readline()
+# a raylet started as the backend starts Ray's daemons: in its own session, with the tag; it
+# starts a worker and exits at once, so the worker is orphaned before the reaper can see either
+with reaper_tag(True):
+    raylet = subprocess.Popen(
+        [sys.executable, "-c", "import subprocess, sys; "
+         "print(subprocess.Popen(sys.argv[1:]).pid, flush=True)", *sleep],
+        stdout=subprocess.PIPE, text=True, start_new_session=True,
+    )
+print(raylet.pid, raylet.stdout.readline().strip(), flush=True)
+raylet.wait()
+sys.stdin.readline()
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the reaper reads /proc")
+def test_the_reaper_kills_what_a_raylet_it_never_saw_orphaned() -> None:
+    """Seen in CI under load: a raylet started after the reaper's last look dies with the sweep
+    and leaves its agents to init, nobody's descendant at the final scan; the tag the backend
+    puts in their environment (`backends.reaper_tag`) finds them."""
+    from onlineq.experiments import reaper
+
+    sweep = subprocess.Popen(
+        [sys.executable, "-c", _RAYLET_SWEEP], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+        text=True,
+    )  # fmt: skip
+    assert sweep.stdin is not None and sweep.stdout is not None
+    # a look every second: the raylet lives a few ms, so the reaper sees neither (as a rule)
+    run = f"import runpy, sys; runpy.run_path({reaper.__file__!r})['reap'](int(sys.argv[1]), 1)"
+    watch = subprocess.Popen(
+        [sys.executable, "-I", "-c", run, str(sweep.pid)], stdout=subprocess.PIPE, text=True
+    )
+    assert watch.stdout is not None and watch.stdout.readline().strip() == "ready"
+    sleep = [sys.executable, "-c", "import time; time.sleep(600)"]
+    decoys = [  # another sweep's tag, and none: left alone
+        subprocess.Popen(sleep, env={**os.environ, reaper.TAG_ENV: f"{os.getpid()}-1"}),
+        subprocess.Popen(sleep),
+    ]
+    raylet = worker = 0
+    try:
+        sweep.stdin.write("start\n")
+        sweep.stdin.flush()
+        raylet, worker = map(int, sweep.stdout.readline().split())
+        assert _gone(raylet, 10)
+        st = reaper._stat(worker)
+        assert st is not None and st[0] != raylet  # alive, orphaned
+        os.kill(sweep.pid, signal.SIGKILL)
+        sweep.wait()
+        assert _gone(worker, 10), f"the orphaned worker outlived the sweep: {_describe({worker})}"
+        assert watch.wait(10) == 0
+        assert not any(_gone(d.pid, 0.5) for d in decoys)
+    finally:
+        for proc in (sweep, watch, *decoys):
+            if proc.poll() is None:
+                proc.kill()
+            proc.wait()
+            for pipe in (proc.stdin, proc.stdout):
+                if pipe is not None:
+                    pipe.close()
+        with contextlib.suppress(ProcessLookupError):
+            if worker:
+                os.kill(worker, signal.SIGKILL)
+
+
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the reaper reads /proc")
 def test_a_sigkilled_ray_sweep_leaves_no_ray_process_behind(tmp_path: Path) -> None:
     """Before: ``ray::DashboardAgent`` and ``ray::RuntimeEnvAgent`` outlived it by ~2 min."""

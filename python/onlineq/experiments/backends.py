@@ -28,12 +28,14 @@ import sys
 import time
 import traceback
 from collections import deque
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+from .reaper import TAG_ENV, tag_of
 from .run import TrainFn, run_one
 from .sweep import RunSpec
 
@@ -300,7 +302,8 @@ class RayBackend(Backend):
         reaper = start_reaper() if self.address is None and not ray.is_initialized() else None
         owned = False
         try:
-            owned = self._init()
+            with reaper_tag(reaper is not None):
+                owned = self._init()
             task = ray.remote(num_cpus=1, max_retries=0)(run_one)
             refs = {
                 task.remote(
@@ -328,6 +331,26 @@ class RayBackend(Backend):
             if reaper is not None:
                 reaper.terminate()
                 reaper.wait()
+
+
+@contextmanager
+def reaper_tag(on: bool) -> Iterator[None]:
+    """While it holds (and `on`), processes started from here carry this process's reaper tag in
+    their environment (`reaper.TAG_ENV`): a private Ray's daemons, and through them its agents
+    and workers, so that the reaper finds them even when orphaned. The environment is restored
+    after."""
+    before = os.environ.get(TAG_ENV)
+    value = tag_of(os.getpid()) if on else None
+    if value is not None:
+        os.environ[TAG_ENV] = value
+    try:
+        yield
+    finally:
+        if value is not None:
+            if before is None:
+                os.environ.pop(TAG_ENV, None)
+            else:
+                os.environ[TAG_ENV] = before
 
 
 def start_reaper() -> subprocess.Popen[bytes] | None:

@@ -9,7 +9,10 @@ Run as a script (``python -I reaper.py SWEEP_PID``, started by the backend befor
 it takes note of the sweep's children that already exist (they are not its business), prints
 ``ready``, then every `POLL` seconds records the sweep's new descendants. When the sweep's pid is
 gone (or reused: start times are compared) it SIGKILLs every recorded process still alive
-(matched by pid and start time, so a reused pid is never hit) and their descendants, then exits.
+(matched by pid and start time, so a reused pid is never hit), every process started since
+with the sweep's tag in its environment (`tagged`: a Ray daemon started after the last look and
+orphaned when the raylet died with the sweep is no longer anyone's descendant), and their
+descendants, then exits.
 The backend terminates it after a normal ``ray.shutdown()``. It runs in its own session, so a
 signal to the sweep's process group does not stop it before it has cleaned up.
 
@@ -72,13 +75,55 @@ def descendants(roots: set[Proc], table: dict[int, tuple[int, int]]) -> set[Proc
     return found
 
 
+TAG_ENV = "ONLINEQ_REAPED_BY"
+"""The environment variable that marks a process as started under a sweep's reaper: the backend
+sets it (`tag_of` the sweep) while it starts a private Ray, whose daemons pass it on to every
+process they start."""
+
+
+def tag(sweep: Proc) -> str:
+    """The tag of the processes started under `sweep`'s reaper: its pid and start time (unique
+    even after the pid is reused)."""
+    return f"{sweep[0]}-{sweep[1]}"
+
+
+def tag_of(pid: int) -> str | None:
+    """`tag` of the live process `pid`; None if it is gone."""
+    st = _stat(pid)
+    return None if st is None else tag((pid, st[1]))
+
+
+def _environ_has(pid: int, item: bytes) -> bool:
+    """Whether process `pid` was started with `item` (``NAME=value``) in its environment."""
+    try:
+        with open(f"/proc/{pid}/environ", "rb") as f:
+            return item in f.read().split(b"\0")
+    except OSError:  # gone, or not ours to read
+        return False
+
+
+def tagged(mark: str, table: dict[int, tuple[int, int]], since: int) -> set[Proc]:
+    """Every live process started at or after `since` (clock ticks) with `TAG_ENV` = `mark`:
+    what the sweep started through Ray, found even when orphaned (a raylet started after the
+    last look and killed with the sweep leaves its agents and workers to init). A process that
+    has since rewritten its environment area (``setproctitle``, as Ray's agents do soon after
+    they start) is not found this way; it is found as a descendant once seen."""
+    item = f"{TAG_ENV}={mark}".encode()
+    return {
+        (pid, start)
+        for pid, (_, start) in table.items()
+        if start >= since and _environ_has(pid, item)
+    }
+
+
 def reap(sweep_pid: int, poll: float = POLL) -> set[Proc]:
     """Watches `sweep_pid` until it is gone, then kills what it started; returns what it killed."""
     table = _table()
     if sweep_pid not in table:
         return set()
     sweep: Proc = (sweep_pid, table[sweep_pid][1])
-    before = descendants({sweep}, table) | {(os.getpid(), table[os.getpid()][1])}
+    me: Proc = (os.getpid(), table[os.getpid()][1])
+    before = descendants({sweep}, table) | {me}
     print("ready", flush=True)
     known: set[Proc] = set()
     while True:
@@ -89,6 +134,7 @@ def reap(sweep_pid: int, poll: float = POLL) -> set[Proc]:
         time.sleep(poll)
     table = _table()
     doomed = {p for p in known if table.get(p[0], (0, -1))[1] == p[1]}
+    doomed |= tagged(tag(sweep), table, me[1]) - before
     doomed |= descendants(doomed, table)
     for pid, _ in doomed:
         with contextlib.suppress(ProcessLookupError):
