@@ -36,6 +36,7 @@ LAYERS: dict[str, int] = {
     "onlineq.experiments.store": 3,
     "onlineq.experiments.run": 3,
     "onlineq.experiments.backends": 3,
+    "onlineq.experiments.reaper": 3,
     "onlineq.experiments.runner": 3,
     "onlineq.results": 3,
     "onlineq.experiments": 4,
