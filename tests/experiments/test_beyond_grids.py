@@ -163,10 +163,10 @@ def test_effective_step_pairs_each_momentum_cell_with_the_plain_cell_at_eta_over
     etas, lams = rm.DESIGN.axes(False)
     pairs = rm._effective_pairs(0.5, False)
     assert len(pairs) == 3 * len(lams)  # η ∈ {0.5, 1, 2} → {1, 2, 4}, every λ
-    for a, b in pairs:
+    for a, b, _ in pairs:
         assert a // len(etas) == b // len(etas)  # the same λ
         assert etas[b % len(etas)] == pytest.approx(2 * etas[a % len(etas)])
-    assert {etas[a % len(etas)] for a, _ in rm._effective_pairs(0.9, False)} == {0.1}
+    assert {etas[a % len(etas)] for a, _, _ in rm._effective_pairs(0.9, False)} == {0.1}
     # a grid where a cell's outcome depends on the effective step alone: Δ = 0; shifted: Δ = shift
     for offset in (0.0, -0.2):
         text, data = rm.effective_step(_effective_arrays(offset), False)

@@ -138,16 +138,16 @@ def _all_comparisons(rules: tuple[str, ...]) -> list[Comparison]:
     return out
 
 
-def _effective_pairs(m: float, quick: bool) -> list[tuple[int, int]]:
-    """(cell of μ = `m` at η, cell of μ = 0 at η / (1 − m)), same λ, where the grid has both
-    (indices in `GridDesign.cells`' order: λ outer, η inner)."""
+def _effective_pairs(m: float, quick: bool) -> list[tuple[int, int, float]]:
+    """(cell of μ = `m` at η, cell of μ = 0 at η / (1 − m), η), same λ, where the grid has both
+    (cell indices in `GridDesign.cells`' order: λ outer, η inner)."""
     etas, lams = DESIGN.axes(quick)
     pairs = []
     for i, _ in enumerate(lams):
         for j, eta in enumerate(etas):
             k = next((k for k, e in enumerate(etas) if np.isclose(e, eta / (1 - m))), None)
             if k is not None:
-                pairs.append((i * len(etas) + j, i * len(etas) + k))
+                pairs.append((i * len(etas) + j, i * len(etas) + k, eta))
     return pairs
 
 
@@ -156,14 +156,13 @@ def effective_step(arrays: Arrays, quick: bool) -> tuple[str, dict[str, object]]
     docstring): Δ success and Δ mean final payoff, paired by cell, pooled over the rules and
     per rule. Descriptive (no verdict); ("", {}) when the grid has no such pair (`--quick`)."""
     rules = DESIGN.rules(DESIGN.variants[0], quick)
-    grid_etas, _ = DESIGN.axes(quick)
     rows, data = [], []
     for m in MOMENTA:
         pairs = _effective_pairs(m, quick)
         if not pairs:
             continue
         mu, at = [p[0] for p in pairs], [p[1] for p in pairs]
-        etas = sorted({grid_etas[c % len(grid_etas)] for c in mu})
+        etas = sorted({p[2] for p in pairs})
         for group in [rules] if len(rules) == 1 else [rules, *[(r,) for r in rules]]:
             cells = {
                 metric: (
