@@ -365,7 +365,8 @@ def test_predict_through_stable_baselines3s_evaluate_policy():
     """SB3's own evaluation loop (a vectorised env, batched observations) runs the agent and
     gets the same episodes as `onlineq.evaluate` in the same env with the same seed."""
     pytest.importorskip(
-        "stable_baselines3", reason="Stable-Baselines3 is not installed (not a dependency)"
+        "stable_baselines3",
+        reason="the optional extra is not installed: pip install 'onlineq[baselines]'",
     )
     import gymnasium as gym
     from stable_baselines3.common.evaluation import evaluate_policy
@@ -385,4 +386,7 @@ def test_predict_through_stable_baselines3s_evaluate_policy():
     ours = onlineq.evaluate(
         agent, env=gym.make("onlineq/RobotNav-v0", max_steps=40), episodes=8, seed=6
     )
-    assert list(rewards) == ours.payoff.tolist() and list(lengths) == ours.steps.tolist()
+    # SB3's Monitor reports each episode's return rounded to 6 decimals (`round(ep_rew, 6)`);
+    # the only reward of an episode is its payoff at the end (§5.2), so the sum is the payoff
+    assert list(rewards) == [round(p, 6) for p in ours.payoff.tolist()]
+    assert list(lengths) == ours.steps.tolist()
