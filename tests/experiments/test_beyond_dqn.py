@@ -26,6 +26,37 @@ def test_measures_on_a_synthetic_log() -> None:
     assert np.isnan(dq._measures(np.full(100, 0.5), env_steps[:100], 1000)["to_095"])
 
 
+def test_outcome_shares_of_the_final_window() -> None:
+    # 10 episodes of 10 steps; the last 10 % of 100 steps holds the episodes ending after step 90:
+    # only the last one. Then 20 episodes over 200 steps: the last two end in the window.
+    g, c, t = int(onlineq.Outcome.GOAL), int(onlineq.Outcome.CRASH), int(onlineq.Outcome.TIMEOUT)
+    steps = 10 * np.arange(1, 11)
+    assert dq._ends(np.array([g] * 9 + [c]), steps, 100) == {
+        "goal": 0.0,
+        "crash": 1.0,
+        "timeout": 0.0,
+    }
+    steps = 10 * np.arange(1, 21)
+    ends = dq._ends(np.array([c] * 18 + [t, g]), steps, 200)
+    assert ends == {"goal": 0.5, "crash": 0.0, "timeout": 0.5}
+    assert all(np.isnan(v) for v in dq._ends(np.array([g]), np.array([10]), 1000).values())
+    md, data = dq._ends_table(
+        [("a", "A", [{"outcome": np.array([g, c]), "env_steps": np.array([5, 10]), "total": 10}])]
+    )
+    assert data["a"]["goal"]["value"] == 0.0 and data["a"]["crash"]["value"] == 1.0
+    assert "| A | 0.000" in md and "descriptive, not judged" in md
+
+
+def test_figure_grids_end_with_the_shortest_run_and_start_where_a_curve_can() -> None:
+    short, long_ = np.arange(1.0, 11.0), np.arange(1.0, 21.0)  # 10 and 20 episodes' ends
+    even = dq._grid([short, long_], log=False)
+    assert even is not None and even[0] == 0 and even[-1] == 10 and len(even) == 200
+    geo = dq._grid([short, long_], log=True)  # windows of 5 and 10: curves start at x = 5
+    assert geo is not None and geo[0] == pytest.approx(5) and geo[-1] == pytest.approx(10)
+    assert np.allclose(geo[1:] / geo[:-1], geo[1] / geo[0])  # geometric
+    assert dq._grid([], log=True) is None and dq._grid([np.zeros(3)], log=False) is None
+
+
 def test_episode_curves_are_smoothed_and_interpolated() -> None:
     payoff = np.arange(10, dtype=float)
     x = np.arange(1, 11) * 2.0

@@ -14,9 +14,10 @@ Choices, made after a first look (MCQ-L, η = 2, λ = 0.25, default rules, 3 see
 γ; rates per 1,000 steps over the last 10 %; one episodic robot of 50,000 trials, frozen and
 greedy, for 500,000 steps of the stream):
 
-- **Steps**: 3,000,000 per learner: at least what the episodic 50,000 trials take (1.85 M steps
-  for a Table 3 robot here; 2.4 M updates for the paper's MCQ-L robots, Table 2). The temperature
-  falls 0.05 → 0.01 over the first 40 % of the steps, as T over the first 20,000 of 50,000 trials.
+- **Steps**: 3,000,000 per learner: at least what the episodic 50,000 trials take (2.63–2.71 M
+  steps for the three Table 3 robots of `dqn_baseline`, calibrated world; 2.4 M updates for the
+  paper's MCQ-L robots, Table 2). The temperature falls 0.05 → 0.01 over the first 40 % of
+  the steps, as T over the first 20,000 of 50,000 trials.
 - **γ**: the paper's net has a sigmoid output, Q ∈ (0, 1). In the continuing world the return
   does not stop at the goal: a robot that reaches a goal every n ≈ 30 steps has a return of about
   1 / (1 − γ^n) at the goal, 3.5 for γ = 0.99 (the network saturates and cannot tell good states

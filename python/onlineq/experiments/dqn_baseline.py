@@ -6,8 +6,9 @@ learning rate 1e-4, a replay buffer of 1 M transitions, learning from step 100, 
 every 4 steps on batches of 32, the target network copied every 10,000 steps, ε falling 1 → 0.05
 over the first 10 % of the steps, γ = 0.99), on ``onlineq/RobotNav-v0`` with the coded
 observations (the 26 inputs of §5.2) in the world of our robots, for `DQN_STEPS` environment
-steps: the 50,000 trials of our on-line MCQ-L robot take about 1.85 M steps, and it passes 0.95
-well within them. ≥ 3 seeds (`SEEDS`); the torch of every run uses one thread.
+steps: the on-line MCQ-L robot passes 0.95 within about 0.3–0.4 M steps (its 50,000 trials take
+about 2.7 M; both measured on the calibrated world, docs/results.md), so DQN gets about five
+times the steps MCQ-L needs. ≥ 3 seeds (`SEEDS`); the torch of every run uses one thread.
 
 Beside it, the on-line MCQ-L robot of Table 3 (η = 2, λ = 0.25; its runs in the store), for the
 same number of seeds: payoff per trial against environment steps and against wall time (for
@@ -16,7 +17,9 @@ proportion to the steps), and the number of trainable parameters of each.
 
 Measured per seed: the final payoff (mean payoff of the episodes ending in the last 10 % of the
 run's environment steps), the environment steps until the payoff, smoothed over 500 episodes,
-first exceeds 0.95, the steps per second. **Verdict rule** (a claim of this study, not of the
+first exceeds 0.95, the steps per second; and, descriptive (added once the first full runs were
+seen, feeding no verdict), how the episodes of that final window ended: the shares of goals,
+crashes and time-outs. **Verdict rule** (a claim of this study, not of the
 paper: "a 1994 on-line learner with 510 weights holds its own against a 2015 deep baseline"):
 Δ final payoff = MCQ-L − DQN (seeds paired by index only), non-inferiority with margin 0.02
 (`stats.judge_noninferior`, with the ≥ 3 seeds this baseline runs): *holds* if the interval lies
@@ -43,6 +46,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from onlineq.outcome import Outcome
 from onlineq.plots import band, moving_average, new_figure, save
 
 from .grid_variants import QUICK_BUDGET
@@ -191,6 +195,34 @@ def _measures(payoff: np.ndarray, env_steps: np.ndarray, total: int) -> dict[str
     return {"final": final, "to_095": float(env_steps[idx[0] + w - 1]) if idx.size else math.nan}
 
 
+ENDS = (Outcome.GOAL, Outcome.CRASH, Outcome.TIMEOUT)
+"""The outcomes whose shares of the final window the report gives."""
+
+
+def _ends(outcome: np.ndarray, env_steps: np.ndarray, total: int) -> dict[str, float]:
+    """The share of each of `ENDS` among the episodes ending in the last `FINAL` of the steps
+    (NaN if none ends there), keyed by the outcome's label."""
+    tail = np.asarray(outcome)[env_steps > total * (1 - FINAL)]
+    return {o.label: float(np.mean(tail == o)) if tail.size else math.nan for o in ENDS}
+
+
+def _ends_table(learners: list[tuple[str, str, list[dict[str, Any]]]]) -> tuple[str, dict]:
+    """The final window's outcome shares per learner (mean over seeds, 95 % interval): the
+    Markdown table and its data (``{name: {label: estimate}}``)."""
+    rows, data = [], {}
+    for name, label, runs_ in learners:
+        per_seed = [_ends(r["outcome"], r["env_steps"], r["total"]) for r in runs_]
+        est = {o.label: mean_over_seeds([e[o.label] for e in per_seed]) for o in ENDS}
+        rows.append([label, *(est[o.label].text(3) for o in ENDS)])
+        data[name] = {k: v.as_dict() for k, v in est.items()}
+    header = ["learner", *(o.label for o in ENDS)]
+    caption = (
+        f"How the episodes of the final {FINAL:.0%} of the steps ended: the share of each outcome "
+        "(mean over seeds, 95 % interval; descriptive, not judged):"
+    )
+    return f"{caption}\n\n{md_table(header, rows)}", data
+
+
 def _mcql(st: Store, quick: bool) -> list[dict[str, Any]]:
     runs = sorted(find_runs(st, RUNS.cells(quick)[0]), key=lambda r: r.replicate)[:SEEDS]
     out = []
@@ -202,6 +234,7 @@ def _mcql(st: Store, quick: bool) -> list[dict[str, Any]]:
             {
                 "run_id": r.run_id,
                 "payoff": log["payoff"],
+                "outcome": log["outcome"],
                 "env_steps": cum,
                 "time": s["wall_time"] * cum / max(1, int(cum[-1])),
                 "total": int(cum[-1]),
@@ -233,21 +266,32 @@ def _not_run(out: Path, why: str) -> ExperimentResult:
     return write_result(out, NAME, result)
 
 
+def _grid(xs: list[np.ndarray], log: bool) -> np.ndarray | None:
+    """200 points up to the shortest run's end: even, or (`log`) geometric from the earliest
+    x at which a smoothed curve starts (the `_window`-th episode's end); None if nothing to draw."""
+    if not xs or min(float(x[-1]) for x in xs) <= 0:
+        return None
+    top = min(float(x[-1]) for x in xs)
+    if not log:
+        return np.linspace(0, top, 200)
+    low = min(float(x[_window(len(x)) - 1]) for x in xs)
+    return np.geomspace(max(low, top * 1e-6), top, 200) if low < top else None
+
+
 def _figure(out: Path, mcql: list[dict[str, Any]], dqn: list[dict[str, Any]]) -> str:
     fig = new_figure(12, 4.5)
     ax_s, ax_t = fig.subplots(1, 2)
     for ax, key, label, scale in (
         (ax_s, "env_steps", "environment steps (millions)", 1e6),
-        (ax_t, "time", "wall time (s)", 1.0),
+        (ax_t, "time", "wall time (s, log scale)", 1.0),
     ):
         for name, runs, color in (
             ("MCQ-L (on-line, Table 3 cell)", mcql, "tab:blue"),
             ("DQN (SB3 defaults)", dqn, "tab:red"),
         ):
-            top = min(float(r[key][-1]) for r in runs if len(r[key])) if runs else 0.0
-            if top <= 0:
+            grid = _grid([r[key] for r in runs if len(r[key])], log=key == "time")
+            if grid is None:
                 continue
-            grid = np.linspace(0, top, 200)
             y = np.stack([episode_curve(r["payoff"], r[key], grid) for r in runs])
             ok = np.all(np.isfinite(y), axis=0)
             if ok.any():
@@ -256,7 +300,7 @@ def _figure(out: Path, mcql: list[dict[str, Any]], dqn: list[dict[str, Any]]) ->
         ax.set_xlabel(label)
         ax.set_ylabel(f"payoff (smoothed over {SMOOTH} episodes)")
         ax.set_ylim(0, 1.02)
-    ax_t.set_xscale("symlog", linthresh=1.0)
+    ax_t.set_xscale("log")
     if ax_s.get_legend_handles_labels()[0]:
         ax_s.legend(fontsize=8, loc="lower right")
     fig.suptitle(f"{TITLE}: mean over seeds, 95 % bands", fontsize=10)
@@ -296,6 +340,7 @@ def dqn_baseline(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentRes
         dqn.append(
             {
                 "payoff": res["payoff"],
+                "outcome": res["outcome"],
                 "env_steps": res["env_steps"],
                 "time": res["time"],
                 "total": int(res["total_steps"]),
@@ -311,10 +356,11 @@ def dqn_baseline(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentRes
     judged = judge_noninferior(diff, ">", MARGIN, min_seeds=MIN_SEEDS)
     holds = {"holds": True, "does not hold": False}.get(judged)
     rows, table = [], {}
-    for name, label, runs_ in (
+    learners = [
         ("mcql", "MCQ-L, on-line (Table 3 cell)", mcql),
         ("dqn", "DQN, SB3 defaults", dqn),
-    ):
+    ]
+    for name, label, runs_ in learners:
         final = mean_over_seeds([m["final"] for m in meas[name]])
         reached = [m["to_095"] for m in meas[name]]
         rate = [r["total"] / r["wall_time"] for r in runs_ if r["wall_time"] > 0]
@@ -336,6 +382,9 @@ def dqn_baseline(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentRes
             "final_payoff": final.as_dict(),
             "steps_to_095": reached,
         }
+    ends_md, ends = _ends_table(learners)
+    for name in table:
+        table[name]["final_ends"] = ends[name]
     png = _figure(out, mcql, dqn)
     header = [
         "learner",
@@ -373,7 +422,7 @@ def dqn_baseline(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentRes
         "dqn_specs": [r.spec for r in runs],
         "mcql_runs": [r["run_id"] for r in mcql],
     }
-    ours = f"![{png}]({png})\n\n{md_table(header, rows)}"
+    ours = f"![{png}]({png})\n\n{md_table(header, rows)}\n\n{ends_md}"
     result = ExperimentResult(
         NAME, TITLE, setting, ours, claims(PAPER), sentence, holds, [png], data
     )
