@@ -26,7 +26,8 @@ paper: "a 1994 on-line learner with 510 weights holds its own against a 2015 dee
 above −0.02, *does not hold* if below, *inconclusive* otherwise.
 
 Group ``"baselines"`` (`onlineq reproduce --baselines`; not part of ``--beyond``: SB3 runs
-about 900 steps per second here, an hour or more of compute). It needs the optional extra
+1,260 steps per second here with two runs at once, 1,870 alone: the 3 seeds took 44 minutes
+of wall time on 2 cores). It needs the optional extra
 ``pip install 'onlineq[baselines]'`` (stable-baselines3, which brings torch); without it the
 section says so and nothing is run.
 
@@ -372,7 +373,7 @@ def dqn_baseline(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentRes
                 f"{np.mean([r['wall_time'] for r in runs_]):,.1f}",
                 f"{np.mean(rate):,.0f}" if rate else "—",
                 final.text(3),
-                ", ".join("—" if math.isnan(x) else f"{x / 1e6:.2f} M" for x in reached),
+                ", ".join("never" if math.isnan(x) else f"{x / 1e6:.2f} M" for x in reached),
             ]
         )
         table[name] = {
