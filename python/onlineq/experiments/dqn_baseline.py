@@ -207,7 +207,9 @@ def _ends(outcome: np.ndarray, env_steps: np.ndarray, total: int) -> dict[str, f
     return {o.label: float(np.mean(tail == o)) if tail.size else math.nan for o in ENDS}
 
 
-def _ends_table(learners: list[tuple[str, str, list[dict[str, Any]]]]) -> tuple[str, dict]:
+def _ends_table(
+    learners: list[tuple[str, str, list[dict[str, Any]]]],
+) -> tuple[str, dict[str, dict[str, Any]]]:
     """The final window's outcome shares per learner (mean over seeds, 95 % interval): the
     Markdown table and its data (``{name: {label: estimate}}``)."""
     rows, data = [], {}
