@@ -180,8 +180,9 @@ def test_sb3_example_without_sb3_is_one_line_and_exit_2(monkeypatch, capsys):
 
 
 @pytest.mark.parametrize("algo", ["ppo", "dqn"])
-def test_sb3_example_smoke(algo, capsys):
+def test_sb3_example_smoke(algo, capsys, monkeypatch, tmp_path):
     pytest.importorskip("stable_baselines3", reason="the optional extra onlineq[baselines]")
+    monkeypatch.setenv("SB3_LOGDIR", str(tmp_path))  # SB3's default (empty) log directories
     sb3 = example("sb3_robotnav")
     r = sb3.run(algo, steps=256, episodes=3, seed=0)
     assert set(r) == {algo, "mcql", "mcql_steps"}

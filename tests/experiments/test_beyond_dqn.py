@@ -72,11 +72,15 @@ def test_without_the_extra_the_reason_names_it(monkeypatch: pytest.MonkeyPatch) 
     assert why is not None and "pip install 'onlineq[baselines]'" in why
 
 
-def test_dqn_trains_a_few_hundred_steps() -> None:
+def test_dqn_trains_a_few_hundred_steps(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     pytest.importorskip(
         "stable_baselines3",
         reason="the optional extra is not installed: pip install 'onlineq[baselines]'",
     )
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # where SB3 puts a default log
+    monkeypatch.delenv("SB3_LOGDIR", raising=False)
     spec = {
         "baseline": "dqn",
         "env": "onlineq/RobotNav-v0",
@@ -99,6 +103,7 @@ def test_dqn_trains_a_few_hundred_steps() -> None:
     assert int(out["params"]) == (26 * 64 + 64) + (64 * 64 + 64) + (64 * 6 + 6)
     again = dq.train_dqn(spec)
     assert np.array_equal(again["payoff"], out["payoff"])  # seeded: the same episodes
+    assert list(tmp_path.glob("SB3-*")) == []  # no SB3-<time> log directory left behind
 
 
 def test_without_the_extra_the_section_says_so(

@@ -115,6 +115,7 @@ def train_dqn(spec: dict[str, Any], store_dir: Path | None = None) -> dict[str, 
     its end; and the q-network's parameter count."""
     import torch
     from stable_baselines3 import DQN
+    from stable_baselines3.common.logger import Logger
 
     import onlineq  # noqa: F401  (registers onlineq/RobotNav-v0)
     from onlineq.config import WorldConfig
@@ -124,6 +125,8 @@ def train_dqn(spec: dict[str, Any], store_dir: Path | None = None) -> dict[str, 
         gym.make(spec["env"], observation="coded", world=WorldConfig.model_validate(spec["world"]))
     )
     model = DQN("MlpPolicy", env, seed=spec["seed"], verbose=0, device="cpu")
+    # A logger with no output: SB3's default one makes an empty tempdir/SB3-<time> per run
+    model.set_logger(Logger(folder=None, output_formats=[]))
     env.start()
     model.learn(total_timesteps=spec["steps"])
     log = {k: np.asarray(v) for k, v in env.episodes.items()}
