@@ -181,16 +181,11 @@ def test_boolean_per_seed_flags_and_json_nones_are_numbers() -> None:
     b = [False, True, False, False, False, True]
     flags, floats = paired_diff(a, b), paired_diff(np.array(a, float), np.array(b, float))
     assert flags.value == pytest.approx(2 / 6)
-    assert (flags.value, flags.lo, flags.hi, flags.n) == (
-        floats.value,
-        floats.lo,
-        floats.hi,
-        floats.n,
-    )
+    assert flags == floats  # every field (a frozen dataclass)
     # a value read back from the JSON results (NaN stored as None) is a NaN seed
     e = mean_over_seeds([1.0, None, 3.0, 2.0])
     same = mean_over_seeds([1.0, 3.0, 2.0])
-    assert (e.value, e.lo, e.hi, e.n) == (same.value, same.lo, same.hi, 3)
+    assert e == same and e.n == 3
 
 
 def test_a_statistic_gets_the_integer_axis_scipy_uses() -> None:
@@ -276,16 +271,13 @@ def test_grids_read_back_from_json_take_none_as_nan() -> None:
     as_json = [[None if math.isnan(v) else float(v) for v in row] for row in a.tolist()]
     b_json = [[None if math.isnan(v) else float(v) for v in row] for row in b.tolist()]
 
-    def same(x: Estimate, y: Estimate) -> bool:
-        return (x.value, x.lo, x.hi, x.n) == (y.value, y.lo, y.hi, y.n)
-
     fast = mean_diff_by_cell(a, b)  # the vectorised twin of paired_by_cell (same numbers)
     slow = paired_by_cell(as_json, b_json)
     assert (slow.value, slow.lo, slow.hi) == pytest.approx((fast.value, fast.lo, fast.hi))
     assert slow.n == 5
     slow, fast = mean_by_cell(as_json), cell_mean(a)
     assert (slow.value, slow.lo, slow.hi) == pytest.approx((fast.value, fast.lo, fast.hi))
-    assert same(mean_diff_by_cell(as_json, b_json), mean_diff_by_cell(a, b))
+    assert mean_diff_by_cell(as_json, b_json) == mean_diff_by_cell(a, b)
     np.testing.assert_array_equal(cell_means(as_json), cell_means(a))
     assert cell_means(b_json)[2] != cell_means(b_json)[2]  # NaN: the cell has no value
     got = by_cell([as_json], lambda m: m[0][0])

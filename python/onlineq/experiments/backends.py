@@ -339,18 +339,19 @@ def reaper_tag(on: bool) -> Iterator[None]:
     their environment (`reaper.TAG_ENV`): a private Ray's daemons, and through them its agents
     and workers, so that the reaper finds them even when orphaned. The environment is restored
     after."""
-    before = os.environ.get(TAG_ENV)
     value = tag_of(os.getpid()) if on else None
-    if value is not None:
-        os.environ[TAG_ENV] = value
+    if value is None:
+        yield
+        return
+    before = os.environ.get(TAG_ENV)
+    os.environ[TAG_ENV] = value
     try:
         yield
     finally:
-        if value is not None:
-            if before is None:
-                os.environ.pop(TAG_ENV, None)
-            else:
-                os.environ[TAG_ENV] = before
+        if before is None:
+            os.environ.pop(TAG_ENV, None)
+        else:
+            os.environ[TAG_ENV] = before
 
 
 def start_reaper() -> subprocess.Popen[bytes] | None:

@@ -188,10 +188,15 @@ def episode_curve(payoff: np.ndarray, x: np.ndarray, grid: np.ndarray) -> np.nda
     return np.interp(grid, xs, p, left=np.nan, right=np.nan)
 
 
+def _final(env_steps: np.ndarray, total: int) -> np.ndarray:
+    """Which episodes end in the last `FINAL` of the `total` steps (the final window)."""
+    return np.asarray(env_steps) > total * (1 - FINAL)
+
+
 def _measures(payoff: np.ndarray, env_steps: np.ndarray, total: int) -> dict[str, float]:
     """Final payoff (episodes ending in the last `FINAL` of the steps) and the steps at which the
     payoff smoothed over `SMOOTH` episodes first exceeds 0.95 (NaN if never)."""
-    tail = env_steps > total * (1 - FINAL)
+    tail = _final(env_steps, total)
     final = float(payoff[tail].mean()) if tail.any() else math.nan
     w = _window(len(payoff))
     sm = moving_average(payoff, w) if len(payoff) else payoff
@@ -206,7 +211,7 @@ ENDS = (Outcome.GOAL, Outcome.CRASH, Outcome.TIMEOUT)
 def _ends(outcome: np.ndarray, env_steps: np.ndarray, total: int) -> dict[str, float]:
     """The share of each of `ENDS` among the episodes ending in the last `FINAL` of the steps
     (NaN if none ends there), keyed by the outcome's label."""
-    tail = np.asarray(outcome)[env_steps > total * (1 - FINAL)]
+    tail = np.asarray(outcome)[_final(env_steps, total)]
     return {o.label: float(np.mean(tail == o)) if tail.size else math.nan for o in ENDS}
 
 
@@ -275,9 +280,9 @@ def _not_run(out: Path, why: str) -> ExperimentResult:
 def _grid(xs: list[np.ndarray], log: bool) -> np.ndarray | None:
     """200 points up to the shortest run's end: even, or (`log`) geometric from the earliest
     x at which a smoothed curve starts (the `_window`-th episode's end); None if nothing to draw."""
-    if not xs or min(float(x[-1]) for x in xs) <= 0:
+    top = min((float(x[-1]) for x in xs), default=0.0)
+    if top <= 0:
         return None
-    top = min(float(x[-1]) for x in xs)
     if not log:
         return np.linspace(0, top, 200)
     low = min(float(x[_window(len(x)) - 1]) for x in xs)
@@ -354,18 +359,18 @@ def dqn_baseline(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentRes
                 "params": int(res["params"]),
             }
         )
+    learners = [
+        ("mcql", "MCQ-L, on-line (Table 3 cell)", mcql),
+        ("dqn", "DQN, SB3 defaults", dqn),
+    ]
     meas = {
         name: [_measures(r["payoff"], r["env_steps"], r["total"]) for r in runs_]
-        for name, runs_ in (("mcql", mcql), ("dqn", dqn))
+        for name, _, runs_ in learners
     }
     diff = paired_diff([m["final"] for m in meas["mcql"]], [m["final"] for m in meas["dqn"]])
     judged = judge_noninferior(diff, ">", MARGIN, min_seeds=MIN_SEEDS)
     holds = {"holds": True, "does not hold": False}.get(judged)
     rows, table = [], {}
-    learners = [
-        ("mcql", "MCQ-L, on-line (Table 3 cell)", mcql),
-        ("dqn", "DQN, SB3 defaults", dqn),
-    ]
     for name, label, runs_ in learners:
         final = mean_over_seeds([m["final"] for m in meas[name]])
         reached = [m["to_095"] for m in meas[name]]
