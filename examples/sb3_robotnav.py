@@ -20,7 +20,7 @@ from typing import Any
 import gymnasium as gym
 
 import onlineq
-from onlineq.experiments.dqn_baseline import sb3_missing
+from onlineq.experiments.beyond.dqn_baseline import sb3_missing
 
 ALGOS = ("ppo", "dqn")
 

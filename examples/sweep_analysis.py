@@ -5,7 +5,7 @@ a small (η, λ) grid with a few robots per cell, the same as
 
     onlineq sweep gamma.toml --out DIR    # with the grid below in TOML or JSON
 
-run through `onlineq.experiments.runner.run_sweep` into a results store (re-running resumes: a
+run through `onlineq.experiments.sweeps.runner.run_sweep` into a results store (re-running resumes: a
 complete run is never recomputed). Then:
 
 - **pandas**: `onlineq.results.load(store)` (one row per run: its config and `RunSummary`, every
@@ -29,9 +29,9 @@ from typing import Any
 import pandas as pd
 
 import onlineq.results
-from onlineq.experiments.runner import run_sweep
-from onlineq.experiments.store import LOG, Store
-from onlineq.experiments.sweep import SweepConfig
+from onlineq.experiments.sweeps.runner import run_sweep
+from onlineq.experiments.sweeps.store import LOG, Store
+from onlineq.experiments.sweeps.spec import SweepConfig
 
 GRID: dict[str, list[Any]] = {"eta": [1.0, 2.0], "lam": [0.25, 0.75]}
 """The cells: on-line MCQ-L at these η and λ (a corner of Fig. 4's grid)."""

@@ -15,10 +15,10 @@ from __future__ import annotations
 import sys
 
 from onlineq import paper_data
-from onlineq.experiments.grids import RULE_NAMES, RULES, axes, grid_cell
-from onlineq.experiments.result import summaries
-from onlineq.experiments.stats import mean_over_seeds
-from onlineq.experiments.store import Store
+from onlineq.experiments.analysis.grids import RULE_NAMES, RULES, axes, grid_cell
+from onlineq.experiments.analysis.experiment_result import summaries
+from onlineq.experiments.analysis.stats import mean_over_seeds
+from onlineq.experiments.sweeps.store import Store
 
 HEADER = (
     "| | ours: successful of 36, mean over seeds [95 % CI] | per seed | ours: updates (M) "

@@ -1,5 +1,7 @@
-"""The import graph of `onlineq` is one-way: config → core → training → store → experiments →
-report → CLI, with no circle.
+"""The import graph of `onlineq` is one-way, with no circle and no exception: the library
+(config → core → learners, environments, run loops) below the lab (plots → sweep engine →
+analysis → studies → report → reproduce → CLI); the library never imports the lab, and no study
+imports another.
 
 The graph is built with `ast` from the source files: every ``import onlineq...`` / ``from .x
 import y`` of a module, at module level and inside functions (imports under ``if TYPE_CHECKING:``
@@ -20,38 +22,48 @@ import onlineq
 ROOT = Path(onlineq.__file__).parent
 
 LAYERS: dict[str, int] = {
+    # the library: the learners, the world, the environments and their run loops
     "onlineq.config": 0,
     "onlineq.atomic": 0,
     "onlineq.paper_data": 0,
+    "onlineq.safe_read": 0,
     "onlineq.reference": 0,
     "onlineq._core": 1,
     "onlineq": 2,
-    "onlineq.agent": 2,
-    "onlineq.training": 2,
-    "onlineq.env": 2,
-    "onlineq.plots": 2,
-    "onlineq.experiments.registry": 3,
-    "onlineq.experiments.stats": 3,
-    "onlineq.experiments.sweep": 3,
-    "onlineq.experiments.store": 3,
-    "onlineq.experiments.run": 3,
-    "onlineq.experiments.backends": 3,
-    "onlineq.experiments.reaper": 3,
-    "onlineq.experiments.runner": 3,
-    "onlineq.results": 3,
-    "onlineq.experiments": 4,
-    "onlineq.report": 5,
-    "onlineq.bench": 6,
-    "onlineq.cli": 6,
-    "onlineq.__main__": 6,
+    # the lab: the paper's figures, the sweep engine, the analysis, the studies, the report
+    "onlineq.plots": 3,
+    "onlineq.experiments.sweeps": 4,
+    "onlineq.results": 4,
+    "onlineq.experiments.analysis": 5,
+    "onlineq.experiments.paper": 6,
+    "onlineq.experiments.beyond": 6,
+    "onlineq.experiments": 7,
+    "onlineq.report": 8,
+    "onlineq.reproduce": 9,
+    "onlineq.bench": 10,
+    "onlineq.cli": 10,
+    "onlineq.__main__": 10,
 }
-"""Layer of each module (the longest matching prefix decides): 0 config, 1 core, 2 training,
-3 store (the sweep, the store, running runs), 4 experiments, 5 report, 6 CLI."""
+"""Layer of each module (the longest matching prefix decides). The library: 0 config and the
+NumPy reference, 1 the core, 2 the package and every module of the library (`agent`,
+`training`, `env`, `tasks`, `render`, ...). The lab above it: 3 plots, 4 the sweep engine (and
+`results`, which reads its store), 5 the analysis, 6 the studies (paper, beyond), 7 the
+experiments' face (the registry's one list), 8 the report, 9 `reproduce`, 10 the CLI and bench.
+A module imports only its own layer or lower ones; there is no exception. (The deprecated old
+names, `onlineq.experiments.moved` and the `__getattr__` forwards of ``reproduce`` and
+``results``, are looked up by name with `importlib` on first use, not imported.)"""
 
-ALLOWED_UPWARD = {("onlineq.experiments", "onlineq.report"), ("onlineq", "onlineq.results")}
-"""The upward edges, each a lazy forward (PEP 562 ``__getattr__``): ``onlineq.experiments.
-reproduce`` to `onlineq.report.reproduce`, kept for the historical public name, and
-``onlineq.results`` after ``import onlineq`` (issue 14)."""
+LAB = (
+    "onlineq.plots",
+    "onlineq.experiments",
+    "onlineq.results",
+    "onlineq.report",
+    "onlineq.reproduce",
+    "onlineq.bench",
+    "onlineq.cli",
+    "onlineq.__main__",
+)
+"""The lab's modules (prefixes): what the library never imports."""
 
 
 def _module(path: Path) -> str:
@@ -139,19 +151,21 @@ def _cycle(g: dict[str, set[str]]) -> list[str] | None:
     return None
 
 
+def _in(module: str, prefixes: tuple[str, ...]) -> bool:
+    return any(module == p or module.startswith(p + ".") for p in prefixes)
+
+
 def test_the_graph_is_read_from_the_sources() -> None:
     g = graph(module_level_only=False)
-    assert "onlineq.experiments.store" in g["onlineq.experiments.runner"]
-    assert "onlineq.experiments.registry" in g["onlineq.experiments.sweep"]
-    assert "onlineq.report" in g["onlineq.experiments"]  # the lazy forward is seen
-    assert "onlineq.experiments.figure_4" in g["onlineq.experiments"]
+    assert "onlineq.experiments.sweeps.store" in g["onlineq.experiments.sweeps.runner"]
+    assert "onlineq.experiments.sweeps.registry" in g["onlineq.experiments.sweeps.spec"]
+    assert "onlineq.experiments.paper.figure_4" in g["onlineq.experiments"]
+    assert "onlineq.render" in g["onlineq.env"]  # an import inside a function is seen
 
 
 @pytest.mark.parametrize("module_level_only", [True, False])
 def test_no_import_circles(module_level_only: bool) -> None:
     g = graph(module_level_only)
-    for a, b in ALLOWED_UPWARD:
-        g[a].discard(b)
     assert _cycle(g) is None, f"import circle: {' -> '.join(_cycle(g) or [])}"
 
 
@@ -160,7 +174,29 @@ def test_imports_go_one_way_only() -> None:
         f"{a} (layer {layer(a)}) imports {b} (layer {layer(b)})"
         for a, targets in graph(module_level_only=False).items()
         for b in targets
-        if layer(b) > layer(a) and (a, b) not in ALLOWED_UPWARD
+        if layer(b) > layer(a)
+    ]
+    assert not wrong, "\n".join(wrong)
+
+
+def test_the_library_does_not_import_the_lab() -> None:
+    g = graph(module_level_only=False)
+    library = [m for m in g if not _in(m, LAB)]
+    assert {"onlineq.agent", "onlineq.training", "onlineq.env", "onlineq.tasks"} <= set(library)
+    wrong = [f"{m} imports {t}" for m in library for t in sorted(g[m]) if _in(t, LAB)]
+    assert not wrong, "\n".join(wrong)
+
+
+def test_no_study_imports_another_study() -> None:
+    studies = ("onlineq.experiments.paper", "onlineq.experiments.beyond")
+    g = graph(module_level_only=False)
+    assert any(m.startswith("onlineq.experiments.beyond.") for m in g)
+    wrong = [
+        f"{m} imports {t}"
+        for m in g
+        if _in(m, studies)
+        for t in sorted(g[m])
+        if _in(t, studies) and t != m
     ]
     assert not wrong, "\n".join(wrong)
 
@@ -168,6 +204,13 @@ def test_imports_go_one_way_only() -> None:
 def test_a_circle_would_be_found() -> None:
     assert _cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) is not None
     assert _cycle({"a": {"b"}, "b": set()}) is None
+
+
+def test_a_wrong_import_would_be_found() -> None:
+    assert layer("onlineq.env") < layer("onlineq.plots")  # the library below the lab
+    assert layer("onlineq.experiments.paper.figure_4") > layer("onlineq.experiments.analysis.x")
+    assert _in("onlineq.experiments.beyond.robustness", ("onlineq.experiments",))
+    assert not _in("onlineq.experimentsx", ("onlineq.experiments",))
 
 
 def test_the_reference_never_imports_the_core() -> None:

@@ -287,8 +287,8 @@ def test_evaluate_in_another_gymnasium_env():
 
 
 def test_the_summary_is_the_stores(tiny_train):
-    from onlineq.experiments.run import summarise
-    from onlineq.experiments.sweep import RunSpec
+    from onlineq.experiments.sweeps.job import summarise
+    from onlineq.experiments.sweeps.spec import RunSpec
 
     res = onlineq.train(tiny_train(trials=60))
     s = res.summary()

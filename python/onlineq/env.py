@@ -181,7 +181,7 @@ class RobotNavEnv(gym.Env[np.ndarray, np.int64]):
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode=...")
             return None
-        from .plots import draw_room, ray_endpoints, render_rgb
+        from .render import draw_room, ray_endpoints, render_rgb
 
         if self.render_mode == "human":
             import matplotlib.pyplot as plt

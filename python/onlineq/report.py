@@ -1,4 +1,4 @@
-"""The reproduction report: ours beside the paper's, per figure and table; and `reproduce`.
+"""The reproduction report: ours beside the paper's, per figure and table.
 
 `write_report(store_dir, out_dir)` runs the analysis of every registered experiment the store has
 runs for (`onlineq.experiments.run_experiments`), which write their PNG / JSON / markdown files
@@ -10,9 +10,8 @@ config, the machine's cores and the wall time.
 
 A store of a plain grid sweep (not experiments) gets a table of its runs instead.
 
-`reproduce(out, ...)` selects experiments from the registry (group ``"paper"`` by default), runs
-them as one sweep into ``out/store`` and writes the report: one section per selected experiment,
-in registry order.
+`onlineq.reproduce` (the layer above) sweeps a selection of the registry and then calls
+`write_report`.
 """
 
 from __future__ import annotations
@@ -22,19 +21,17 @@ import html
 import json
 import os
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from onlineq.atomic import atomic_write_bytes
-from onlineq.experiments import ExperimentResult, run_experiments, select
-from onlineq.experiments.result import section
-from onlineq.experiments.runner import run_sweep
-from onlineq.experiments.selection import experiment_sweep
-from onlineq.experiments.side import default_workers, side_compute
-from onlineq.experiments.store import Store, package_version
+from onlineq.experiments import ExperimentResult, run_experiments
+from onlineq.experiments.analysis.experiment_result import section
+from onlineq.experiments.sweeps.side_runs import side_compute
+from onlineq.experiments.sweeps.store import Store, package_version
 
-__all__ = ["INLINED_IMAGES", "default_out", "markdown_to_html", "reproduce", "write_report"]
+__all__ = ["INLINED_IMAGES", "markdown_to_html", "write_report"]
 
 
 def _changed(d: dict[str, Any], default: dict[str, Any], prefix: str = "") -> list[str]:
@@ -204,69 +201,17 @@ def markdown_to_html(md: str, base: Path, title: str = "report") -> str:
     )
 
 
-# -- reproduce: a selection of the registry as one sweep, then the report ------------------------
+def __getattr__(name: str) -> Any:
+    """``onlineq.report.reproduce`` and ``default_out``, now in `onlineq.reproduce` (with a
+    `DeprecationWarning`; the old names go in onlineq 1.2)."""
+    if name in ("reproduce", "default_out"):
+        import importlib
+        import warnings
 
-
-def default_out(quick: bool = False, world: str | None = None, extra: Sequence[str] = ()) -> Path:
-    """``out/reproduce`` (``-quick``), then ``-<world>`` when a world preset is named, then
-    ``-<name>`` per group or experiment added to the default selection."""
-    name = "reproduce" + ("-quick" if quick else "")
-    name += f"-{world}" if world is not None else ""
-    name += "".join(f"-{x}" for x in extra)
-    return Path("out") / name
-
-
-def reproduce(
-    out: str | os.PathLike[str] | None = None,
-    quick: bool = False,
-    seeds: int = 1,
-    experiment_seeds: Mapping[str, int] | None = None,
-    backend: str = "local",
-    workers: int | None = None,
-    address: str | None = None,
-    progress: bool = True,
-    world: str | None = None,
-    groups: Sequence[str] = ("paper",),
-    experiments: Sequence[str] = (),
-    extend: bool = False,
-    tensorboard: bool = False,
-) -> Path | None:
-    """Runs the selected experiments as one sweep into ``out/store``, then writes the report.
-
-    The selection is every registered experiment of `groups` plus those named in `experiments`
-    (`onlineq.experiments.select`); a group with nothing registered selects nothing, and says so.
-    `experiment_seeds` gives named experiments other replicates than `seeds`
-    (`SweepConfig.experiment_seeds`). `world` names a world preset
-    (`onlineq.config.world_from`) every run uses. `out` defaults to `default_out`. Returns the
-    path of ``report.md``, or None if nothing was selected. Re-running resumes: complete runs
-    are kept; with `extend`, a store of a smaller selection (fewer seeds, fewer experiments) is
-    grown to this one (`run_sweep`). `tensorboard`: see `run_sweep`. Ctrl-C during the sweep
-    raises `SweepInterrupted` (its message says how many runs are complete).
-    """
-    t0 = time.perf_counter()
-    chosen = select(groups, experiments)
-    for group in groups:
-        if not any(e.group == group for e in chosen):
-            print(f"no experiment registered in group {group!r}; it selects nothing", flush=True)
-    if not chosen:
-        print("nothing selected; nothing to do", flush=True)
-        return None
-    cfg = experiment_sweep(
-        chosen, quick=quick, seeds=seeds, world=world, experiment_seeds=experiment_seeds
-    )
-    out = Path(out) if out is not None else default_out(quick, world)
-    report = run_sweep(
-        cfg,
-        out / "store",
-        backend=backend,
-        workers=workers,
-        address=address,
-        progress=progress,
-        extend=extend,
-        tensorboard=tensorboard,
-    )
-    for line in report.lines():
-        print(line, flush=True)
-    names = [e.name for e in chosen]
-    with default_workers(workers):  # --workers holds for the analyses' side runs too
-        return write_report(out / "store", out, wall_time=time.perf_counter() - t0, names=names)
+        warnings.warn(
+            f"onlineq.report.{name} moved to onlineq.reproduce.{name}",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return getattr(importlib.import_module("onlineq.reproduce"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -27,7 +27,14 @@ from typing import Any, Literal, overload
 import numpy as np
 import pandas as pd
 
-from onlineq.experiments.store import LOG, LOG_COLUMNS, OUTCOME_LABELS, RunCheck, Store, StoreError
+from onlineq.experiments.sweeps.store import (
+    LOG,
+    LOG_COLUMNS,
+    OUTCOME_LABELS,
+    RunCheck,
+    Store,
+    StoreError,
+)
 from onlineq.summary import RunSummary
 
 __all__ = ["load", "log_files", "logs"]
@@ -72,7 +79,7 @@ def load(
     its per-trial DataFrame (columns payoff, outcome (`onlineq.Outcome` codes), steps, updates,
     temperature; index = trial).
 
-    Raises `onlineq.experiments.store.NotAStoreError` if `store_dir` is not a store (or its
+    Raises `onlineq.experiments.sweeps.store.NotAStoreError` if `store_dir` is not a store (or its
     manifest is damaged), `StoreVersionError` if it was written in an incompatible format, and
     `StoreError` if its own directories or files are links or special files. A run whose
     files are damaged, special files or links, or whose summary is not of the manifest's run is

@@ -14,7 +14,7 @@ line names the file and what is wrong with it.
   the nesting depth (iteratively: no recursion on hostile input).
 
 Only the last component of a path is checked here; a caller that must not follow a link in a
-directory (the store's ``runs/``) checks those itself (`onlineq.experiments.store`).
+directory (the store's ``runs/``) checks those itself (`onlineq.experiments.sweeps.store`).
 """
 
 from __future__ import annotations

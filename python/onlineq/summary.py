@@ -1,9 +1,9 @@
 """`RunSummary`: the measures of one training run, defined once.
 
 One model, built by one function (`summarise_run`), is what `TrainResult.summary()` returns, what
-the results store writes into each run's ``summary.json`` (`onlineq.experiments.run.summarise`
-adds the run's ids, config and version), what ``onlineq train`` writes beside its agent, and the
-summary columns of `onlineq.results.load`.
+the results store writes into each run's ``summary.json``
+(`onlineq.experiments.sweeps.job.summarise` adds the run's ids, config and version), what
+``onlineq train`` writes beside its agent, and the summary columns of `onlineq.results.load`.
 
 Two payoff measures, named apart:
 

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from onlineq.config import TrainConfig, WorldConfig
-from onlineq.experiments.store import Store, read_log
+from onlineq.experiments.sweeps.store import Store, read_log
 
 SUBPROCESS_PRELUDE = "import sys\nfrom onlineq.cli import main\n"
 

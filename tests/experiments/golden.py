@@ -44,7 +44,7 @@ def outputs(out: Path) -> dict[str, str]:
 
 def reproduce_quick(out: Path) -> None:
     """Runs ``reproduce --quick`` into `out` (2 workers, no progress bar)."""
-    from onlineq.experiments import reproduce
+    from onlineq.reproduce import reproduce
 
     reproduce(out, quick=True, workers=2, progress=False)
 

@@ -12,7 +12,7 @@ import pytest
 
 import onlineq
 
-dq = importlib.import_module("onlineq.experiments.dqn_baseline")
+dq = importlib.import_module("onlineq.experiments.beyond.dqn_baseline")
 
 
 def test_measures_on_a_synthetic_log() -> None:
@@ -109,8 +109,8 @@ def test_dqn_trains_a_few_hundred_steps(monkeypatch: pytest.MonkeyPatch, tmp_pat
 def test_without_the_extra_the_section_says_so(
     monkeypatch: pytest.MonkeyPatch, tmp_path: Path
 ) -> None:
-    from onlineq.experiments.store import Store
-    from onlineq.experiments.sweep import SweepConfig
+    from onlineq.experiments.sweeps.spec import SweepConfig
+    from onlineq.experiments.sweeps.store import Store
 
     monkeypatch.setitem(sys.modules, "stable_baselines3", None)
     st = Store.create_or_open(tmp_path / "s", SweepConfig(experiments=["dqn_baseline"]))

@@ -10,13 +10,13 @@ from itertools import product
 import numpy as np
 import pytest
 
-from onlineq.experiments.grid_variants import QUICK_BUDGET, Comparison, compare
-from onlineq.experiments.grids import grid_runs
-from onlineq.experiments.registry import REGISTRY
-from onlineq.experiments.sweep import SweepConfig
+from onlineq.experiments.analysis.grid_studies import QUICK_BUDGET, Comparison, compare
+from onlineq.experiments.analysis.grids import grid_runs
+from onlineq.experiments.sweeps.registry import REGISTRY
+from onlineq.experiments.sweeps.spec import SweepConfig
 
-rm = importlib.import_module("onlineq.experiments.replay_momentum")
-mr = importlib.import_module("onlineq.experiments.modern_rules")
+rm = importlib.import_module("onlineq.experiments.beyond.replay_momentum")
+mr = importlib.import_module("onlineq.experiments.beyond.modern_rules")
 
 
 def test_momentum_zero_and_online_are_the_paper_grids_own_cells() -> None:

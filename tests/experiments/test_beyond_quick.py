@@ -15,12 +15,12 @@ import pytest
 
 from onlineq.cli import main
 from onlineq.experiments import run_experiments
-from onlineq.experiments.registry import REGISTRY
-from onlineq.experiments.side import load_side, side_compute, side_dir
-from onlineq.experiments.store import Store
+from onlineq.experiments.sweeps.registry import REGISTRY
+from onlineq.experiments.sweeps.side_runs import load_side, side_compute, side_dir
+from onlineq.experiments.sweeps.store import Store
 
-cw = importlib.import_module("onlineq.experiments.continuing_world")
-tr = importlib.import_module("onlineq.experiments.tabular_rules")
+cw = importlib.import_module("onlineq.experiments.beyond.continuing_world")
+tr = importlib.import_module("onlineq.experiments.beyond.tabular_rules")
 BEYOND = ["replay_momentum", "continuing_world", "tabular_rules", "modern_rules"]
 VERDICTS = {"holds", "does not hold", "inconclusive", "not judged"}
 

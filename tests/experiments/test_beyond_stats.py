@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from onlineq.experiments.stats import (
+from onlineq.experiments.analysis.stats import (
     Estimate,
     by_cell,
     cell_mean,

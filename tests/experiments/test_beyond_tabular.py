@@ -10,7 +10,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-tr = importlib.import_module("onlineq.experiments.tabular_rules")
+tr = importlib.import_module("onlineq.experiments.beyond.tabular_rules")
 G = tr.GAMMA
 
 

@@ -10,7 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from onlineq.experiments.calibration import (
+from onlineq.experiments.analysis.stats import Estimate
+from onlineq.experiments.beyond.calibration import (
     ANATOMY_KINDS,
     BASELINE,
     FINALIST_SEEDS,
@@ -19,7 +20,6 @@ from onlineq.experiments.calibration import (
     choose,
     score,
 )
-from onlineq.experiments.stats import Estimate
 
 
 def test_the_targets_are_the_papers_numbers() -> None:

@@ -92,7 +92,7 @@ def test_a_group_with_nothing_registered_selects_nothing(
     out = tmp_path / "none"
     assert main(["reproduce", "--quick", "--group", "nothing_here", "--experiment", "x"]) == 2
     assert "unknown experiment(s) x" in capsys.readouterr().err
-    from onlineq.report import reproduce
+    from onlineq.reproduce import reproduce
 
     assert reproduce(out, quick=True, groups=["nothing_here"], progress=False) is None
     printed = capsys.readouterr().out
@@ -101,7 +101,7 @@ def test_a_group_with_nothing_registered_selects_nothing(
 
 
 def test_registering_checks_the_declaration() -> None:
-    from onlineq.experiments.registry import Runs, experiment
+    from onlineq.experiments.sweeps.registry import Runs, experiment
 
     runs = Runs(full=({"eta": 1.0},), quick=({"eta": 1.0},))
     with pytest.raises(ValueError, match="exactly one of runs and uses"):
@@ -120,7 +120,7 @@ def test_registering_checks_the_declaration() -> None:
 def test_reproduce_flags_and_the_default_output_directory() -> None:
     from onlineq.cli import build_parser
     from onlineq.cli.experiments import _selection
-    from onlineq.report import default_out
+    from onlineq.reproduce import default_out
 
     def selection(*argv: str) -> tuple[list[str], list[str], list[str]]:
         return _selection(build_parser().parse_args(["reproduce", *argv]))
@@ -138,7 +138,7 @@ def test_reproduce_flags_and_the_default_output_directory() -> None:
 
 
 def test_more_seeds_gives_the_named_full_cells_more_replicates() -> None:
-    from onlineq.experiments.registry import Runs, experiment
+    from onlineq.experiments.sweeps.registry import Runs, experiment
 
     a, b = {"lam": 0.0}, {"lam": 1.0}
     runs = Runs(full=(a, b), quick=(a,), seeds=2, base={"trials": 20}, more_seeds=((b, 3),))

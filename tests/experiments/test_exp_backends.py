@@ -11,10 +11,10 @@ from exp_helpers import assert_same_store, tiny
 
 import onlineq
 from onlineq.config import TrainConfig
-from onlineq.experiments.backends import LocalBackend, make_backend
-from onlineq.experiments.runner import SweepError, run_sweep
-from onlineq.experiments.store import Store
-from onlineq.experiments.sweep import SweepConfig
+from onlineq.experiments.sweeps.backends import LocalBackend, make_backend
+from onlineq.experiments.sweeps.runner import SweepError, run_sweep
+from onlineq.experiments.sweeps.spec import SweepConfig
+from onlineq.experiments.sweeps.store import Store
 
 
 def _cfg() -> SweepConfig:

@@ -11,7 +11,7 @@ import pytest
 from exp_helpers import tiny
 
 from onlineq.cli import build_parser, main
-from onlineq.experiments.sweep import SweepConfig
+from onlineq.experiments.sweeps.spec import SweepConfig
 
 COMMANDS = ("sweep", "plot", "report", "reproduce")
 

@@ -11,9 +11,9 @@ from pathlib import Path
 import pytest
 from exp_helpers import assert_same_store, tiny
 
-from onlineq.experiments.runner import run_sweep
-from onlineq.experiments.store import Store, StoreMismatchError
-from onlineq.experiments.sweep import SweepConfig
+from onlineq.experiments.sweeps.runner import run_sweep
+from onlineq.experiments.sweeps.spec import SweepConfig
+from onlineq.experiments.sweeps.store import Store, StoreMismatchError
 
 
 def _cfg(seeds: int, lams: tuple[float, ...] = (0.0,), trials: int = 30) -> SweepConfig:
@@ -93,7 +93,7 @@ def test_an_experiment_that_declares_more_runs_extends_under_the_same_sweep(
     tmp_path: Path,
 ) -> None:
     """`--experiment X --extend` after X gained cells: same sweep config, longer run list."""
-    from onlineq.experiments.registry import REGISTRY, Runs, experiment
+    from onlineq.experiments.sweeps.registry import REGISTRY, Runs, experiment
 
     a, b = {"lam": 0.0, "trials": 20, "t_trials": 10}, {"lam": 1.0, "trials": 20, "t_trials": 10}
     st = tmp_path / "st"

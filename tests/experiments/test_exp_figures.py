@@ -13,12 +13,13 @@ import numpy as np
 import pytest
 
 from onlineq import plots
-from onlineq.experiments import figure_4, figure_5, figure_6, figure_7, figure_8, grids
+from onlineq.experiments import figure_4, figure_5, figure_6, figure_7, figure_8
+from onlineq.experiments.analysis import grids
 from onlineq.paper_data import SUCCESS_THRESHOLD
 
 # the package's names figure_6, ... are the experiments (functions); these are their modules
 FIGURE_MODULES = [
-    importlib.import_module(f"onlineq.experiments.{name}")
+    importlib.import_module(f"onlineq.experiments.paper.{name}")
     for name in ("figure_6", "figure_7", "figure_8")
 ]
 

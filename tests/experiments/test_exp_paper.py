@@ -16,14 +16,14 @@ from onlineq.experiments import (
     MissingRunsError,
     figure_4,
     figure_8,
-    reproduce,
     table_1,
 )
-from onlineq.experiments.figure_6 import payoff_at_updates
-from onlineq.experiments.grids import PAPER_ETAS, PAPER_LAMS, QUICK_ETAS, QUICK_LAMS, RULES
-from onlineq.experiments.runner import final_window, run_sweep
-from onlineq.experiments.store import Store, read_log
-from onlineq.experiments.sweep import SweepConfig
+from onlineq.experiments.analysis.cells import payoff_at_updates
+from onlineq.experiments.analysis.grids import PAPER_ETAS, PAPER_LAMS, QUICK_ETAS, QUICK_LAMS, RULES
+from onlineq.experiments.sweeps.runner import final_window, run_sweep
+from onlineq.experiments.sweeps.spec import SweepConfig
+from onlineq.experiments.sweeps.store import Store, read_log
+from onlineq.reproduce import reproduce
 
 
 def test_reproduce_quick_writes_every_experiment(quick: Path) -> None:

@@ -11,9 +11,9 @@ from pathlib import Path
 
 from exp_helpers import assert_same_store, run_cli, tiny
 
-from onlineq.experiments.runner import run_sweep
-from onlineq.experiments.store import Store, check_run
-from onlineq.experiments.sweep import SweepConfig
+from onlineq.experiments.sweeps.runner import run_sweep
+from onlineq.experiments.sweeps.spec import SweepConfig
+from onlineq.experiments.sweeps.store import Store, check_run
 
 N_RUNS = 12
 

@@ -13,8 +13,8 @@ from typing import Any
 import pytest
 from pydantic import ValidationError
 
-from onlineq.experiments.registry import REGISTRY
-from onlineq.experiments.sweep import SweepConfig
+from onlineq.experiments.sweeps.registry import REGISTRY
+from onlineq.experiments.sweeps.spec import SweepConfig
 
 
 def _per_cell(cfg: SweepConfig) -> dict[str, int]:

@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as hs
 
-from onlineq.experiments.stats import Rate, compare, newcombe_diff, wilson
+from onlineq.experiments.analysis.stats import Rate, compare, newcombe_diff, wilson
 
 
 def test_wilson_matches_published_values() -> None:
@@ -47,7 +47,7 @@ def test_wilson_contains_the_estimate(k: int, n: int) -> None:
 def test_seed_bootstrap_intervals_contain_the_estimate_and_shrink_with_more_seeds() -> None:
     import numpy as np
 
-    from onlineq.experiments.stats import mean_over_seeds
+    from onlineq.experiments.analysis.stats import mean_over_seeds
 
     rng = np.random.default_rng(1)
     small = mean_over_seeds(rng.normal(0.0, 1.0, 5))
@@ -62,7 +62,7 @@ def test_seed_bootstrap_intervals_contain_the_estimate_and_shrink_with_more_seed
 def test_paired_by_cell_is_the_mean_of_the_per_cell_differences() -> None:
     import numpy as np
 
-    from onlineq.experiments.stats import mean_by_cell, paired_by_cell
+    from onlineq.experiments.analysis.stats import mean_by_cell, paired_by_cell
 
     rng = np.random.default_rng(2)
     b = rng.random((6, 8))

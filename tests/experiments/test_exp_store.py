@@ -11,9 +11,10 @@ import pytest
 from exp_helpers import assert_same_store, tiny
 
 import onlineq.results
-from onlineq.experiments import run
-from onlineq.experiments.runner import final_window, run_sweep
-from onlineq.experiments.store import (
+from onlineq.experiments.sweeps import job as run
+from onlineq.experiments.sweeps.runner import final_window, run_sweep
+from onlineq.experiments.sweeps.spec import SweepConfig
+from onlineq.experiments.sweeps.store import (
     NotAStoreError,
     Store,
     StoreError,
@@ -24,7 +25,6 @@ from onlineq.experiments.store import (
     read_log,
     run_dir,
 )
-from onlineq.experiments.sweep import SweepConfig
 
 
 def _cfg(**kw: object) -> SweepConfig:
@@ -207,7 +207,7 @@ def test_run_paths_never_escape_the_store(tmp_path: Path, bad: str) -> None:
 
 
 def test_atomic_write_keeps_the_old_file_when_the_writer_fails(tmp_path: Path) -> None:
-    from onlineq.experiments.store import atomic_write
+    from onlineq.experiments.sweeps.store import atomic_write
 
     target = tmp_path / "f.json"
     atomic_write_bytes(target, b"old")

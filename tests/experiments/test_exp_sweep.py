@@ -12,8 +12,8 @@ from pydantic import ValidationError
 
 from onlineq.config import CIRCLE_ROOM_SCALE, TrainConfig, world_from
 from onlineq.experiments import EXPERIMENTS
-from onlineq.experiments.grids import PAPER_ETAS, PAPER_LAMS, RULES
-from onlineq.experiments.sweep import SweepConfig, derive_seed, make_run_id
+from onlineq.experiments.analysis.grids import PAPER_ETAS, PAPER_LAMS, RULES
+from onlineq.experiments.sweeps.spec import SweepConfig, derive_seed, make_run_id
 
 
 def _grid(**grid: list) -> SweepConfig:
@@ -191,7 +191,7 @@ def test_a_world_preset_changes_every_run_world_but_no_id_or_seed() -> None:
 
 def test_an_experiment_minimum_of_seeds_applies_to_its_cells_only() -> None:
     from onlineq.experiments import REGISTRY
-    from onlineq.experiments.registry import Runs, experiment
+    from onlineq.experiments.sweeps.registry import Runs, experiment
 
     cell = {"mode": "online", "rule": "mcql", "eta": 2.0, "lam": 0.25}  # Table 3's robot
     extra = {"rule": "standard", "eta": 0.5}

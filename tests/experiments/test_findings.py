@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from onlineq.experiments.findings import FINDINGS, MIN_SEEDS, judge
-from onlineq.experiments.stats import Estimate
+from onlineq.experiments.analysis.paper_findings import FINDINGS, MIN_SEEDS, judge
+from onlineq.experiments.analysis.stats import Estimate
 
 
 @pytest.mark.parametrize(
@@ -52,7 +52,7 @@ def quick(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_a_quick_run_gives_the_differences_computed_by_hand(quick: Path) -> None:
     from onlineq.experiments import Store
-    from onlineq.experiments.grids import QUICK_ETAS, QUICK_LAMS
+    from onlineq.experiments.analysis.grids import QUICK_ETAS, QUICK_LAMS
 
     data = json.loads((quick / "findings.json").read_text())
     st = Store.open(quick / "store")
@@ -113,7 +113,7 @@ def test_grids_of_unequal_seeds_are_cut_to_the_common_replicates() -> None:
 
     import numpy as np
 
-    fd = importlib.import_module("onlineq.experiments.findings")
+    fd = importlib.import_module("onlineq.experiments.analysis.paper_findings")
 
     rng = np.random.default_rng(7)
 

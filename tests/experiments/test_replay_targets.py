@@ -11,11 +11,11 @@ from pathlib import Path
 import pytest
 
 from onlineq.cli import main
-from onlineq.experiments.grids import grid_runs
-from onlineq.experiments.registry import REGISTRY
-from onlineq.experiments.sweep import SweepConfig
+from onlineq.experiments.analysis.grids import grid_runs
+from onlineq.experiments.sweeps.registry import REGISTRY
+from onlineq.experiments.sweeps.spec import SweepConfig
 
-rt = importlib.import_module("onlineq.experiments.replay_targets")
+rt = importlib.import_module("onlineq.experiments.beyond.replay_targets")
 
 
 def test_current_and_online_on_the_calibrated_world_are_the_paper_grids_own_cells() -> None:

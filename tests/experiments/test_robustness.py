@@ -8,10 +8,10 @@ import json
 from pathlib import Path
 
 from onlineq.cli import main
-from onlineq.experiments.findings import REPLAY_KEYS
-from onlineq.experiments.registry import REGISTRY, Runs, experiment
+from onlineq.experiments.analysis.paper_findings import REPLAY_KEYS
+from onlineq.experiments.sweeps.registry import REGISTRY, Runs, experiment
 
-rb = importlib.import_module("onlineq.experiments.robustness")
+rb = importlib.import_module("onlineq.experiments.beyond.robustness")
 
 
 def test_each_world_has_the_findings_cells_and_the_default_reuses_the_papers() -> None:

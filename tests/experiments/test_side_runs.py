@@ -1,6 +1,6 @@
-"""Side runs (`onlineq.experiments.side`): computed once, kept with the store, recomputed when
-their spec or their file changes, the same bits for any number of workers, failures reported
-after the others are kept."""
+"""Side runs (`onlineq.experiments.sweeps.side_runs`): computed once, kept with the store,
+recomputed when their spec or their file changes, the same bits for any number of workers, failures
+reported after the others are kept."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from onlineq.experiments.side import (
+from onlineq.experiments.sweeps.side_runs import (
     SideRun,
     SideRunError,
     load_side,
@@ -20,8 +20,8 @@ from onlineq.experiments.side import (
     side_compute,
     side_dir,
 )
-from onlineq.experiments.store import Store, StoreError
-from onlineq.experiments.sweep import SweepConfig
+from onlineq.experiments.sweeps.spec import SweepConfig
+from onlineq.experiments.sweeps.store import Store, StoreError
 
 CALLS: list[str] = []
 
@@ -105,7 +105,7 @@ def test_duplicate_keys_are_refused(store: Store) -> None:
 
 def test_the_same_bits_for_one_and_two_workers(tmp_path: Path) -> None:
     """Real side runs (tiny continuing learners) in a process pool and inline."""
-    cw = importlib.import_module("onlineq.experiments.continuing_world")
+    cw = importlib.import_module("onlineq.experiments.beyond.continuing_world")
     import onlineq
 
     runs = [
@@ -133,7 +133,7 @@ def test_the_same_bits_for_one_and_two_workers(tmp_path: Path) -> None:
 
 
 def test_nothing_is_read_through_a_link(store: Store, tmp_path: Path) -> None:
-    from onlineq.experiments.store import LayoutError
+    from onlineq.experiments.sweeps.store import LayoutError
 
     CALLS.clear()
     run_side(store, "toy", _runs(3), square, workers=1)
@@ -168,8 +168,8 @@ def nap(spec, store_dir):
 
 _SIDE_CHILD = """
 import sys
-from onlineq.experiments.side import SideRun, run_side
-from onlineq.experiments.store import Store
+from onlineq.experiments.sweeps.side_runs import SideRun, run_side
+from onlineq.experiments.sweeps.store import Store
 from slow_side import nap
 runs = [SideRun("quick", {{"sleep": 0}})]
 runs += [SideRun(f"slow{{k}}", {{"sleep": 600}}) for k in range(6)]
@@ -193,7 +193,7 @@ def test_ctrl_c_stops_side_runs_at_once_and_keeps_the_finished(
     import sys
     import time
 
-    from onlineq.experiments.side import side_state
+    from onlineq.experiments.sweeps.side_runs import side_state
 
     (tmp_path / "slow_side.py").write_text(_SLOW_MODULE)
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), *sys.path]))
@@ -235,7 +235,7 @@ def test_default_workers_sets_the_pool_of_side_runs_that_ask_for_none(
     """`reproduce --workers 1` reaches the side runs: inside `default_workers(1)` they run inline
     (the counting function sees them), beating $ONLINEQ_SIDE_WORKERS; an explicit `workers`
     beats both; outside, the old default is back."""
-    from onlineq.experiments.side import _workers, default_workers
+    from onlineq.experiments.sweeps.side_runs import _workers, default_workers
 
     monkeypatch.setenv("ONLINEQ_SIDE_WORKERS", "2")
     CALLS.clear()

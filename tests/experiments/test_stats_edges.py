@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from onlineq.experiments.stats import (
+from onlineq.experiments.analysis.stats import (
     BOOTSTRAP_RESAMPLES,
     Estimate,
     by_cell,

@@ -1,10 +1,10 @@
-"""Tests written to kill the mutants of `onlineq.experiments.stats` that survived mutmut (run of
-15 December): the boundaries of the verdict rules, Newcombe's interval for an empty group, a
+"""Tests written to kill the mutants of `onlineq.experiments.analysis.stats` that survived mutmut
+(run of 15 December): the boundaries of the verdict rules, Newcombe's interval for an empty group, a
 group of one and another z, the labels of a comparison, the bootstrap's documented settings
-(resamples, seed, percentile method, batches) against a bootstrap done by hand with numpy, two
-seeds (a closed form), values read back from JSON (None for NaN), boolean per-seed flags and
-statistics that need an integer axis, and the "without warnings" promise of the NaN-aware means.
-Every expected value comes from a closed form, numpy directly or a published number."""
+(resamples, seed, percentile method, batches) against a bootstrap done by hand with numpy, two seeds
+(a closed form), values read back from JSON (None for NaN), boolean per-seed flags and statistics
+that need an integer axis, and the "without warnings" promise of the NaN-aware means. Every expected
+value comes from a closed form, numpy directly or a published number."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from onlineq.experiments.stats import (
+from onlineq.experiments.analysis.stats import (
     BAND_RESAMPLES,
     BOOTSTRAP_BATCH,
     BOOTSTRAP_RESAMPLES,

@@ -17,17 +17,20 @@ from exp_helpers import tiny
 import onlineq
 from onlineq import paper_data
 from onlineq.config import TrainConfig
-from onlineq.experiments import runner, table_1, table_2
-from onlineq.experiments.grids import QUICK_ETAS, QUICK_LAMS, RULES
-from onlineq.experiments.store import Store
-from onlineq.experiments.sweep import SweepConfig
+from onlineq.experiments import table_1, table_2
+from onlineq.experiments.analysis.grids import QUICK_ETAS, QUICK_LAMS, RULES
+from onlineq.experiments.sweeps import runner
+from onlineq.experiments.sweeps.spec import SweepConfig
+from onlineq.experiments.sweeps.store import Store
 from onlineq.summary import final_window, summarise_run
 
 
 def test_the_threshold_is_the_papers_and_defined_once() -> None:
     assert paper_data.SUCCESS_THRESHOLD == 0.95  # §5.3, Tables 1-2: "> 0.95"
-    users = ["summary", "plots", *(f"experiments.{m}" for m in ("run", "runner", "grids"))]
-    users += ["experiments.figure_6", "experiments.findings", ""]
+    users = ["summary", "plots", "experiments.sweeps.job", "experiments.sweeps.runner"]
+    users += [f"experiments.analysis.{m}" for m in ("grids", "cells", "paper_findings")]
+    users += ["experiments.analysis.grid_studies", "experiments.beyond.dqn_baseline"]
+    users += ["experiments.paper.figure_6", ""]
     # every user imports the one object (a module writing its own 0.95 would fail here)
     for name in users:
         module = importlib.import_module(f"onlineq.{name}".rstrip("."))

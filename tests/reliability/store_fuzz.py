@@ -446,8 +446,8 @@ class _InProcess:
     workers = 1
 
     def run(self, store_dir: Any, specs: Any, train_fn: Any, on_done: Any, **kw: Any) -> None:
-        from onlineq.experiments.backends import _error
-        from onlineq.experiments.run import run_one
+        from onlineq.experiments.sweeps.backends import _error
+        from onlineq.experiments.sweeps.job import run_one
 
         for spec in specs:
             try:
@@ -460,7 +460,7 @@ class _InProcess:
 
 def run_case(req: dict[str, Any]) -> dict[str, Any]:
     """The three commands on a mutated store (in the forked child)."""
-    import onlineq.experiments.runner as runner
+    import onlineq.experiments.sweeps.runner as runner
 
     runner.make_backend = lambda *a, **k: _InProcess()  # type: ignore[assignment]
     sweep = ["sweep", req["cfg"], "--out", req["store"], "--no-progress"]
@@ -482,7 +482,7 @@ def zygote() -> None:  # pragma: no cover - runs in its own process
     import resource
 
     import onlineq.cli
-    import onlineq.experiments.runner
+    import onlineq.experiments.sweeps.runner
     import onlineq.results  # noqa: F401 - imported once, before any fork
 
     for line in sys.stdin:

@@ -178,7 +178,7 @@ def test_unknown_keys_are_refused_naming_the_key_and_nothing_is_written(
 
 
 def test_unknown_keys_of_a_sweep_and_of_an_agent_are_refused(tmp_path: Path) -> None:
-    from onlineq.experiments.sweep import SweepConfig
+    from onlineq.experiments.sweeps.spec import SweepConfig
 
     for bad in ({"grid": {"eta": [1.0]}, "seed": 3}, {"grid": {"eta": [1.0]}, "base": {"etaa": 1}}):
         with pytest.raises(ValidationError, match=r"seed|etaa"):
@@ -341,7 +341,7 @@ def test_a_results_directory_that_is_not_a_store_is_refused_and_nothing_is_writt
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     import onlineq.results
-    from onlineq.experiments.store import NotAStoreError
+    from onlineq.experiments.sweeps.store import NotAStoreError
 
     busy = tmp_path / "busy"
     busy.mkdir()
@@ -404,9 +404,9 @@ def test_a_robot_that_fits_but_cannot_be_placed_gives_a_bounded_generation_error
 def test_too_many_obstacles_give_a_bounded_generation_error_and_the_sweep_goes_on(
     tmp_path: Path,
 ) -> None:
-    from onlineq.experiments.runner import SweepError, run_sweep
-    from onlineq.experiments.store import Store
-    from onlineq.experiments.sweep import SweepConfig
+    from onlineq.experiments.sweeps.runner import SweepError, run_sweep
+    from onlineq.experiments.sweeps.spec import SweepConfig
+    from onlineq.experiments.sweeps.store import Store
 
     dense = {"kind": "polygons", "count_min": 2000, "count_max": 2000}
     # default tries (100 layouts x 1000 placements): a bounded error, never a hang

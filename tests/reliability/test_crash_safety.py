@@ -24,8 +24,9 @@ from exp_helpers import assert_same_store, run_cli, tiny
 
 import onlineq
 import onlineq.results
-from onlineq.experiments.runner import run_sweep
-from onlineq.experiments.store import (
+from onlineq.experiments.sweeps.runner import run_sweep
+from onlineq.experiments.sweeps.spec import SweepConfig
+from onlineq.experiments.sweeps.store import (
     NotAStoreError,
     Store,
     StoreError,
@@ -33,7 +34,6 @@ from onlineq.experiments.store import (
     check_run,
     read_log,
 )
-from onlineq.experiments.sweep import SweepConfig
 
 KILLS = 6
 """SIGKILLs the random-kill test aims for (each followed by a resume)."""

@@ -28,7 +28,7 @@ import pytest
 
 import onlineq
 from onlineq import _core
-from onlineq.experiments.sweep import derive_seed as sweep_seed
+from onlineq.experiments.sweeps.spec import derive_seed as sweep_seed
 
 REPO = Path(__file__).resolve().parents[2]
 LOG_FIELDS = ("payoff", "outcome", "steps", "updates", "temperature")

@@ -23,10 +23,10 @@ from hypothesis import strategies as st
 
 import onlineq
 import onlineq.results
-from onlineq.experiments import backends
-from onlineq.experiments.runner import run_sweep
-from onlineq.experiments.store import Store, StoreError, check_run, run_dir, sha256_file
-from onlineq.experiments.sweep import SweepConfig, make_run_id
+from onlineq.experiments.sweeps import backends
+from onlineq.experiments.sweeps.runner import run_sweep
+from onlineq.experiments.sweeps.spec import SweepConfig, make_run_id
+from onlineq.experiments.sweeps.store import Store, StoreError, check_run, run_dir, sha256_file
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -102,7 +102,7 @@ def test_a_store_whose_agent_file_was_swapped_for_a_pickle_never_runs_it(
     # even with the checksum forged to match, loading refuses and runs nothing
     summary = json.loads((d / "summary.json").read_text())
     summary["files"]["agent.npz"] = sha256_file(d / "agent.npz")
-    from onlineq.experiments.store import write_summary
+    from onlineq.experiments.sweeps.store import write_summary
 
     write_summary(d, summary)
     assert check_run(path, rid).state == "complete"
@@ -190,7 +190,7 @@ def test_a_summary_listing_a_file_outside_its_run_is_never_read(
     secret.write_text("not yours")
     summary = json.loads((d / "summary.json").read_text())
     summary["files"] = {"../../../secret": sha256_file(secret)}
-    from onlineq.experiments.store import write_summary
+    from onlineq.experiments.sweeps.store import write_summary
 
     write_summary(d, summary)
     chk = check_run(path, "lam0-s0")

@@ -30,9 +30,9 @@ from exp_helpers import SUBPROCESS_PRELUDE, assert_same_store, tiny
 import onlineq
 import onlineq.results
 from onlineq.config import TrainConfig
-from onlineq.experiments.runner import run_sweep
-from onlineq.experiments.store import NotAStoreError, Store, StoreError, check_run
-from onlineq.experiments.sweep import SweepConfig
+from onlineq.experiments.sweeps.runner import run_sweep
+from onlineq.experiments.sweeps.spec import SweepConfig
+from onlineq.experiments.sweeps.store import NotAStoreError, Store, StoreError, check_run
 
 RUNS = ("lam0-eta0.5-s0", "lam0-eta1-s0", "lam1-eta0.5-s0", "lam1-eta1-s0")
 
@@ -170,7 +170,7 @@ def test_a_store_creation_that_dies_before_its_manifest_leaves_a_resumable_direc
 ) -> None:
     """The creation is interrupted exactly where a SIGKILL did the damage: at the manifest's
     write. Then a resume (in the same process, nothing patched) completes the store."""
-    import onlineq.experiments.store as store_mod
+    import onlineq.experiments.sweeps.store as store_mod
 
     st = tmp_path / "st"
     real = store_mod.atomic_write_bytes
@@ -263,7 +263,7 @@ def test_a_manifest_listing_a_run_twice_is_refused(store: Path) -> None:
 
 def test_a_summary_forged_for_another_config_is_corrupt(store: Path) -> None:
     """A summary re-signed (its own checksum recomputed) after its config was changed."""
-    from onlineq.experiments.store import write_summary
+    from onlineq.experiments.sweeps.store import write_summary
 
     d = store / "runs" / RUNS[1]
     s = json.loads((d / "summary.json").read_text())
@@ -597,8 +597,8 @@ def test_a_killed_worker_costs_only_the_run_in_flight(pristine: Path, tmp_path: 
 
 
 def test_a_run_that_always_kills_its_worker_fails_alone(tmp_path: Path) -> None:
-    from onlineq.experiments.backends import WORKER_DIED
-    from onlineq.experiments.runner import SweepError
+    from onlineq.experiments.sweeps.backends import WORKER_DIED
+    from onlineq.experiments.sweeps.runner import SweepError
 
     marks = tmp_path / "marks"
     marks.mkdir()
@@ -616,7 +616,7 @@ def test_a_run_that_always_kills_its_worker_fails_alone(tmp_path: Path) -> None:
 
 _HOLD = """
 import sys, time
-from onlineq.experiments.store import run_lock
+from onlineq.experiments.sweeps.store import run_lock
 with run_lock(sys.argv[1], sys.argv[2]):
     print("held", flush=True)
     time.sleep(600)
@@ -694,7 +694,7 @@ def test_a_bad_lock_timeout_is_one_line(
 def test_a_sweep_too_large_is_refused_before_its_runs_are_built(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    from onlineq.experiments.sweep import MAX_RUNS
+    from onlineq.experiments.sweeps.spec import MAX_RUNS
 
     def never(self: SweepConfig) -> Any:
         raise AssertionError("expanded")
@@ -748,7 +748,7 @@ def test_a_zip_bomb_agent_is_refused_from_its_declared_sizes(
 
 _FAKE_SWEEP = """
 import subprocess, sys, time
-from onlineq.experiments.backends import start_reaper
+from onlineq.experiments.sweeps.backends import start_reaper
 sleep = [sys.executable, "-c", "import time; time.sleep(600)"]
 before = subprocess.Popen(sleep)  # not the reaper's business
 reaper = start_reaper()
@@ -809,7 +809,7 @@ def test_the_reaper_kills_what_a_killed_sweep_started_and_nothing_else() -> None
 
 _RAYLET_SWEEP = """
 import subprocess, sys
-from onlineq.experiments.backends import reaper_tag
+from onlineq.experiments.sweeps.backends import reaper_tag
 sleep = [sys.executable, "-c", "import time; time.sleep(600)"]
 sys.stdin.readline()
 # a raylet started as the backend starts Ray's daemons: in its own session, with the tag; it

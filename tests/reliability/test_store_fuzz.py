@@ -43,8 +43,8 @@ import store_fuzz
 from exp_helpers import tiny
 from store_fuzz import RUN_FILES, Case, snapshot
 
-from onlineq.experiments.runner import run_sweep
-from onlineq.experiments.sweep import SweepConfig
+from onlineq.experiments.sweeps.runner import run_sweep
+from onlineq.experiments.sweeps.spec import SweepConfig
 
 CASES = 200
 """Cases per ordinary run (1-3 mutations each)."""

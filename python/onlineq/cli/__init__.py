@@ -121,8 +121,8 @@ def _sigterm_as_ctrl_c() -> Iterator[None]:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the `onlineq` command: 0 on success, 2 on bad input, 1 if runs failed,
     130 after Ctrl-C or SIGTERM (one line on stderr: what was kept, how to resume)."""
-    from onlineq.experiments.runner import SweepError, SweepInterrupted
-    from onlineq.experiments.store import StoreError
+    from onlineq.experiments.sweeps.runner import SweepError, SweepInterrupted
+    from onlineq.experiments.sweeps.store import StoreError
 
     args = parse(build_parser(), argv)
     try:

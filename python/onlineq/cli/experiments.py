@@ -1,5 +1,5 @@
 """`onlineq sweep`, `plot`, `report` and `reproduce`: sweeps into a results store, and the
-registered experiments (`onlineq.experiments.registry`) on it.
+registered experiments (`onlineq.experiments.sweeps.registry`) on it.
 
 Every list of experiments here (help texts, ``--experiment``, ``--only``, the groups of
 `reproduce`) is read from the registry, never written out.
@@ -17,7 +17,7 @@ from typing import Any
 from pydantic import ValidationError
 
 from onlineq.experiments import REGISTRY
-from onlineq.experiments.registry import GROUPS
+from onlineq.experiments.sweeps.registry import GROUPS
 
 from .options import load_config_file, validation_message
 from .parser import (
@@ -130,7 +130,7 @@ REPORT_DIR = "report"
 def _store_and_out(args: argparse.Namespace) -> tuple[Any, Path]:
     """The opened store and the checked output directory (``<store>/report`` by default: never
     beside the store, where another store's report would be overwritten)."""
-    from onlineq.experiments.store import Store
+    from onlineq.experiments.sweeps.store import Store
 
     store = Store.open(args.store)
     out = Path(args.out) if args.out is not None else Path(args.store) / REPORT_DIR
@@ -174,7 +174,7 @@ def _selection(args: argparse.Namespace) -> tuple[list[str], list[str], list[str
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from onlineq.report import default_out, reproduce
+    from onlineq.reproduce import default_out, reproduce
 
     groups, named, extra = _selection(args)
     out = args.out if args.out is not None else default_out(args.quick, args.world, extra)

@@ -61,7 +61,7 @@ def write_run(out: Path, res: TrainResult) -> None:
     store's fields) with its ``config``, ``completed`` and ``stopped_by`` (a partial run,
     stopped by Ctrl-C or a checkpoint, says ``"completed": false``)."""
     from onlineq.atomic import atomic_write_bytes
-    from onlineq.experiments.store import LOG_COLUMNS, write_log
+    from onlineq.experiments.sweeps.store import LOG_COLUMNS, write_log
 
     out.mkdir(parents=True, exist_ok=True)
     write_log(out / LOG, {k: getattr(res, k) for k in LOG_COLUMNS}, run_id=out.resolve().name)
@@ -90,7 +90,7 @@ def read_run(out: Path) -> TrainResult:
     the `TrainResult` to continue (``onlineq.train(resume=...)``); `CliError` naming what is
     missing or inconsistent."""
     from onlineq.agent import Agent, read_run
-    from onlineq.experiments.store import read_log
+    from onlineq.experiments.sweeps.store import read_log
     from onlineq.safe_read import FileReadError, read_json
     from onlineq.training import TrainResult
 

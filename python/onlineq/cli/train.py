@@ -61,7 +61,7 @@ def _world(name: str | None) -> WorldConfig:
 
 def _rooms(args: argparse.Namespace) -> int:
     from onlineq.atomic import atomic_write
-    from onlineq.plots import rooms_figure
+    from onlineq.render import rooms_figure
 
     if not 1 <= args.n <= MAX_ROOMS_DRAWN:
         raise CliError(f"--n: must be between 1 and {MAX_ROOMS_DRAWN} (got {args.n})")

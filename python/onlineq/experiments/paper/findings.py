@@ -1,0 +1,170 @@
+"""The findings table: every finding of the paper over seeds, measured (`analysis.paper_findings`),
+drawn as a forest of intervals, and written as a table with its verdicts.
+
+# References
+Rummery & Niranjan (1994), Tables 1-3, Figs. 4-8, §5.3-§6.3.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+from onlineq.experiments.analysis.experiment_result import (
+    ExperimentResult,
+    StoreLike,
+    md_table,
+    open_store,
+    write_result,
+)
+from onlineq.experiments.analysis.grids import RULE_NAMES, RULES
+from onlineq.experiments.analysis.paper_findings import FINDINGS, MIN_SEEDS, measure_findings
+from onlineq.experiments.analysis.stats import Estimate, mean_over_seeds
+from onlineq.experiments.sweeps.registry import experiment
+
+__all__ = ["findings", "findings_table"]
+
+TITLE = "The paper's findings over seeds: measured differences, intervals, verdicts"
+
+
+def _robot_rows(label: str, robots: list[dict[str, Any]]) -> list[list[str]]:
+    rows = []
+    keys = [
+        ("frozen, greedy, 200 steps", "frozen_200"),
+        ("frozen, T = 0.01, 200 steps", "t001_200"),
+        ("frozen, greedy, 100 steps", "frozen_100"),
+    ]
+    if robots and "learning_200" in robots[0]:
+        keys.append(("still learning on-line, greedy, 200 steps", "learning_200"))
+    for name, k in keys:
+        cols = [
+            mean_over_seeds([x[k][m] for x in robots])
+            for m in ("goal", "crash", "timeout", "payoff")
+        ]
+        rows.append([label, name] + [c.text(1, 100.0) for c in cols[:3]] + [cols[3].text(3)])
+    return rows
+
+
+def _figure(results: list[dict[str, Any]], out: Path) -> str:
+    from onlineq.plots import forest, new_figure, save
+
+    names = [f"{r['finding'].key}. {r['finding'].claim}" for r in results]
+    scaled = []
+    for r in results:
+        f, e = r["finding"], r["estimate"]
+        lo, hi = sorted((f.sign * e.lo / f.margin, f.sign * e.hi / f.margin))
+        scaled.append(Estimate(f.sign * e.value / f.margin, lo, hi, e.n))
+    fig = new_figure(11, 0.34 * len(results) + 1.4)
+    ax = fig.subplots()
+    forest(
+        ax,
+        names,
+        scaled,
+        target=0.0,
+        tolerance=1.0,
+        highlight=[r["verdict"] == "holds" for r in results],
+    )
+    ax.set_xlabel(
+        "Δ in units of the finding's margin m; right of 0 = the paper's direction; band: ±m"
+    )
+    ax.set_title(
+        "The paper's findings: measured Δ with 95 % bootstrap intervals over seeds (red: holds)",
+        fontsize=10,
+    )
+    save(fig, out / "findings.png")
+    return "findings.png"
+
+
+def findings_table(results: list[dict[str, Any]]) -> str:
+    """The findings as a Markdown table: claim, Δ with its interval, claimed sign, verdict."""
+    rows = []
+    for r in results:
+        f, e = r["finding"], r["estimate"]
+        rows.append(
+            [
+                f.key,
+                f.claim,
+                f.quantity,
+                f"{e.text(3)}{f.unit}",
+                ("> 0" if f.sign > 0 else "< 0") + f" (m = {f.margin:g}{f.unit})",
+                r["verdict"],
+            ]
+        )
+    return md_table(["#", "finding (paper)", "Δ", "measured Δ [95 % CI]", "claim", "verdict"], rows)
+
+
+@experiment("findings", TITLE, uses=("figure_4", "figure_5", "table_3", "figure_8"), paper=FINDINGS)
+def findings(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
+    """Every finding of the paper as a measured difference with its interval and verdict."""
+    st, out = open_store(store), Path(out)
+    m = measure_findings(st)
+    results = m["results"]
+    png = _figure(results, out)
+    counts: dict[str, int] = {}
+    for r in results:
+        counts[r["verdict"]] = counts.get(r["verdict"], 0) + 1
+    best = m["best_cell"]
+    robots = md_table(
+        ["robot", "test", "goal %", "crash %", "time-out %", "mean payoff"],
+        _robot_rows("Table 3 robot (η = 2, λ = 0.25)", m["robots"])
+        + _robot_rows(
+            f"best on-line MCQ-L cell (η = {best['eta']:g}, λ = {best['lam']:g})", m["best_robots"]
+        ),
+    )
+    rates = ", ".join(
+        f"{mode} {RULE_NAMES[r]} {100 * m['rates'][mode][r]:.0f} %"
+        for mode in ("replay", "online")
+        for r in RULES
+    )
+    ours = (
+        f"![{png}]({png})\n\n{findings_table(results)}\n\n"
+        f"Success rates over all cells and seeds: {rates}.\n\n"
+        "The Table 3 robot of every seed and the best on-line MCQ-L cell's robots, on their seeds' "
+        f"{m['rooms']} test rooms (mean over seeds [95 % CI]):\n\n{robots}"
+    )
+    verdict = (
+        f"Over {m['seeds']} seed(s): "
+        + ", ".join(f"{v} {k}" for k, v in sorted(counts.items(), key=lambda kv: -kv[1]))
+        + (
+            " (fewer than 5 seeds: not judged; run `onlineq reproduce --seeds 10`)."
+            if m["seeds"] < MIN_SEEDS
+            else "."
+        )
+    )
+    data = {
+        "seeds": m["seeds"],
+        "rooms": m["rooms"],
+        "findings": [
+            {
+                "key": r["finding"].key,
+                "claim": r["finding"].claim,
+                "quantity": r["finding"].quantity,
+                "sign": r["finding"].sign,
+                "margin": r["finding"].margin,
+                **r["estimate"].as_dict(),
+                "verdict": r["verdict"],
+            }
+            for r in results
+        ],
+        "rates": m["rates"],
+        "table3_robots": m["robots"],
+        "best_cell": best,
+        "best_robots": m["best_robots"],
+    }
+    return write_result(
+        out,
+        "findings",
+        ExperimentResult(
+            "findings",
+            TITLE,
+            f"The runs of Figs. 4, 5 and 8 and Table 3; {m['seeds']} seed(s) per cell. Rules, "
+            'margins and the verdict rule: docs/results.md, "How each finding is judged".',
+            ours,
+            "The claims of §5.3-§6.3 as listed; the paper gives one robot per cell, no intervals.",
+            verdict,
+            None,
+            [png],
+            data,
+        ),
+    )
