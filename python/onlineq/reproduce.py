@@ -16,7 +16,6 @@ from pathlib import Path
 from onlineq.experiments import select
 from onlineq.experiments.sweeps.runner import run_sweep
 from onlineq.experiments.sweeps.selection import experiment_sweep
-from onlineq.experiments.sweeps.side_runs import default_workers
 from onlineq.report import write_report
 
 __all__ = ["default_out", "reproduce"]
@@ -83,5 +82,4 @@ def reproduce(
     for line in report.lines():
         print(line, flush=True)
     names = [e.name for e in chosen]
-    with default_workers(workers):  # --workers holds for the analyses' side runs too
-        return write_report(out / "store", out, wall_time=time.perf_counter() - t0, names=names)
+    return write_report(out / "store", out, wall_time=time.perf_counter() - t0, names=names)

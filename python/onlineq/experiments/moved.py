@@ -33,7 +33,7 @@ MOVED: dict[str, str | tuple[str, ...]] = {
     "backends": "sweeps.backends",
     "reaper": "sweeps.reaper",
     "side": "sweeps.side_runs",
-    "selection": ("sweeps.selection", "analysis.analyse"),
+    "selection": ("sweeps.selection", "analysis.analyse", "sweeps.registry"),
     "store": "sweeps.store",
     "store.errors": "sweeps.store.errors",
     "store.layout": "sweeps.store.layout",

@@ -1,5 +1,5 @@
 """Running the analyses of registered experiments on a store: `run_experiments`, in registry
-order, with the derived experiments their runs allow (`analysed`).
+order, with the derived experiments their runs allow (`registry.analysed`).
 
 # References
 Rummery & Niranjan (1994), §5.3-§6.
@@ -12,19 +12,9 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from onlineq.experiments.analysis.experiment_result import ExperimentResult, StoreLike, open_store
-from onlineq.experiments.sweeps.registry import REGISTRY
+from onlineq.experiments.sweeps.registry import REGISTRY, analysed
 
-__all__ = ["analysed", "analysed_only", "run_experiments"]
-
-
-def analysed(names: Sequence[str]) -> list[str]:
-    """`names` in registry order, plus every derived experiment (`Experiment.uses`) whose used
-    experiments are all among them (the statistics once Figs. 4 and 5 are there)."""
-    have = set(names)
-    for exp in REGISTRY.values():
-        if exp.derived and set(exp.uses) <= have:
-            have.add(exp.name)
-    return [n for n in REGISTRY if n in have]
+__all__ = ["analysed_only", "run_experiments"]
 
 
 def run_experiments(

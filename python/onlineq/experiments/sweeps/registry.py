@@ -28,6 +28,7 @@ __all__ = [
     "REGISTRY",
     "Experiment",
     "Runs",
+    "analysed",
     "experiment",
     "names",
     "select",
@@ -102,6 +103,10 @@ class Experiment:
     Fig. 4's). An experiment with `uses` and no `runs` is analysed whenever all of them are."""
     paper: Any = None
     """The paper's numbers or claims it compares with (from `onlineq.paper_data`)."""
+    side: Callable[[Any], Sequence[Any]] | None = None
+    """``side(store) -> [SideBatch, ...]``: the side runs it needs beyond the store's runs
+    (`sweeps.side_runs`), declared from the store once its runs are complete; the sweep computes
+    them on its backend, `analyse` only reads them."""
 
     def cells(self, quick: bool) -> list[Cell]:
         """The cells this experiment needs: its own, or those of the experiments it uses."""
@@ -142,8 +147,10 @@ def experiment(
     runs: Runs | None = None,
     uses: Sequence[str] = (),
     paper: Any = None,
+    side: Callable[[Any], Sequence[Any]] | None = None,
 ) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
-    """Decorator: registers ``analyse(store, out)`` as the experiment `name` and returns it."""
+    """Decorator: registers ``analyse(store, out)`` as the experiment `name` and returns it
+    (`side`: `Experiment.side`)."""
     if not _NAME.match(name) or name == "all":
         raise ValueError(f"experiment name {name!r}: lowercase letters, digits, _ (not 'all')")
     if not _NAME.match(group):
@@ -157,10 +164,20 @@ def experiment(
     def register(fn: Callable[..., Any]) -> Callable[..., Any]:
         if name in REGISTRY and REGISTRY[name].analyse is not fn:
             raise ValueError(f"experiment {name!r} is registered twice")
-        REGISTRY[name] = Experiment(name, title, group, fn, runs, tuple(uses), paper)
+        REGISTRY[name] = Experiment(name, title, group, fn, runs, tuple(uses), paper, side)
         return fn
 
     return register
+
+
+def analysed(names: Sequence[str]) -> list[str]:
+    """`names` in registry order, plus every derived experiment (`Experiment.uses`) whose used
+    experiments are all among them (the statistics once Figs. 4 and 5 are there)."""
+    have = set(names)
+    for exp in REGISTRY.values():
+        if exp.derived and set(exp.uses) <= have:
+            have.add(exp.name)
+    return [n for n in REGISTRY if n in have]
 
 
 def names(group: str | None = None) -> list[str]:

@@ -1,10 +1,13 @@
-"""Running a sweep: `run_sweep` drives a backend over the runs not yet complete in a store.
+"""Running a sweep: `run_sweep` drives a backend over the runs not yet complete in a store, then
+over the side runs its experiments declare.
 
-Every backend calls `run.run_one(store_dir, run_spec) -> summary` (a local process pool or Ray
+Every backend calls `job.run_one(store_dir, run_spec) -> summary` (a local process pool or Ray
 tasks), so a sweep gives the same bits whichever backend runs it: a run's result depends on
-nothing but its `RunSpec` (its config, seed included).
+nothing but its `RunSpec` (its config, seed included). Once every run is complete, the side runs
+of the sweep's experiments (`Experiment.side`, `side_runs`) that are not complete run on the same
+backend, each's result depending on its spec alone.
 
-The summary each run writes is described in `run`.
+The summary each run writes is described in `job`.
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from onlineq.experiments.sweeps import job as _run
-from onlineq.experiments.sweeps.backends import make_backend
+from onlineq.experiments.sweeps.backends import Backend, make_backend
 from onlineq.experiments.sweeps.job import (
     SUCCESS_THRESHOLD,
     TRAIN_FN,
@@ -25,6 +28,8 @@ from onlineq.experiments.sweeps.job import (
     run_one,
     summarise,
 )
+from onlineq.experiments.sweeps.registry import REGISTRY, analysed
+from onlineq.experiments.sweeps.side_runs import run_batches
 from onlineq.experiments.sweeps.spec import RunSpec, SweepConfig
 from onlineq.experiments.sweeps.store import (
     LayoutError,
@@ -44,6 +49,7 @@ __all__ = [
     "SweepReport",
     "final_window",
     "run_one",
+    "run_side_runs",
     "run_sweep",
     "summarise",
 ]
@@ -62,6 +68,8 @@ class SweepReport:
     ran: list[str] = field(default_factory=list)
     diverged: list[tuple[str, int]] = field(default_factory=list)
     failed: list[tuple[str, str]] = field(default_factory=list)
+    side_failed: list[str] = field(default_factory=list)
+    """``"<directory>/<key>: <error>"`` of the side runs that raised (the others are kept)."""
     wall_time: float = 0.0
 
     def lines(self) -> list[str]:
@@ -73,6 +81,7 @@ class SweepReport:
         out += [f"  redone {rid}: was {state} ({why})" for rid, state, why in self.redone]
         out += [f"  diverged {rid} at trial {t}" for rid, t in self.diverged]
         out += [f"  FAILED {rid}: {err}" for rid, err in self.failed]
+        out += [f"  FAILED side run {line}" for line in self.side_failed]
         return out
 
 
@@ -143,9 +152,17 @@ def run_sweep(
     except KeyboardInterrupt:
         raise SweepInterrupted(report) from None
     report.wall_time = time.perf_counter() - t0
-    if report.failed:
+    if report.failed or report.side_failed:
         raise SweepError(report)
     return report
+
+
+def run_side_runs(store: Store, backend: Backend, names: list[str] | None = None) -> list[str]:
+    """Computes the incomplete side runs of the experiments `names` (default: those the store's
+    sweep names, with the derived ones) on `backend`; returns the failures (`run_batches`)."""
+    wanted = analysed(store.config.experiment_names if names is None else names)
+    batches = [b for n in wanted if REGISTRY[n].side is not None for b in REGISTRY[n].side(store)]
+    return run_batches(store, batches, backend)
 
 
 def _sweep_locked(
@@ -200,6 +217,8 @@ def _sweep_locked(
             )
         finally:
             bar.close()
+        if not report.failed:  # side runs may read the store's runs (a trained agent)
+            report.side_failed = run_side_runs(store, runner)
         report.wall_time = time.perf_counter() - t0
         store.record_session(
             {

@@ -6,9 +6,14 @@ stream of millions of steps, no trials), tabular learners on Gymnasium grids (`t
 a DQN from Stable-Baselines3 (`dqn_baseline`). These are *side runs*: each is a JSON `spec` (every
 value its result depends on, seeds included) and a module-level function ``fn(spec, store_dir) ->
 {name: array}`` (the store's directory is for side runs that read a run of the store, e.g. a
-trained agent, whose checksum is then part of the spec). `run_side` computes the side runs of
-one experiment that are not yet complete, in parallel, and returns every result. They are kept
-beside the store's runs, under ``<store>/side/<experiment>/``:
+trained agent, whose checksum is then part of the spec). An experiment declares its side runs
+(`Experiment.side`: the store -> a list of `SideBatch`: a directory, a function and its runs);
+the sweep (`runner.run_sweep`) computes those not yet complete once the store's runs are, as
+jobs of its own backend (`backends.Job`: local processes or Ray, the same retry of a dead
+worker, reaping and Ctrl-C as the store's runs), and `analyse` only reads them (`load_batch`;
+missing ones are a `MissingSideRunsError` error naming the command that computes them). `run_side`
+computes one batch directly (tests, scripts). They are kept beside the store's runs, under
+``<store>/side/<experiment>/``:
 
 - ``<key>.npz``: the result arrays (`numpy.savez`, loaded without pickle);
 - ``<key>.json``: the record: the spec, the SHA-256 of the ``.npz``, the onlineq version and the
@@ -23,10 +28,9 @@ workers, on the order or on interruptions; re-running resumes. A side run holds 
 per-run lock (`store.run_lock`, under the name ``side-<experiment>-<key>``) while it writes.
 
 Why not the store's own runs: a `RunSpec` is a `TrainConfig` trial run, and its log a per-trial
-table; widening both for runs of another shape would change the manifest of every store (another
-developer owns the store and the run layer). Side runs are minutes to an hour of compute on the
-local cores (no Ray), they run inside the experiment's `analyse`, and they are kept with the store
-they belong to, so `onlineq plot` and the report re-read them without recomputing.
+table; widening both for runs of another shape would change the manifest of every store. Side
+runs are kept with the store they belong to, so `onlineq plot` and the report re-read them and
+never compute.
 """
 
 from __future__ import annotations
@@ -34,14 +38,9 @@ from __future__ import annotations
 import hashlib
 import io
 import json
-import multiprocessing as mp
-import os
 import re
-import sys
 import time
-from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from contextlib import contextmanager
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -49,19 +48,25 @@ from typing import Any
 import numpy as np
 
 from onlineq.atomic import atomic_write, atomic_write_bytes
-from onlineq.experiments.sweeps.backends import stop_workers
+from onlineq.experiments.sweeps.backends import Backend, InlineBackend, Job, LocalBackend
 from onlineq.experiments.sweeps.store import Store, StoreError, package_version, run_lock
 from onlineq.experiments.sweeps.store.layout import own_dir
 from onlineq.safe_read import is_real_dir, read_bytes, read_json, sha256
 
 __all__ = [
     "SIDE",
+    "MissingSideRunsError",
+    "SideBatch",
     "SideRun",
     "SideRunError",
+    "compute",
+    "load_batch",
     "load_side",
+    "run_batches",
     "run_side",
     "side_compute",
     "side_dir",
+    "side_jobs",
     "side_state",
     "spec_digest",
 ]
@@ -81,6 +86,10 @@ class SideRunError(StoreError):
     """Some side runs raised; the others were completed and kept."""
 
 
+class MissingSideRunsError(StoreError):
+    """An analysis asked for side runs that are not complete (the sweep computes them)."""
+
+
 @dataclass(frozen=True)
 class SideRun:
     """One side run: a `key` (a file name, unique in its experiment) and its JSON `spec`."""
@@ -91,6 +100,21 @@ class SideRun:
     def __post_init__(self) -> None:
         if not _KEY.match(self.key):
             raise ValueError(f"side run key {self.key!r}: letters, digits and . _ + - only")
+
+
+@dataclass(frozen=True)
+class SideBatch:
+    """The side runs of one directory (`directory`: under ``<store>/side/``, usually the
+    experiment's name), computed by the module-level function `fn`."""
+
+    directory: str
+    fn: SideFn
+    runs: tuple[SideRun, ...]
+
+    def __post_init__(self) -> None:
+        keys = [r.key for r in self.runs]
+        if len(set(keys)) != len(keys):
+            raise ValueError(f"side runs of {self.directory}: duplicate keys")
 
 
 def _canonical(spec: dict[str, Any]) -> str:
@@ -147,8 +171,9 @@ def side_state(directory: Path, run: SideRun) -> tuple[str, str]:
     return "complete", ""
 
 
-def _compute(directory: str, key: str, spec: dict[str, Any], fn: SideFn, lock_root: str) -> str:
-    """Computes one side run and writes its result, then its record (the commit marker)."""
+def compute(directory: str, key: str, spec: dict[str, Any], fn: SideFn, lock_root: str) -> str:
+    """Computes one side run and writes its result, then its record (the commit marker): the
+    function of a side run's `Job`, in a worker process or a Ray task."""
     d = Path(directory)
     with run_lock(lock_root, f"{SIDE}-{d.name}-{key}"):
         run = SideRun(key, spec)
@@ -187,34 +212,56 @@ def load_side(directory: Path, run: SideRun) -> dict[str, np.ndarray]:
         return {k: z[k] for k in z.files}
 
 
-_default_workers: int | None = None
-"""Workers of the side runs that ask for none, while `default_workers` holds."""
+def side_jobs(store: Store, batch: SideBatch) -> list[Job]:
+    """The jobs of the side runs of `batch` that are not complete (`compute` each)."""
+    d = side_dir(store, batch.directory, create=True)
+    return [
+        Job(
+            f"{batch.directory}/{r.key}",
+            compute,
+            (str(d), r.key, r.spec, batch.fn, str(store.path)),
+        )
+        for r in batch.runs
+        if side_state(d, r)[0] != "complete"
+    ]
 
 
-@contextmanager
-def default_workers(n: int | None) -> Iterator[None]:
-    """Side runs started inside that ask for no number of workers use `n` (None: no change):
-    how `reproduce --workers N` reaches the side runs of its experiments' analyses."""
-    global _default_workers
-    before = _default_workers
-    if n is not None:
-        _default_workers = n
-    try:
-        yield
-    finally:
-        _default_workers = before
+def run_batches(store: Store, batches: Sequence[SideBatch], backend: Backend) -> list[str]:
+    """Computes every incomplete side run of `batches` on `backend`; returns the failures as
+    ``"<directory>/<key>: <error>"`` lines (the others are kept). Ctrl-C stops the backend's
+    workers as it stops a sweep's."""
+    jobs = [j for b in batches for j in side_jobs(store, b)]
+    failed: list[str] = []
+    if not jobs:
+        return failed
+    total = sum(len(b.runs) for b in batches)
+    names = ", ".join(sorted({b.directory for b in batches}))
+    print(
+        f"{names}: {total} side runs, {total - len(jobs)} complete, running {len(jobs)} "
+        f"on {backend.name} ({backend.workers} worker(s))",
+        flush=True,
+    )
+    t0 = time.perf_counter()
+    backend.run_jobs(
+        jobs, lambda job, _, error: failed.append(f"{job.label}: {error}") if error else None
+    )
+    print(f"{names}: side runs done in {time.perf_counter() - t0:.1f} s", flush=True)
+    return failed
 
 
-def _workers(workers: int | None, todo: int) -> int:
-    """The pool size: `workers`, else the enclosing `default_workers`, else
-    $ONLINEQ_SIDE_WORKERS, else every core; never more than the runs to do."""
-    env = os.environ.get("ONLINEQ_SIDE_WORKERS")
-    if workers is None:
-        workers = _default_workers
-    n = workers if workers is not None else int(env) if env else (os.cpu_count() or 1)
-    if n < 1:
-        raise ValueError(f"workers = {n}: must be >= 1")
-    return max(1, min(n, todo))
+def load_batch(store: Store, batch: SideBatch) -> dict[str, dict[str, np.ndarray]]:
+    """Every side run's verified result (key -> arrays); `MissingSideRunsError` naming the first
+    incomplete one if any is not complete. Never computes."""
+    d = side_dir(store, batch.directory)
+    for r in batch.runs:
+        state, why = ("missing", "") if not is_real_dir(d) else side_state(d, r)
+        if state != "complete":
+            raise MissingSideRunsError(
+                f"side run {batch.directory}/{r.key} is {state}{f' ({why})' if why else ''}: "
+                "re-run the sweep that made this store (`onlineq reproduce ...` or `onlineq "
+                f"sweep ... --out {store.path}`): it computes the side runs"
+            )
+    return {r.key: load_side(d, r) for r in batch.runs}
 
 
 def run_side(
@@ -223,59 +270,24 @@ def run_side(
     runs: Sequence[SideRun],
     fn: SideFn,
     workers: int | None = None,
+    backend: Backend | None = None,
 ) -> dict[str, dict[str, np.ndarray]]:
-    """Every side run's result (key -> arrays), computing those not yet complete.
+    """Every side run's result (key -> arrays), computing those not yet complete: one batch,
+    directly (tests and scripts; a sweep computes an experiment's declared batches itself).
 
     `fn` must be a module-level function (it runs in worker processes: ``forkserver`` on Linux,
-    ``spawn`` elsewhere). `workers`: processes (default: the enclosing `default_workers`, else
-    ``$ONLINEQ_SIDE_WORKERS``, else every core); 1 runs inline. A side run that raises is
-    reported at the end (`SideRunError`) after the others finished; they are kept.
+    ``spawn`` elsewhere). `backend` (default: `LocalBackend(workers)`, or `InlineBackend` for
+    ``workers=1``) runs them; a side run that raises is reported at the end (`SideRunError`)
+    after the others finished; they are kept.
     """
-    keys = [r.key for r in runs]
-    if len(set(keys)) != len(keys):
-        raise ValueError(f"side runs of {experiment}: duplicate keys")
-    d = side_dir(store, experiment, create=True)
-    todo = [r for r in runs if side_state(d, r)[0] != "complete"]
-    if todo:
-        n = _workers(workers, len(todo))
-        print(
-            f"{experiment}: {len(runs)} side runs, {len(runs) - len(todo)} complete, "
-            f"running {len(todo)} on {n} worker(s)",
-            flush=True,
-        )
-        t0 = time.perf_counter()
-        failed = _run_all(d, todo, fn, n, str(store.path))
-        print(f"{experiment}: side runs done in {time.perf_counter() - t0:.1f} s", flush=True)
-        if failed:
-            shown = "; ".join(f"{k}: {e}" for k, e in failed[:3])
-            more = f"; and {len(failed) - 3} more" if len(failed) > 3 else ""
-            raise SideRunError(f"{experiment}: {len(failed)} side run(s) failed: {shown}{more}")
-    return {r.key: load_side(d, r) for r in runs}
-
-
-def _run_all(
-    d: Path, todo: Sequence[SideRun], fn: SideFn, workers: int, lock_root: str
-) -> list[tuple[str, str]]:
-    failed: list[tuple[str, str]] = []
-    if workers == 1:
-        for r in todo:
-            try:
-                _compute(str(d), r.key, r.spec, fn, lock_root)
-            except Exception as e:  # reported after the others ran
-                failed.append((r.key, f"{type(e).__name__}: {e}"))
-        return failed
-    method = "forkserver" if sys.platform.startswith("linux") else "spawn"
-    with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context(method)) as pool:
-        futures = {pool.submit(_compute, str(d), r.key, r.spec, fn, lock_root): r for r in todo}
-        try:
-            for fut in as_completed(futures):
-                try:
-                    fut.result()
-                except Exception as e:
-                    failed.append((futures[fut].key, f"{type(e).__name__}: {e}"))
-        except KeyboardInterrupt:
-            # Ctrl-C or SIGTERM: leaving the `with` would wait for every queued run; stop the
-            # workers now (the runs they were computing are redone by a resumed sweep)
-            stop_workers(pool)
-            raise
-    return failed
+    batch = SideBatch(experiment, fn, tuple(runs))
+    if backend is None:
+        if workers is not None and workers < 1:
+            raise ValueError(f"workers = {workers}: must be >= 1")
+        backend = InlineBackend() if workers == 1 else LocalBackend(workers)
+    failed = run_batches(store, [batch], backend)
+    if failed:
+        shown = "; ".join(failed[:3])
+        more = f"; and {len(failed) - 3} more" if len(failed) > 3 else ""
+        raise SideRunError(f"{experiment}: {len(failed)} side run(s) failed: {shown}{more}")
+    return load_batch(store, batch)
