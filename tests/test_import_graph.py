@@ -159,7 +159,7 @@ def test_the_graph_is_read_from_the_sources() -> None:
     g = graph(module_level_only=False)
     assert "onlineq.experiments.sweeps.store" in g["onlineq.experiments.sweeps.runner"]
     assert "onlineq.experiments.sweeps.registry" in g["onlineq.experiments.sweeps.spec"]
-    assert "onlineq.experiments.paper.figure_4" in g["onlineq.experiments"]
+    assert "onlineq.experiments.paper.grid_figures" in g["onlineq.experiments"]
     assert "onlineq.render" in g["onlineq.env"]  # an import inside a function is seen
 
 

@@ -15,12 +15,13 @@ import pytest
 from onlineq import plots
 from onlineq.experiments import figure_4, figure_5, figure_6, figure_7, figure_8
 from onlineq.experiments.analysis import grids
+from onlineq.experiments.paper import grid_figures
 from onlineq.paper_data import SUCCESS_THRESHOLD
 
 # the package's names figure_6, ... are the experiments (functions); these are their modules
 FIGURE_MODULES = [
     importlib.import_module(f"onlineq.experiments.paper.{name}")
-    for name in ("figure_6", "figure_7", "figure_8")
+    for name in ("grid_figures", "figure_6", "figure_7", "figure_8")
 ]
 
 
@@ -33,7 +34,7 @@ def caught(monkeypatch: pytest.MonkeyPatch) -> dict[str, Any]:
         figures[Path(path).name] = fig
         return plots.save(fig, path)
 
-    for module in (grids, *FIGURE_MODULES):
+    for module in FIGURE_MODULES:
         monkeypatch.setattr(module, "save", keep)
     return figures
 
@@ -115,8 +116,10 @@ def test_grid_figure_marks_diverged_cells_and_the_threshold(tmp_path, caught, mo
 
     log = {"payoff": np.full(300, 0.5), "steps": np.full(300, 20)}
     monkeypatch.setattr(grids, "summaries", fake_summaries)
-    monkeypatch.setattr(grids, "sample_log", lambda store, sample: (log, 200))
-    data, png = grids.grid_figure(FakeStore(), tmp_path, "figure_x", "online")
+    monkeypatch.setattr(grid_figures, "sample_log", lambda store, sample: (log, 200))
+    grid = grids.grid_results(FakeStore(), "online")
+    png = grid_figures.draw(FakeStore(), grid, tmp_path, "figure_x", "online")
+    data = grid_figures.grid_data(FakeStore(), grid, "online")
     fig = caught[png]
     labels = _legend_labels(fig)
     assert f"payoff {SUCCESS_THRESHOLD:g} (success)" in labels and "diverged (no value)" in labels

@@ -39,10 +39,10 @@ from .sweeps.backends import LocalBackend, RayBackend
 
 # The registry: one line per experiment, in report order (importing a module registers it).
 # isort: off
-from .paper.figure_4 import figure_4 as figure_4
-from .paper.figure_5 import figure_5 as figure_5
-from .paper.table_1 import table_1 as table_1
-from .paper.table_2 import table_2 as table_2
+from .paper.grid_figures import figure_4 as figure_4
+from .paper.grid_figures import figure_5 as figure_5
+from .paper.rule_tables import table_1 as table_1
+from .paper.rule_tables import table_2 as table_2
 from .paper.figure_6 import figure_6 as figure_6
 from .paper.table_3 import table_3 as table_3
 from .paper.figure_7 import figure_7 as figure_7

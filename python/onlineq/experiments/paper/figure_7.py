@@ -31,6 +31,7 @@ from onlineq.experiments.analysis.experiment_result import (
     write_result,
 )
 from onlineq.experiments.sweeps.registry import experiment
+from onlineq.experiments.sweeps.store import Store
 from onlineq.plots import animate_trajectories, draw_room, new_figure, save, save_animation
 
 if TYPE_CHECKING:
@@ -77,26 +78,53 @@ def _animate(path: Path, paths: list[list[Trajectory]], titles: list[list[str]])
     save_animation(anim, path, fps=ANIMATION_FPS, dpi=60)
 
 
-@experiment("figure_7", TITLE, runs=TABLE3_RUNS, paper=PAPER)
-def figure_7(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
-    """Fig. 7: the Table 3 robot's trajectory in a training room and in the circle world."""
+_OUTCOME_NAMES = {1: "goal", 2: "crash", 3: "timeout"}
+
+
+def measure(st: Store) -> dict[str, Any]:
+    """The Table 3 robot's first goal-reaching path in a training room and in the circle world,
+    and its greedy goal rates over as many new rooms of each as Table 3."""
     import onlineq
 
-    st, out = open_store(store), Path(out)
     run = find_runs(st, dict(TABLE3_CELL))[0]
     agent = load_agent(st, run.run_id)
     world = run.config.world
     circle = circle_world(world)
+    worlds = [("training room", world, world.max_steps), ("circle world", circle, CIRCLE_STEPS)]
+    paths = [(label, w, *_first_goal(agent, w, run.seed, steps)) for label, w, steps in worlds]
+    rooms = 100 if st.config.quick else paper_data.TABLE_3_ROOMS
+    ev = onlineq.evaluate(
+        agent, rooms=rooms, max_steps=CIRCLE_STEPS, temperature=0.0, world=circle, seed=run.seed
+    )
+    ev_train = onlineq.evaluate(
+        agent, rooms=rooms, max_steps=world.max_steps, temperature=0.0, world=world, seed=run.seed
+    )
+    shown = {
+        label: {
+            "index": index,
+            "outcome": int(traj.outcome),
+            "payoff": traj.payoff,
+            "steps": max(0, len(traj.poses) - 1),
+        }
+        for label, _, index, traj in paths
+    }
+    return {
+        "run_id": run.run_id,
+        "circle_size": circle.room_size,
+        "paths": paths,
+        "shown": shown,
+        "rooms": rooms,
+        "rate": ev.goal / rooms,
+        "rate_train": ev_train.goal / rooms,
+        "circle": {"goal": ev.goal, "crash": ev.crash, "timeout": ev.timeout},
+    }
+
+
+def draw(m: dict[str, Any], out: Path) -> list[str]:
+    """The two paths side by side (``figure_7.png``) and animated (``figure_7.gif``)."""
     fig = new_figure(11, 6)
     axes = fig.subplots(1, 2)
-    shown, paths, titles = {}, [], []
-    outcome_names = {1: "goal", 2: "crash", 3: "timeout"}
-    for ax, (label, w, steps) in zip(
-        axes,
-        [("training room", world, world.max_steps), ("circle world", circle, CIRCLE_STEPS)],
-        strict=True,
-    ):
-        index, traj = _first_goal(agent, w, run.seed, steps)
+    for ax, (label, w, index, traj) in zip(axes, m["paths"], strict=True):
         poses = np.asarray(traj.poses)
         draw_room(
             ax,
@@ -105,18 +133,10 @@ def figure_7(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
             robot_radius=w.robot_radius,
             goal_radius=w.goal_radius,
             trail=poses[:, :2] if len(poses) else None,
-            title=f"{label}: test room {index}, {outcome_names.get(traj.outcome)}"
+            title=f"{label}: test room {index}, {_OUTCOME_NAMES.get(traj.outcome)}"
             f" in {max(0, len(poses) - 1)} steps",
             start=True,
         )
-        shown[label] = {
-            "index": index,
-            "outcome": int(traj.outcome),
-            "payoff": traj.payoff,
-            "steps": max(0, len(poses) - 1),
-        }
-        paths.append([traj])
-        titles.append([f"{label}, test room {index}"])
     fig.legend(
         handles=axes[0].get_legend_handles_labels()[0],
         loc="outside lower center",
@@ -125,15 +145,16 @@ def figure_7(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
         frameon=False,
     )
     save(fig, out / "figure_7.png")
+    paths = [[traj] for _, _, _, traj in m["paths"]]
+    titles = [[f"{label}, test room {index}"] for label, _, index, _ in m["paths"]]
     _animate(out / "figure_7.gif", paths, titles)
-    rooms = 100 if st.config.quick else paper_data.TABLE_3_ROOMS
-    ev = onlineq.evaluate(
-        agent, rooms=rooms, max_steps=CIRCLE_STEPS, temperature=0.0, world=circle, seed=run.seed
-    )
-    ev_train = onlineq.evaluate(
-        agent, rooms=rooms, max_steps=world.max_steps, temperature=0.0, world=world, seed=run.seed
-    )
-    rate, rate_train = ev.goal / rooms, ev_train.goal / rooms
+    return ["figure_7.png", "figure_7.gif"]
+
+
+def judge(m: dict[str, Any]) -> tuple[str, bool]:
+    """Holds if the robot reaches >= 90 % of training-like goals and >= 0.8 times that rate in
+    the circle world (the module docstring)."""
+    rate, rate_train, rooms = m["rate"], m["rate_train"], m["rooms"]
     holds = rate_train >= 0.9 and rate >= 0.8 * rate_train
     verdict = (
         f"{'Holds' if holds else 'Does not hold'} here: the robot reaches the goal in "
@@ -142,43 +163,53 @@ def figure_7(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
         "and at least 0.8 times that rate in circle rooms); the figure shows the first test "
         "room of each where it reaches the goal (index in the titles)."
     )
+    return verdict, holds
+
+
+def ours(m: dict[str, Any]) -> str:
+    """The figure, the animation and the table of the two shown rooms."""
+    rows = [
+        [
+            k,
+            f"{(m['rate_train'] if k == 'training room' else m['rate']):.0%} of {m['rooms']}",
+            str(v["index"]),
+            str(_OUTCOME_NAMES.get(v["outcome"])),
+            str(v["steps"]),
+        ]
+        for k, v in m["shown"].items()
+    ]
+    return (
+        "![figure_7.png](figure_7.png)\n\n"
+        "The same two paths step by step (every step of a path up to "
+        f"{ANIMATION_FRAMES}, else {ANIMATION_FRAMES} evenly spaced):\n\n"
+        "![figure_7.gif](figure_7.gif)\n\n"
+        + md_table(["world", "goal rate (greedy)", "shown room", "outcome", "steps"], rows)
+    )
+
+
+@experiment("figure_7", TITLE, runs=TABLE3_RUNS, paper=PAPER)
+def figure_7(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
+    """Fig. 7: the Table 3 robot's trajectory in a training room and in the circle world."""
+    st, out = open_store(store), Path(out)
+    m = measure(st)
+    files = draw(m, out)
+    verdict, holds = judge(m)
     data = {
-        "run_id": run.run_id,
-        "shown": shown,
-        "circle_goal_rate": rate,
-        "training_goal_rate": rate_train,
-        "rooms": rooms,
-        "circle": {"goal": ev.goal, "crash": ev.crash, "timeout": ev.timeout},
+        "run_id": m["run_id"],
+        "shown": m["shown"],
+        "circle_goal_rate": m["rate"],
+        "training_goal_rate": m["rate_train"],
+        "rooms": m["rooms"],
+        "circle": m["circle"],
     }
+    setting = (
+        f"The Table 3 robot ({m['run_id']}); circle world: room {m['circle_size']:g} wide "
+        "(2.5 times the training room), circular obstacles, no further training."
+    )
     return write_result(
         out,
         "figure_7",
         ExperimentResult(
-            "figure_7",
-            TITLE,
-            f"The Table 3 robot ({run.run_id}); circle world: room {circle.room_size:g} wide "
-            "(2.5 times the training room), circular obstacles, no further training.",
-            "![figure_7.png](figure_7.png)\n\n"
-            "The same two paths step by step (every step of a path up to "
-            f"{ANIMATION_FRAMES}, else {ANIMATION_FRAMES} evenly spaced):\n\n"
-            "![figure_7.gif](figure_7.gif)\n\n"
-            + md_table(
-                ["world", "goal rate (greedy)", "shown room", "outcome", "steps"],
-                [
-                    [
-                        k,
-                        f"{(rate_train if k == 'training room' else rate):.0%} of {rooms}",
-                        str(v["index"]),
-                        str(outcome_names.get(v["outcome"])),
-                        str(v["steps"]),
-                    ]
-                    for k, v in shown.items()
-                ],
-            ),
-            claims(PAPER),
-            verdict,
-            holds,
-            ["figure_7.png", "figure_7.gif"],
-            data,
+            "figure_7", TITLE, setting, ours(m), claims(PAPER), verdict, holds, files, data
         ),
     )

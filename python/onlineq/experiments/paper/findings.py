@@ -94,16 +94,8 @@ def findings_table(results: list[dict[str, Any]]) -> str:
     return md_table(["#", "finding (paper)", "Δ", "measured Δ [95 % CI]", "claim", "verdict"], rows)
 
 
-@experiment("findings", TITLE, uses=("figure_4", "figure_5", "table_3", "figure_8"), paper=FINDINGS)
-def findings(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
-    """Every finding of the paper as a measured difference with its interval and verdict."""
-    st, out = open_store(store), Path(out)
-    m = measure_findings(st)
-    results = m["results"]
-    png = _figure(results, out)
-    counts: dict[str, int] = {}
-    for r in results:
-        counts[r["verdict"]] = counts.get(r["verdict"], 0) + 1
+def ours(m: dict[str, Any], png: str) -> str:
+    """The forest, the findings table, the success rates and the robots' tests."""
     best = m["best_cell"]
     robots = md_table(
         ["robot", "test", "goal %", "crash %", "time-out %", "mean payoff"],
@@ -117,13 +109,20 @@ def findings(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
         for mode in ("replay", "online")
         for r in RULES
     )
-    ours = (
-        f"![{png}]({png})\n\n{findings_table(results)}\n\n"
+    return (
+        f"![{png}]({png})\n\n{findings_table(m['results'])}\n\n"
         f"Success rates over all cells and seeds: {rates}.\n\n"
         "The Table 3 robot of every seed and the best on-line MCQ-L cell's robots, on their seeds' "
         f"{m['rooms']} test rooms (mean over seeds [95 % CI]):\n\n{robots}"
     )
-    verdict = (
+
+
+def judge(m: dict[str, Any]) -> str:
+    """How many findings got each verdict (none judged below `MIN_SEEDS` seeds)."""
+    counts: dict[str, int] = {}
+    for r in m["results"]:
+        counts[r["verdict"]] = counts.get(r["verdict"], 0) + 1
+    return (
         f"Over {m['seeds']} seed(s): "
         + ", ".join(f"{v} {k}" for k, v in sorted(counts.items(), key=lambda kv: -kv[1]))
         + (
@@ -132,7 +131,11 @@ def findings(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
             else "."
         )
     )
-    data = {
+
+
+def data(m: dict[str, Any]) -> dict[str, Any]:
+    """The JSON record: every finding with its estimate and verdict, and the robots' tests."""
+    return {
         "seeds": m["seeds"],
         "rooms": m["rooms"],
         "findings": [
@@ -145,26 +148,30 @@ def findings(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
                 **r["estimate"].as_dict(),
                 "verdict": r["verdict"],
             }
-            for r in results
+            for r in m["results"]
         ],
         "rates": m["rates"],
         "table3_robots": m["robots"],
-        "best_cell": best,
+        "best_cell": m["best_cell"],
         "best_robots": m["best_robots"],
     }
+
+
+@experiment("findings", TITLE, uses=("figure_4", "figure_5", "table_3", "figure_8"), paper=FINDINGS)
+def findings(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
+    """Every finding of the paper as a measured difference with its interval and verdict."""
+    st, out = open_store(store), Path(out)
+    m = measure_findings(st)
+    png = _figure(m["results"], out)
+    setting = (
+        f"The runs of Figs. 4, 5 and 8 and Table 3; {m['seeds']} seed(s) per cell. Rules, "
+        'margins and the verdict rule: docs/results.md, "How each finding is judged".'
+    )
+    paper = "The claims of §5.3-§6.3 as listed; the paper gives one robot per cell, no intervals."
     return write_result(
         out,
         "findings",
         ExperimentResult(
-            "findings",
-            TITLE,
-            f"The runs of Figs. 4, 5 and 8 and Table 3; {m['seeds']} seed(s) per cell. Rules, "
-            'margins and the verdict rule: docs/results.md, "How each finding is judged".',
-            ours,
-            "The claims of §5.3-§6.3 as listed; the paper gives one robot per cell, no intervals.",
-            verdict,
-            None,
-            [png],
-            data,
+            "findings", TITLE, setting, ours(m, png), paper, judge(m), None, [png], data(m)
         ),
     )
