@@ -28,6 +28,7 @@ from typing import Any
 from onlineq.atomic import atomic_write_bytes
 from onlineq.experiments import ExperimentResult, run_experiments
 from onlineq.experiments.analysis.experiment_result import section
+from onlineq.experiments.moved import forward
 from onlineq.experiments.sweeps.side_runs import side_compute
 from onlineq.experiments.sweeps.store import Store, package_version
 
@@ -202,16 +203,6 @@ def markdown_to_html(md: str, base: Path, title: str = "report") -> str:
 
 
 def __getattr__(name: str) -> Any:
-    """``onlineq.report.reproduce`` and ``default_out``, now in `onlineq.reproduce` (with a
-    `DeprecationWarning`; the old names go in onlineq 1.2)."""
-    if name in ("reproduce", "default_out"):
-        import importlib
-        import warnings
-
-        warnings.warn(
-            f"onlineq.report.{name} moved to onlineq.reproduce.{name}",
-            DeprecationWarning,
-            stacklevel=2,
-        )
-        return getattr(importlib.import_module("onlineq.reproduce"), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    """The functions that moved to `onlineq.reproduce` (`experiments.moved.RENAMED`), with a
+    `DeprecationWarning`; the old names go in onlineq 1.2."""
+    return forward(__name__, name)

@@ -764,7 +764,7 @@ time.sleep(600)
 
 
 def _gone(pid: int, within: float) -> bool:
-    from onlineq.experiments import reaper
+    from onlineq.experiments.sweeps import reaper
 
     deadline = time.monotonic() + within
     while time.monotonic() < deadline:
@@ -831,7 +831,7 @@ def test_the_reaper_kills_what_a_raylet_it_never_saw_orphaned() -> None:
     """Seen in CI under load: a raylet started after the reaper's last look dies with the sweep
     and leaves its agents to init, nobody's descendant at the final scan; the tag the backend
     puts in their environment (`backends.reaper_tag`) finds them."""
-    from onlineq.experiments import reaper
+    from onlineq.experiments.sweeps import reaper
 
     sweep = subprocess.Popen(
         [sys.executable, "-c", _RAYLET_SWEEP], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
@@ -879,7 +879,7 @@ def test_the_reaper_kills_what_a_raylet_it_never_saw_orphaned() -> None:
 def test_a_sigkilled_ray_sweep_leaves_no_ray_process_behind(tmp_path: Path) -> None:
     """Before: ``ray::DashboardAgent`` and ``ray::RuntimeEnvAgent`` outlived it by ~2 min."""
     pytest.importorskip("ray")
-    from onlineq.experiments import reaper
+    from onlineq.experiments.sweeps import reaper
 
     cfg = tmp_path / "sweep.json"
     slow = SweepConfig(base=tiny(trials=3000, max_steps=200), grid={"lam": [0.0, 0.5, 1.0]})

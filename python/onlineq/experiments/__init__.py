@@ -29,12 +29,10 @@ Rummery & Niranjan (1994), §5.3-§6, Figs. 4-8, Tables 1-3.
 
 from __future__ import annotations
 
-import importlib
 import sys
-import warnings
 from typing import Any
 
-from .moved import MOVED, install_aliases
+from .moved import MOVED, forward, install_aliases
 from .sweeps.backends import LocalBackend, RayBackend
 
 # The registry: one line per experiment, in report order (importing a module registers it).
@@ -83,19 +81,11 @@ install_aliases()
 
 
 def __getattr__(name: str) -> Any:
-    """The old names: a moved module (`moved.MOVED`) and ``reproduce`` (now `onlineq.reproduce`),
-    each with a `DeprecationWarning`."""
-    if name == "reproduce":
-        warnings.warn(
-            "onlineq.experiments.reproduce moved to onlineq.reproduce "
-            "(the old name goes in onlineq 1.2)",
-            DeprecationWarning,
-            stacklevel=2,
-        )
-        return importlib.import_module("onlineq.reproduce").reproduce
+    """The old names: a moved module (`moved.MOVED`) or a moved function (`moved.RENAMED`),
+    with a `DeprecationWarning`."""
     if name in MOVED:
         return sys.modules[f"{__name__}.{name}"]
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return forward(__name__, name)
 
 
 __all__ = [
@@ -124,7 +114,6 @@ __all__ = [
     "figure_7",
     "figure_8",
     "paper_sweep",
-    "reproduce",
     "run_experiments",
     "run_one",
     "run_sweep",

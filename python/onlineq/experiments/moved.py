@@ -20,7 +20,7 @@ import types
 import warnings
 from typing import Any
 
-__all__ = ["MOVED", "install_aliases"]
+__all__ = ["MOVED", "RENAMED", "forward", "install_aliases"]
 
 _PKG = "onlineq.experiments"
 
@@ -67,6 +67,30 @@ MOVED: dict[str, str | tuple[str, ...]] = {
 }
 """Old module name (under `onlineq.experiments`) -> its new name (under the same package), or
 the new names of the modules its contents went to, searched in order."""
+
+
+RENAMED: dict[str, str] = {
+    "onlineq.experiments.reproduce": "onlineq.reproduce.reproduce",
+    "onlineq.report.reproduce": "onlineq.reproduce.reproduce",
+    "onlineq.report.default_out": "onlineq.reproduce.default_out",
+}
+"""Old dotted name of a function -> its new one: the functions that moved up a layer (their old
+modules hand them out through `forward`, by name, never importing the layer above)."""
+
+
+def forward(module: str, name: str) -> Any:
+    """``module.name`` from its new home (`RENAMED`), with a `DeprecationWarning`; the
+    `AttributeError` of a module `__getattr__` for any other name."""
+    new = RENAMED.get(f"{module}.{name}")
+    if new is None:
+        raise AttributeError(f"module {module!r} has no attribute {name!r}")
+    home, _, attr = new.rpartition(".")
+    warnings.warn(
+        f"{module}.{name} moved to {new} (the old name goes in onlineq 1.2)",
+        DeprecationWarning,
+        stacklevel=3,
+    )
+    return getattr(importlib.import_module(home), attr)
 
 
 class _Alias(types.ModuleType):
