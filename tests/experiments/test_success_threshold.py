@@ -27,11 +27,15 @@ from onlineq.summary import final_window, summarise_run
 
 def test_the_threshold_is_the_papers_and_defined_once() -> None:
     assert paper_data.SUCCESS_THRESHOLD == 0.95  # §5.3, Tables 1-2: "> 0.95"
-    users = ["summary", "plots", "experiments.sweeps.job", "experiments.sweeps.runner"]
-    users += [f"experiments.analysis.{m}" for m in ("grids", "cells", "paper_findings")]
-    users += ["experiments.analysis.grid_studies", "experiments.beyond.dqn_baseline"]
-    users += ["experiments.paper.figure_6", ""]
-    # every user imports the one object (a module writing its own 0.95 would fail here)
+    root = Path(onlineq.__file__).parent
+    users = [
+        ".".join(p.relative_to(root).with_suffix("").parts).removesuffix("__init__").rstrip(".")
+        for p in sorted(root.rglob("*.py"))
+        if "SUCCESS_THRESHOLD" in p.read_text("utf-8") and p.name != "paper_data.py"
+    ]
+    assert {"summary", "experiments.paper.rule_tables", "experiments.paper.figure_6"} <= set(users)
+    # every user (read from the sources) imports the one object: a module writing its own 0.95
+    # would fail here
     for name in users:
         module = importlib.import_module(f"onlineq.{name}".rstrip("."))
         assert module.SUCCESS_THRESHOLD is paper_data.SUCCESS_THRESHOLD, name
