@@ -6,15 +6,21 @@ from __future__ import annotations
 
 import importlib
 import json
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
 
+from onlineq.experiments.sweeps.backends import InlineBackend
 from onlineq.experiments.sweeps.side_runs import (
+    MissingSideRunsError,
+    SideBatch,
     SideRun,
     SideRunError,
+    load_batch,
     load_side,
     run_side,
     side_compute,
@@ -168,25 +174,30 @@ def nap(spec, store_dir):
 
 _SIDE_CHILD = """
 import sys
-from onlineq.experiments.sweeps.side_runs import SideRun, run_side
-from onlineq.experiments.sweeps.store import Store
+from onlineq.experiments.sweeps.registry import Runs, experiment
+from onlineq.experiments.sweeps.runner import run_sweep
+from onlineq.experiments.sweeps.side_runs import SideBatch, SideRun
+from onlineq.experiments.sweeps.spec import SweepConfig
 from slow_side import nap
 runs = [SideRun("quick", {{"sleep": 0}})]
 runs += [SideRun(f"slow{{k}}", {{"sleep": 600}}) for k in range(6)]
+experiment(
+    "naps", "naps", group="beyond", runs=Runs(full=(), quick=()),
+    side=lambda st: [SideBatch("naps", nap, tuple(runs))],
+)(lambda st, out: None)
 try:
-    run_side(Store.open({store!r}), "naps", runs, nap, workers=2)
-except KeyboardInterrupt:
-    print("interrupted", flush=True)
+    run_sweep(SweepConfig(experiments=["naps"], quick=True), {out!r}, workers=2, progress=False)
+except KeyboardInterrupt as e:
+    print(f"interrupted: {{type(e).__name__}}", flush=True)
     sys.exit(130)
 """
 
 
-def test_ctrl_c_stops_side_runs_at_once_and_keeps_the_finished(
-    store: Store, tmp_path: Path
-) -> None:
-    """Ctrl-C (the process group's SIGINT) during side runs stops their workers instead of
-    waiting for every queued run (6 × 600 s here): a hang fails by the timeout; the run that
-    finished is kept, the interrupted ones are not complete."""
+def test_ctrl_c_stops_a_sweeps_side_runs_at_once_and_keeps_the_finished(tmp_path: Path) -> None:
+    """Ctrl-C (the process group's SIGINT) during the side runs of a sweep stops their workers
+    as it stops the sweep's runs, instead of waiting for every queued one (6 × 600 s here): a
+    hang fails by the timeout; the sweep says it was interrupted (`SweepInterrupted`), the side
+    run that finished is kept, the interrupted ones are not complete, the store's lock is free."""
     import os
     import signal
     import subprocess
@@ -197,9 +208,9 @@ def test_ctrl_c_stops_side_runs_at_once_and_keeps_the_finished(
 
     (tmp_path / "slow_side.py").write_text(_SLOW_MODULE)
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), *sys.path]))
-    code = _SIDE_CHILD.format(store=str(store.path))
+    out = tmp_path / "sweep"
     child = subprocess.Popen(
-        [sys.executable, "-c", code],
+        [sys.executable, "-c", _SIDE_CHILD.format(out=str(out))],
         env=env,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
@@ -207,45 +218,144 @@ def test_ctrl_c_stops_side_runs_at_once_and_keeps_the_finished(
         start_new_session=True,
     )
     quick = SideRun("quick", {"sleep": 0})
-    d = side_dir(store, "naps", create=True)
+    d = out / "side" / "naps"
     deadline = time.monotonic() + 120
-    while side_state(d, quick)[0] != "complete":
+    while not d.is_dir() or side_state(d, quick)[0] != "complete":
         if child.poll() is not None:
             pytest.fail(f"the child ended early: {child.stderr.read()}")
         assert time.monotonic() < deadline, "the quick side run never completed"
         time.sleep(0.1)
     os.killpg(child.pid, signal.SIGINT)  # as a terminal's Ctrl-C
     try:
-        out, err = child.communicate(timeout=60)
+        stdout, err = child.communicate(timeout=60)
     except subprocess.TimeoutExpired:
         os.killpg(child.pid, signal.SIGKILL)
         child.communicate()
         pytest.fail("side runs did not stop within 60 s of Ctrl-C")
-    assert child.returncode == 130 and "interrupted" in out, err
+    assert child.returncode == 130 and "interrupted: SweepInterrupted" in stdout, err
     assert "Traceback" not in err, err  # the workers end quietly
     assert side_state(d, quick)[0] == "complete"
     assert all(
         side_state(d, SideRun(f"slow{k}", {"sleep": 600}))[0] != "complete" for k in range(6)
     )
+    with _toy_experiment("naps", lambda st: []), Store.open(out).lock():
+        pass  # the sweep's lock was released: taken here without waiting
 
 
-def test_default_workers_sets_the_pool_of_side_runs_that_ask_for_none(
-    store: Store, monkeypatch: pytest.MonkeyPatch
+@contextmanager
+def _toy_experiment(name: str, side: Any) -> Iterator[None]:
+    """`name` registered for the test's length: no store runs, the side runs of `side`, an
+    analysis that only reads them."""
+    from onlineq.experiments.analysis.experiment_result import ExperimentResult
+    from onlineq.experiments.sweeps.registry import REGISTRY, Runs, experiment
+
+    def analyse(st: Store, out: Path) -> ExperimentResult:
+        for batch in side(st):
+            load_batch(st, batch)
+        return ExperimentResult(name, name, "", "", "", "read", None, [], {})
+
+    experiment(name, name, group="beyond", runs=Runs(full=(), quick=()), side=side)(analyse)
+    try:
+        yield
+    finally:
+        REGISTRY.pop(name, None)
+
+
+def _cw_runs(n: int) -> tuple[SideRun, ...]:
+    """Tiny continuing learners (a side function of the package: importable by any worker)."""
+    cw = importlib.import_module("onlineq.experiments.beyond.continuing_world")
+    import onlineq
+
+    return tuple(
+        SideRun(
+            f"mcql-s{seed}",
+            {
+                "config": onlineq.TrainConfig(seed=seed).model_dump(mode="json"),
+                "steps": 600,
+                "window": 200,
+                "t_steps": 240,
+                "continuing": cw.CONTINUING,
+            },
+        )
+        for seed in range(n)
+    )
+
+
+def _cw_batches(st: Store) -> list[SideBatch]:
+    cw = importlib.import_module("onlineq.experiments.beyond.continuing_world")
+    return [SideBatch("side_toy", cw._learn, _cw_runs(3))]
+
+
+class _Spy(InlineBackend):
+    """The inline backend, noting the jobs it is given."""
+
+    def __init__(self) -> None:
+        self.labels: list[str] = []
+
+    def run_jobs(self, jobs: Any, on_done: Any) -> None:
+        self.labels += [j.label for j in jobs]
+        super().run_jobs(jobs, on_done)
+
+
+@pytest.mark.parametrize("backend", ["spy", "local", "ray"])
+def test_a_sweep_computes_the_declared_side_runs_on_its_backend(
+    tmp_path: Path, backend: str
 ) -> None:
-    """`reproduce --workers 1` reaches the side runs: inside `default_workers(1)` they run inline
-    (the counting function sees them), beating $ONLINEQ_SIDE_WORKERS; an explicit `workers`
-    beats both; outside, the old default is back."""
-    from onlineq.experiments.sweeps.side_runs import _workers, default_workers
+    """`run_sweep` hands the side runs an experiment declares to its own backend (the spy sees
+    them as its jobs; local processes and Ray compute the same bits); a second sweep and the
+    analysis compute nothing."""
+    if backend == "ray":
+        pytest.importorskip("ray")
+    from onlineq.experiments.analysis.analyse import run_experiments
+    from onlineq.experiments.sweeps.runner import run_sweep
 
-    monkeypatch.setenv("ONLINEQ_SIDE_WORKERS", "2")
-    CALLS.clear()
-    with default_workers(1):
-        run_side(store, "toy", _runs(3, 4), square)
-        assert _workers(None, 10) == 1 and _workers(3, 10) == 3
-        with default_workers(None):  # None changes nothing
-            assert _workers(None, 10) == 1
-    assert CALLS == ["r3", "r4"]
-    assert _workers(None, 10) == 2
+    runner: Any = _Spy() if backend == "spy" else backend
+    with _toy_experiment("side_toy", _cw_batches):
+        cfg = SweepConfig(experiments=["side_toy"], quick=True)
+        rep = run_sweep(cfg, tmp_path / "s", backend=runner, workers=2, progress=False)
+        assert rep.total == 0 and rep.side_failed == []
+        st = Store.open(tmp_path / "s")
+        if backend == "spy":
+            assert runner.labels == [f"side_toy/mcql-s{k}" for k in range(3)]
+        d = side_dir(st, "side_toy")
+        got = {r.key: load_side(d, r) for r in _cw_runs(3)}
+        inline = run_side(
+            Store.create_or_open(tmp_path / "inline", cfg),
+            "side_toy",
+            _cw_runs(3),
+            _cw_batches(st)[0].fn,
+            workers=1,
+        )
+        for key, arrays in inline.items():
+            assert np.array_equal(arrays["payoff"], got[key]["payoff"]), key
+        records = {p: p.stat().st_mtime_ns for p in d.glob("*.json")}
+        again = run_sweep(cfg, tmp_path / "s", backend=_Spy(), progress=False)
+        assert again.side_failed == []
+        run_experiments(st, tmp_path / "out")
+        assert {p: p.stat().st_mtime_ns for p in d.glob("*.json")} == records
+
+
+def test_an_analysis_of_missing_side_runs_raises_and_computes_nothing(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """`onlineq plot` of a store whose side runs the sweep has not computed (here: a store of
+    `tabular_rules`, created, never swept): one line naming the missing run and the command,
+    the exit code of a store error, and no side run computed or directory made."""
+    from onlineq.cli import main
+    from onlineq.experiments import REGISTRY, experiment_sweep
+
+    tr = importlib.import_module("onlineq.experiments.beyond.tabular_rules")
+    path = tmp_path / "store"
+    st = Store.create_or_open(path, experiment_sweep([REGISTRY["tabular_rules"]], quick=True))
+    capsys.readouterr()
+    assert main(["plot", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1, err
+    assert "side run tabular_rules/" in err and "is missing" in err and "onlineq sweep" in err
+    assert not (path / "side").exists()
+    with pytest.raises(MissingSideRunsError, match=r"tabular_rules/.* is missing"):
+        tr.tabular_rules(st, tmp_path / "out")
+    assert not (path / "side").exists() and not (tmp_path / "out" / "tabular_rules.md").exists()
 
 
 def test_side_compute_sums_the_recorded_wall_times_of_every_experiment(store: Store) -> None:

@@ -48,6 +48,12 @@ that of Δ crashes below +3 per 1,000 steps; it does not hold if either interval
 margin (Δ goals below −3, or Δ crashes above +3); inconclusive otherwise; not judged with fewer
 than 5 seeds. The other rules and γ = 0.99 are judged the same way and shown.
 
+The streams are side runs (`sweeps.side_runs`: a continuing stream is no `TrainConfig` trial
+run): the experiment declares two batches (`side_batches`: the learners, and the frozen robots
+under ``continuing_world-frozen``), the sweep computes them on its backend once the episodic
+robots are trained, and `analyse` only reads them: `measure` (side runs -> rates per seed), the
+figure, `judge` (paired differences, non-inferiority) and `_result` (verdict, Markdown, JSON).
+
 # References
 Rummery & Niranjan (1994), §7 (continuing operation), §5.2 (payoffs), §5.4 (Table 3's robot).
 """
@@ -56,6 +62,7 @@ from __future__ import annotations
 
 import math
 import os
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -79,7 +86,7 @@ from onlineq.experiments.analysis.stats import (
     pointwise_band,
 )
 from onlineq.experiments.sweeps.registry import Runs, experiment
-from onlineq.experiments.sweeps.side_runs import SideRun, run_side
+from onlineq.experiments.sweeps.side_runs import SideBatch, SideRun, load_batch
 from onlineq.experiments.sweeps.store import Store, StoreError, sha256_file
 from onlineq.plots import band, block_means, new_figure, save
 
@@ -90,8 +97,13 @@ __all__ = [
     "LEARNERS",
     "MARGIN",
     "STEPS",
+    "Measured",
     "continuing_world",
+    "judge",
+    "measure",
     "rates",
+    "side_batches",
+    "side_runs",
     "verdict",
 ]
 
@@ -216,6 +228,20 @@ def side_runs(st: Store) -> tuple[list[SideRun], list[SideRun], list[Any]]:
     return learners, frozen, robots
 
 
+def _batches(learners: list[SideRun], frozen: list[SideRun]) -> list[SideBatch]:
+    return [
+        SideBatch(NAME, _learn, tuple(learners)),
+        SideBatch(f"{NAME}-frozen", _frozen, tuple(frozen)),
+    ]
+
+
+def side_batches(st: Store) -> list[SideBatch]:
+    """The side runs (`Experiment.side`): the learners (``side/continuing_world``) and the
+    frozen episodic robots (``side/continuing_world-frozen``)."""
+    learners, frozen, _ = side_runs(st)
+    return _batches(learners, frozen)
+
+
 def rates(res: dict[str, np.ndarray], late: float | None) -> dict[str, float]:
     """Goals, crashes, time-outs and payoff per 1,000 steps over the last `late` fraction of a
     stream's windows (None: all of them); NaN for a diverged run."""
@@ -297,111 +323,168 @@ def _figure(
     return png
 
 
-@experiment(NAME, TITLE, group="beyond", runs=RUNS, paper=PAPER)
+@experiment(NAME, TITLE, group="beyond", runs=RUNS, paper=PAPER, side=side_batches)
 def continuing_world(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
     """Four on-line learners in the continuing world beside the frozen episodic robot."""
     st, out = open_store(store), Path(out)
+    m = measure(st)
+    png = _figure(out, m.results, m.robots, m.steps)
+    return write_result(out, NAME, _result(m, judge(m), png))
+
+
+# -- measure: the store and its side runs -> rates per seed -------------------------------------
+
+
+@dataclass(frozen=True)
+class Measured:
+    """The rates of every stream, per seed (paired by seed with `robots`)."""
+
+    steps: int
+    robots: list[Any]
+    """The episodic robots' runs, by replicate."""
+    results: dict[str, dict[str, np.ndarray]]
+    """Every side run's arrays, by key (for the figure)."""
+    frozen: list[dict[str, float]]
+    """The frozen robots' rates over their whole stream."""
+    learners: dict[tuple[float, str], list[dict[str, float]]]
+    """(γ, rule) -> the learners' rates over their last `LATE`."""
+
+
+def measure(st: Store) -> Measured:
+    """The side runs' rates (`MissingSideRunsError` if the sweep has not computed them)."""
     learners, frozen, robots = side_runs(st)
-    results = run_side(st, NAME, learners, _learn)
-    results |= run_side(st, f"{NAME}-frozen", frozen, _frozen)
-    steps = learners[0].spec["steps"]
-    ref = [rates(results[f"frozen-s{r.replicate}"], None) for r in robots]
-    rows, table, judged, diffs = [], [], {}, {}
-    for gamma in GAMMAS:
-        for rule in LEARNERS:
-            per = [rates(results[f"g{gamma:g}-{rule}-s{r.replicate}"], LATE) for r in robots]
-            est = {
-                k: mean_over_seeds([p[k] for p in per])
-                for k in ("goals", "crashes", "timeouts", "payoff")
-            }
-            diff = {
-                k: paired_diff([p[k] for p in per], [f[k] for f in ref])
-                for k in ("goals", "crashes", "payoff")
-            }
-            j = {
-                "goals": judge_noninferior(diff["goals"], ">", MARGIN["goals"]),
-                "crashes": judge_noninferior(diff["crashes"], "<", MARGIN["crashes"]),
-            }
-            judged[f"g{gamma:g}-{rule}"] = j
-            diffs[(gamma, rule)] = diff
-            diverged = sum(math.isnan(p["goals"]) for p in per)
-            rows.append(
-                [
-                    f"{NAMES[rule]}, γ = {gamma:g}",
-                    est["goals"].text(1),
-                    est["crashes"].text(1),
-                    est["timeouts"].text(2),
-                    est["payoff"].text(1),
-                    f"{diff['goals'].text(1)} ({j['goals']})",
-                    f"{diff['crashes'].text(1)} ({j['crashes']})",
-                    diff["payoff"].text(1),
-                    f"{diverged}/{len(per)}",
-                ]
-            )
-            table.append(
-                {
-                    "rule": rule,
-                    "gamma": gamma,
-                    **{k: e.as_dict() for k, e in est.items()},
-                    "diff_goals": diff["goals"].as_dict(),
-                    "diff_crashes": diff["crashes"].as_dict(),
-                    "diff_payoff": diff["payoff"].as_dict(),
-                    "judged": j,
-                    "diverged": diverged,
-                    "per_seed": per,
-                }
-            )
-    fz = {
-        k: mean_over_seeds([f[k] for f in ref]) for k in ("goals", "crashes", "timeouts", "payoff")
-    }
-    rows.append(
-        [
-            "episodic robot, frozen (T = 0.01), whole stream",
-            fz["goals"].text(1),
-            fz["crashes"].text(1),
-            fz["timeouts"].text(2),
-            fz["payoff"].text(1),
-            "—",
-            "—",
-            "—",
-            "—",
-        ]
+    results: dict[str, dict[str, np.ndarray]] = {}
+    for batch in _batches(learners, frozen):
+        results |= load_batch(st, batch)
+    return Measured(
+        steps=learners[0].spec["steps"],
+        robots=robots,
+        results=results,
+        frozen=[rates(results[f"frozen-s{r.replicate}"], None) for r in robots],
+        learners={
+            (gamma, rule): [
+                rates(results[f"g{gamma:g}-{rule}-s{r.replicate}"], LATE) for r in robots
+            ]
+            for gamma in GAMMAS
+            for rule in LEARNERS
+        },
     )
-    main = judged[f"g{CHOSEN_GAMMA:g}-mcql"]
-    word, holds = verdict(main["goals"], main["crashes"])
-    mcql = diffs[(CHOSEN_GAMMA, "mcql")]
-    sentence = (
+
+
+# -- judge and write: rates -> estimates, verdict, Markdown, JSON -------------------------------
+
+RATES = ("goals", "crashes", "timeouts", "payoff")
+"""The rates of a stream, per 1,000 steps."""
+
+
+def _learner(per: list[dict[str, float]], ref: list[dict[str, float]]) -> dict[str, Any]:
+    """One learner's estimates, its differences to the frozen robots (paired by seed) and the
+    two non-inferiority judgements."""
+    diff = {
+        k: paired_diff([p[k] for p in per], [f[k] for f in ref])
+        for k in ("goals", "crashes", "payoff")
+    }
+    return {
+        "est": {k: mean_over_seeds([p[k] for p in per]) for k in RATES},
+        "diff": diff,
+        "judged": {
+            "goals": judge_noninferior(diff["goals"], ">", MARGIN["goals"]),
+            "crashes": judge_noninferior(diff["crashes"], "<", MARGIN["crashes"]),
+        },
+        "diverged": sum(math.isnan(p["goals"]) for p in per),
+        "per_seed": per,
+    }
+
+
+def judge(m: Measured) -> dict[tuple[float, str], dict[str, Any]]:
+    """(γ, rule) -> `_learner`'s estimates and judgements."""
+    return {key: _learner(per, m.frozen) for key, per in m.learners.items()}
+
+
+HEADER = [
+    "robot",
+    "goals / 1,000 steps",
+    "crashes / 1,000 steps",
+    "time-outs / 1,000 steps",
+    "payoff / 1,000 steps",
+    "Δ goals vs episodic",
+    "Δ crashes vs episodic",
+    "Δ payoff vs episodic",
+    "diverged",
+]
+
+
+def _rows(judged: dict[tuple[float, str], dict[str, Any]], fz: dict[str, Any]) -> list[list[str]]:
+    """The table: a row per learner, then the frozen robot's."""
+    rows = []
+    for (gamma, rule), x in judged.items():
+        est, diff, j = x["est"], x["diff"], x["judged"]
+        rows.append(
+            [
+                f"{NAMES[rule]}, γ = {gamma:g}",
+                est["goals"].text(1),
+                est["crashes"].text(1),
+                est["timeouts"].text(2),
+                est["payoff"].text(1),
+                f"{diff['goals'].text(1)} ({j['goals']})",
+                f"{diff['crashes'].text(1)} ({j['crashes']})",
+                diff["payoff"].text(1),
+                f"{x['diverged']}/{len(x['per_seed'])}",
+            ]
+        )
+    first = "episodic robot, frozen (T = 0.01), whole stream"
+    rows.append([first, *(fz[k].text(2 if k == "timeouts" else 1) for k in RATES), *["—"] * 4])
+    return rows
+
+
+def _learner_json(gamma: float, rule: str, x: dict[str, Any]) -> dict[str, Any]:
+    return {
+        "rule": rule,
+        "gamma": gamma,
+        **{k: e.as_dict() for k, e in x["est"].items()},
+        **{f"diff_{k}": x["diff"][k].as_dict() for k in ("goals", "crashes", "payoff")},
+        "judged": x["judged"],
+        "diverged": x["diverged"],
+        "per_seed": x["per_seed"],
+    }
+
+
+def _sentence(m: Measured, x: dict[str, Any], word: str) -> str:
+    """The verdict sentence, from MCQ-L's judgement at `CHOSEN_GAMMA` (`x`)."""
+    j, d = x["judged"], x["diff"]
+    return (
         f"On-line MCQ-L in a world without trial ends, as good as the episodic robot: {word}. "
-        f"At γ = {CHOSEN_GAMMA:g}, over the last {LATE:.0%} of {steps:,} steps, "
-        f"{len(robots)} seed(s): Δ goals per 1,000 steps (learner − frozen episodic robot) "
-        f"{mcql['goals'].text(1)} ({main['goals']}, margin −{MARGIN['goals']:g}); Δ crashes "
-        f"{mcql['crashes'].text(1)} ({main['crashes']}, margin +{MARGIN['crashes']:g}). "
-        f"Δ payoff per 1,000 steps {mcql['payoff'].text(1)} (shown, not judged: §5.2's payoffs, "
+        f"At γ = {CHOSEN_GAMMA:g}, over the last {LATE:.0%} of {m.steps:,} steps, "
+        f"{len(m.robots)} seed(s): Δ goals per 1,000 steps (learner − frozen episodic robot) "
+        f"{d['goals'].text(1)} ({j['goals']}, margin −{MARGIN['goals']:g}); Δ crashes "
+        f"{d['crashes'].text(1)} ({j['crashes']}, margin +{MARGIN['crashes']:g}). "
+        f"Δ payoff per 1,000 steps {d['payoff'].text(1)} (shown, not judged: §5.2's payoffs, "
         f"which pay a crash up to 0.5, are what the learner maximises)."
     )
-    png = _figure(out, results, robots, steps)
-    header = [
-        "robot",
-        "goals / 1,000 steps",
-        "crashes / 1,000 steps",
-        "time-outs / 1,000 steps",
-        "payoff / 1,000 steps",
-        "Δ goals vs episodic",
-        "Δ crashes vs episodic",
-        "Δ payoff vs episodic",
-        "diverged",
-    ]
-    setting = (
+
+
+def _setting(m: Measured) -> str:
+    steps, seeds = m.steps, len(m.robots)
+    return (
         f"The continuing world ({CONTINUING['goals_per_room']} goals per room, then the next room; "
         f"after a crash or a 200-step time-out the next room's start; a time-out pays 0; §5.2's "
         f"payoffs at the events), on-line learners at η = 2, λ = 0.25, γ ∈ {values_text(GAMMAS)} "
         f"(verdict at {CHOSEN_GAMMA:g}), {steps:,} steps each, T 0.05 → 0.01 over the first 40 %; "
-        f"the episodic Table 3 robot ({robots[0].config.trials} trials) frozen at T = "
-        f"{FROZEN_TEMPERATURE:g} on the same streams; {len(robots)} seed(s), paired by seed; rates "
+        f"the episodic Table 3 robot ({m.robots[0].config.trials} trials) frozen at T = "
+        f"{FROZEN_TEMPERATURE:g} on the same streams; {seeds} seed(s), paired by seed; rates "
         f"over the learners' last {LATE:.0%}. Choices and the verdict rule: the module docstring."
     )
+
+
+def _result(
+    m: Measured, judged: dict[tuple[float, str], dict[str, Any]], png: str
+) -> ExperimentResult:
+    """The section and its JSON."""
+    fz = {k: mean_over_seeds([f[k] for f in m.frozen]) for k in RATES}
+    main = judged[(CHOSEN_GAMMA, "mcql")]
+    word, holds = verdict(main["judged"]["goals"], main["judged"]["crashes"])
     data = {
-        "steps": steps,
+        "steps": m.steps,
         "window": WINDOW,
         "late": LATE,
         "gammas": list(GAMMAS),
@@ -409,14 +492,14 @@ def continuing_world(store: StoreLike, out: str | os.PathLike[str]) -> Experimen
         "continuing": CONTINUING,
         "frozen_temperature": FROZEN_TEMPERATURE,
         "margins": MARGIN,
-        "seeds": len(robots),
-        "episodic_runs": [r.run_id for r in robots],
-        "frozen": {**{k: e.as_dict() for k, e in fz.items()}, "per_seed": ref},
-        "learners": table,
+        "seeds": len(m.robots),
+        "episodic_runs": [r.run_id for r in m.robots],
+        "frozen": {**{k: e.as_dict() for k, e in fz.items()}, "per_seed": m.frozen},
+        "learners": [_learner_json(g, r, x) for (g, r), x in judged.items()],
         "verdict": word,
     }
-    ours = f"![{png}]({png})\n\n{md_table(header, rows)}"
-    result = ExperimentResult(
-        NAME, TITLE, setting, ours, claims(PAPER), sentence, holds, [png], data
+    ours = f"![{png}]({png})\n\n{md_table(HEADER, _rows(judged, fz))}"
+    sentence = _sentence(m, main, word)
+    return ExperimentResult(
+        NAME, TITLE, _setting(m), ours, claims(PAPER), sentence, holds, [png], data
     )
-    return write_result(out, NAME, result)

@@ -29,7 +29,11 @@ Group ``"baselines"`` (`onlineq reproduce --baselines`; not part of ``--beyond``
 1,260 steps per second here with two runs at once, 1,870 alone: the 3 seeds took 44 minutes
 of wall time on 2 cores). It needs the optional extra
 ``pip install 'onlineq[baselines]'`` (stable-baselines3, which brings torch); without it the
-section says so and nothing is run.
+experiment declares no side runs and the section says so.
+
+The DQN runs are side runs (`sweeps.side_runs`): declared by `side_batches`, computed by the
+sweep on its backend once the MCQ-L robots are trained, only read by `analyse`: `measure` (the
+MCQ-L logs and the DQN side runs), the figure, `judge` (Δ final payoff) and `_result`.
 
 # References
 Rummery & Niranjan (1994), §5 (the task), §5.4 (Table 3's robot); Mnih et al. (2015), Nature
@@ -41,6 +45,7 @@ from __future__ import annotations
 import math
 import os
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -59,6 +64,7 @@ from onlineq.experiments.analysis.experiment_result import (
 )
 from onlineq.experiments.analysis.grid_studies import QUICK_BUDGET
 from onlineq.experiments.analysis.stats import (
+    Estimate,
     judge_noninferior,
     mean_over_seeds,
     paired_diff,
@@ -66,13 +72,25 @@ from onlineq.experiments.analysis.stats import (
 )
 from onlineq.experiments.sweeps.job import SUCCESS_THRESHOLD
 from onlineq.experiments.sweeps.registry import Runs, experiment
-from onlineq.experiments.sweeps.side_runs import SideRun, run_side
+from onlineq.experiments.sweeps.side_runs import SideBatch, SideRun, load_batch
 from onlineq.experiments.sweeps.spec import derive_seed
 from onlineq.experiments.sweeps.store import Store
 from onlineq.outcome import Outcome
 from onlineq.plots import band, moving_average, new_figure, save
 
-__all__ = ["DQN_STEPS", "SEEDS", "dqn_baseline", "episode_curve", "sb3_missing", "train_dqn"]
+__all__ = [
+    "DQN_STEPS",
+    "SEEDS",
+    "Judged",
+    "Measured",
+    "dqn_baseline",
+    "episode_curve",
+    "judge",
+    "measure",
+    "sb3_missing",
+    "side_batches",
+    "train_dqn",
+]
 
 TITLE = "A deep baseline, for scale: DQN (Stable-Baselines3) on the robot task"
 NAME = "dqn_baseline"
@@ -238,8 +256,13 @@ def _ends_table(
     return f"{caption}\n\n{md_table(header, rows)}", data
 
 
+def _robots(st: Store, quick: bool) -> list[Any]:
+    """The MCQ-L robots (at most `SEEDS`), by replicate."""
+    return sorted(find_runs(st, RUNS.cells(quick)[0]), key=lambda r: r.replicate)[:SEEDS]
+
+
 def _mcql(st: Store, quick: bool) -> list[dict[str, Any]]:
-    runs = sorted(find_runs(st, RUNS.cells(quick)[0]), key=lambda r: r.replicate)[:SEEDS]
+    runs = _robots(st, quick)
     out = []
     for r in runs:
         log = st.log(r.run_id)
@@ -324,20 +347,15 @@ def _figure(out: Path, mcql: list[dict[str, Any]], dqn: list[dict[str, Any]]) ->
     return png
 
 
-@experiment(NAME, TITLE, group="baselines", runs=RUNS, paper=PAPER)
-def dqn_baseline(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
-    """DQN (SB3 defaults) beside the on-line MCQ-L robot: payoff against steps and wall time."""
-    st, out = open_store(store), Path(out)
-    why = sb3_missing()
-    if why is not None:
-        return _not_run(out, why)
+def _dqn_runs(st: Store) -> list[SideRun]:
+    """One DQN per MCQ-L robot (at most `SEEDS`), in the world of the first."""
     quick = st.config.quick
-    mcql = _mcql(st, quick)
+    robots = _robots(st, quick)
     steps = QUICK_DQN_STEPS if quick else DQN_STEPS
-    world = st.spec(mcql[0]["run_id"]).config.world.model_dump(mode="json")
+    world = st.spec(robots[0].run_id).config.world.model_dump(mode="json")
     base = st.config.run_base().seed
     runs = []
-    for k in range(len(mcql)):
+    for k in range(len(robots)):
         cell = {"baseline": "dqn", "env": "onlineq/RobotNav-v0", "steps": steps}
         spec = {
             **cell,
@@ -348,97 +366,177 @@ def dqn_baseline(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentRes
             **_versions(),
         }
         runs.append(SideRun(f"dqn-s{k}", spec))
-    results = run_side(st, NAME, runs, train_dqn)
-    dqn = []
-    for r in runs:
-        res = results[r.key]
-        dqn.append(
-            {
-                "payoff": res["payoff"],
-                "outcome": res["outcome"],
-                "env_steps": res["env_steps"],
-                "time": res["time"],
-                "total": int(res["total_steps"]),
-                "wall_time": float(res["wall_time"]),
-                "params": int(res["params"]),
-            }
-        )
-    learners = [
-        ("mcql", "MCQ-L, on-line (Table 3 cell)", mcql),
-        ("dqn", "DQN, SB3 defaults", dqn),
-    ]
-    meas = {
-        name: [_measures(r["payoff"], r["env_steps"], r["total"]) for r in runs_]
-        for name, _, runs_ in learners
+    return runs
+
+
+def side_batches(st: Store) -> list[SideBatch]:
+    """The side runs (`Experiment.side`): the DQNs, ``side/dqn_baseline``; none without
+    stable-baselines3 (the section then says it was not run)."""
+    if sb3_missing() is not None:
+        return []
+    return [SideBatch(NAME, train_dqn, tuple(_dqn_runs(st)))]
+
+
+@experiment(NAME, TITLE, group="baselines", runs=RUNS, paper=PAPER, side=side_batches)
+def dqn_baseline(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
+    """DQN (SB3 defaults) beside the on-line MCQ-L robot: payoff against steps and wall time."""
+    st, out = open_store(store), Path(out)
+    why = sb3_missing()
+    if why is not None:
+        return _not_run(out, why)
+    m = measure(st)
+    png = _figure(out, m.learners["mcql"], m.learners["dqn"])
+    return write_result(out, NAME, _result(m, judge(m), png))
+
+
+# -- measure: the store's MCQ-L runs and the DQN side runs -> episode logs --------------------
+
+LABELS = {"mcql": "MCQ-L, on-line (Table 3 cell)", "dqn": "DQN, SB3 defaults"}
+"""The learners' names in the tables."""
+
+
+@dataclass(frozen=True)
+class Measured:
+    """Each learner's runs: per seed its episodes' payoff, outcome, environment steps and wall
+    time at their ends, its totals and its parameter count."""
+
+    steps: int
+    """DQN's environment steps."""
+    trials: int
+    """MCQ-L's trials."""
+    learners: dict[str, list[dict[str, Any]]]
+    """``"mcql"``, ``"dqn"`` -> the runs, by seed."""
+    dqn_specs: list[dict[str, Any]]
+
+
+def _dqn(res: dict[str, np.ndarray]) -> dict[str, Any]:
+    return {
+        "payoff": res["payoff"],
+        "outcome": res["outcome"],
+        "env_steps": res["env_steps"],
+        "time": res["time"],
+        "total": int(res["total_steps"]),
+        "wall_time": float(res["wall_time"]),
+        "params": int(res["params"]),
     }
-    diff = paired_diff([m["final"] for m in meas["mcql"]], [m["final"] for m in meas["dqn"]])
-    judged = judge_noninferior(diff, ">", MARGIN, min_seeds=MIN_SEEDS)
-    holds = {"holds": True, "does not hold": False}.get(judged)
-    rows, table = [], {}
-    for name, label, runs_ in learners:
-        final = mean_over_seeds([m["final"] for m in meas[name]])
-        reached = [m["to_095"] for m in meas[name]]
-        rate = [r["total"] / r["wall_time"] for r in runs_ if r["wall_time"] > 0]
-        rows.append(
-            [
-                label,
-                f"{runs_[0]['params']:,}",
-                f"{np.mean([r['total'] for r in runs_]):,.0f}",
-                f"{np.mean([r['wall_time'] for r in runs_]):,.1f}",
-                f"{np.mean(rate):,.0f}" if rate else "—",
-                final.text(3),
-                ", ".join("never" if math.isnan(x) else f"{x / 1e6:.2f} M" for x in reached),
-            ]
-        )
-        table[name] = {
-            "params": runs_[0]["params"],
-            "steps": [r["total"] for r in runs_],
-            "wall_time": [r["wall_time"] for r in runs_],
-            "final_payoff": final.as_dict(),
-            "steps_to_095": reached,
-        }
-    ends_md, ends = _ends_table(learners)
-    for name in table:
-        table[name]["final_ends"] = ends[name]
-    png = _figure(out, mcql, dqn)
-    header = [
-        "learner",
-        "parameters",
-        "environment steps",
-        "wall time (s)",
-        "steps / s",
-        "final payoff",
-        "steps until smoothed payoff > 0.95, per seed",
+
+
+def measure(st: Store) -> Measured:
+    """The MCQ-L runs and the DQN side runs (`MissingSideRunsError` if the sweep has not
+    computed them)."""
+    mcql = _mcql(st, st.config.quick)
+    runs = _dqn_runs(st)
+    results = load_batch(st, SideBatch(NAME, train_dqn, tuple(runs)))
+    return Measured(
+        steps=runs[0].spec["steps"],
+        trials=st.spec(mcql[0]["run_id"]).config.trials,
+        learners={"mcql": mcql, "dqn": [_dqn(results[r.key]) for r in runs]},
+        dqn_specs=[r.spec for r in runs],
+    )
+
+
+# -- judge and write: episode logs -> measures, verdict, Markdown, JSON -----------------------
+
+
+@dataclass(frozen=True)
+class Judged:
+    """Per learner and seed `_measures`; Δ final payoff MCQ-L − DQN and its judgement."""
+
+    measures: dict[str, list[dict[str, float]]]
+    diff: Estimate
+    judged: str
+
+
+def judge(m: Measured) -> Judged:
+    """The non-inferiority judgement of Δ final payoff (module docstring)."""
+    meas = {
+        name: [_measures(r["payoff"], r["env_steps"], r["total"]) for r in runs]
+        for name, runs in m.learners.items()
+    }
+    diff = paired_diff([x["final"] for x in meas["mcql"]], [x["final"] for x in meas["dqn"]])
+    return Judged(meas, diff, judge_noninferior(diff, ">", MARGIN, min_seeds=MIN_SEEDS))
+
+
+HEADER = [
+    "learner",
+    "parameters",
+    "environment steps",
+    "wall time (s)",
+    "steps / s",
+    "final payoff",
+    "steps until smoothed payoff > 0.95, per seed",
+]
+
+
+def _learner(
+    runs: list[dict[str, Any]], meas: list[dict[str, float]], label: str
+) -> tuple[list[str], dict[str, Any]]:
+    """One learner's table row and its JSON."""
+    final = mean_over_seeds([x["final"] for x in meas])
+    reached = [x["to_095"] for x in meas]
+    rate = [r["total"] / r["wall_time"] for r in runs if r["wall_time"] > 0]
+    row = [
+        label,
+        f"{runs[0]['params']:,}",
+        f"{np.mean([r['total'] for r in runs]):,.0f}",
+        f"{np.mean([r['wall_time'] for r in runs]):,.1f}",
+        f"{np.mean(rate):,.0f}" if rate else "—",
+        final.text(3),
+        ", ".join("never" if math.isnan(x) else f"{x / 1e6:.2f} M" for x in reached),
     ]
+    data = {
+        "params": runs[0]["params"],
+        "steps": [r["total"] for r in runs],
+        "wall_time": [r["wall_time"] for r in runs],
+        "final_payoff": final.as_dict(),
+        "steps_to_095": reached,
+    }
+    return row, data
+
+
+def _words(m: Measured, j: Judged) -> tuple[str, str]:
+    """The verdict sentence and the setting paragraph."""
+    mcql, dqn = m.learners["mcql"], m.learners["dqn"]
     sentence = (
-        f"MCQ-L holds its own against DQN: {judged}. Final payoff MCQ-L − DQN "
-        f"{diff.text(3)} over {diff.n} seed(s) (non-inferiority margin {MARGIN:g}); DQN's "
+        f"MCQ-L holds its own against DQN: {j.judged}. Final payoff MCQ-L − DQN "
+        f"{j.diff.text(3)} over {j.diff.n} seed(s) (non-inferiority margin {MARGIN:g}); DQN's "
         f"q-network has {dqn[0]['params']:,} parameters (its target network as many again), "
         f"MCQ-L's nets {mcql[0]['params']:,}."
     )
-    trials = st.spec(mcql[0]["run_id"]).config.trials
     setting = (
         f"DQN (Stable-Baselines3 {_versions()['stable_baselines3']}, torch "
-        f"{_versions()['torch']}, documented defaults, one thread) for {steps:,} steps on "
+        f"{_versions()['torch']}, documented defaults, one thread) for {m.steps:,} steps on "
         "onlineq/RobotNav-v0, coded observations, our robots' world; beside the on-line MCQ-L "
-        f"robot of Table 3 ({mcql[0]['total']:,} steps in {trials:,} trials); {len(dqn)} "
+        f"robot of Table 3 ({mcql[0]['total']:,} steps in {m.trials:,} trials); {len(dqn)} "
         "seed(s) each. Final payoff: the episodes ending in the last "
         f"{FINAL:.0%} of the steps. MCQ-L's wall time per trial is its run's total, spread in "
         "proportion to the steps. Verdict rule: the module docstring."
     )
+    return sentence, setting
+
+
+def _result(m: Measured, j: Judged, png: str) -> ExperimentResult:
+    """The section and its JSON."""
+    learners = [(name, LABELS[name], runs) for name, runs in m.learners.items()]
+    rows, table = [], {}
+    for name, label, runs in learners:
+        row, table[name] = _learner(runs, j.measures[name], label)
+        rows.append(row)
+    ends_md, ends = _ends_table(learners)
+    for name in table:
+        table[name]["final_ends"] = ends[name]
     data = {
-        "steps": steps,
-        "seeds": len(dqn),
+        "steps": m.steps,
+        "seeds": len(m.learners["dqn"]),
         "smooth": SMOOTH,
         "margin": MARGIN,
-        "diff_final": diff.as_dict(),
-        "judged": judged,
+        "diff_final": j.diff.as_dict(),
+        "judged": j.judged,
         "learners": table,
-        "dqn_specs": [r.spec for r in runs],
-        "mcql_runs": [r["run_id"] for r in mcql],
+        "dqn_specs": m.dqn_specs,
+        "mcql_runs": [r["run_id"] for r in m.learners["mcql"]],
     }
-    ours = f"![{png}]({png})\n\n{md_table(header, rows)}\n\n{ends_md}"
-    result = ExperimentResult(
-        NAME, TITLE, setting, ours, claims(PAPER), sentence, holds, [png], data
-    )
-    return write_result(out, NAME, result)
+    sentence, setting = _words(m, j)
+    holds = {"holds": True, "does not hold": False}.get(j.judged)
+    ours = f"![{png}]({png})\n\n{md_table(HEADER, rows)}\n\n{ends_md}"
+    return ExperimentResult(NAME, TITLE, setting, ours, claims(PAPER), sentence, holds, [png], data)

@@ -52,9 +52,13 @@ MCQ-L − standard and Q(λ) − standard hold; *does not hold* if either does n
 otherwise; not judged with fewer than 5 seeds.
 
 Why side runs and not the store: these are not `TrainConfig` runs of the robot world (another
-environment, a Python loop per step); each is a small, deterministic function of its spec, so it
-runs in `analyse` and is kept under ``<store>/side/tabular_rules`` (`side.run_side`: resumable,
-parallel over the local cores, the same bits for any number of workers).
+environment, a Python loop per step); each is a small, deterministic function of its spec. The
+experiment declares them (`side_batches`, its `Experiment.side`); the sweep computes them on its
+backend (local processes or Ray: resumable, the same bits for any number of workers) and keeps
+them under ``<store>/side/tabular_rules``; `analyse` only reads them (`side_runs.load_batch`).
+
+The analysis is three steps: `measure` (the side runs -> cost and convergence arrays), the
+figure, `judge` (the differences and their judgements) and `_result` (verdict, Markdown, JSON).
 
 # References
 Rummery & Niranjan (1994), §7; Sutton & Barto (2018), Example 6.6, §12.10 (Watkins' Q(λ));
@@ -82,12 +86,12 @@ from onlineq.experiments.analysis.grid_studies import NAMES, values_text
 from onlineq.experiments.analysis.stats import (
     Estimate,
     cell_mean,
-    judge,
     mean_diff_by_cell,
     pointwise_band,
 )
+from onlineq.experiments.analysis.stats import judge as judge_diff
 from onlineq.experiments.sweeps.registry import Runs, experiment
-from onlineq.experiments.sweeps.side_runs import SideRun, run_side
+from onlineq.experiments.sweeps.side_runs import SideBatch, SideRun, load_batch
 from onlineq.experiments.sweeps.spec import derive_seed
 from onlineq.experiments.sweeps.store import Store
 from onlineq.plots import band, new_figure, save
@@ -97,11 +101,17 @@ __all__ = [
     "ETAS",
     "LAMS",
     "RULES",
+    "Judged",
+    "Measured",
     "TabularEnv",
     "converged_cost",
     "env_model",
     "greedy_value",
+    "judge",
+    "measure",
     "optimal_value",
+    "side_batches",
+    "side_runs",
     "tabular_rules",
     "verdict",
 ]
@@ -387,127 +397,227 @@ def _figure(out: Path, results: dict[str, Any], keys: dict, budgets: dict[str, i
     return png
 
 
-@experiment(NAME, TITLE, group="beyond", runs=Runs(full=(), quick=()), paper=PAPER)
+def side_batches(st: Store) -> list[SideBatch]:
+    """The side runs (`Experiment.side`): every tabular learner, ``side/tabular_rules``."""
+    return [SideBatch(NAME, _run, tuple(side_runs(st)[0]))]
+
+
+@experiment(
+    NAME, TITLE, group="beyond", runs=Runs(full=(), quick=()), paper=PAPER, side=side_batches
+)
 def tabular_rules(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
     """The four rules as tables on CliffWalking, FrozenLake (slippery) and Taxi."""
     st, out = open_store(store), Path(out)
-    quick = st.config.quick
+    m = measure(st)
+    png = _figure(out, m.results, m.keys, m.budgets, m.seeds)
+    return write_result(out, NAME, _result(m, judge(m), png))
+
+
+# -- measure: the side runs -> (cells, seeds) arrays of cost and convergence ------------------
+
+Setting = tuple[str, str, str]
+"""(grid label, exploration, rule)."""
+
+
+@dataclass(frozen=True)
+class Measured:
+    """Per (grid, exploration, rule) the (cells, seeds) arrays ``cost`` and ``converged``."""
+
+    quick: bool
+    keys: dict[Setting, list[list[str]]]
+    """The side runs' keys by cell and seed."""
+    results: dict[str, dict[str, np.ndarray]]
+    """Every side run's arrays, by key (for the figure)."""
+    budgets: dict[str, int]
+    """Step budget per grid label."""
+    arrays: dict[Setting, dict[str, np.ndarray]]
+    seeds: int
+
+
+def _arrays(results: dict[str, Any], grid: list[list[str]], budget: int) -> dict[str, np.ndarray]:
+    at = np.array([[int(results[k]["converged_at"]) for k in row] for row in grid])
+    cost = np.vectorize(converged_cost)(at, budget).astype(np.float64)
+    return {"cost": cost, "converged": (at >= 0).astype(np.float64)}
+
+
+def measure(st: Store) -> Measured:
+    """The side runs' arrays (`MissingSideRunsError` if the sweep has not computed them)."""
     runs, keys = side_runs(st)
-    results = run_side(st, NAME, runs, _run)
+    results = load_batch(st, SideBatch(NAME, _run, tuple(runs)))
     specs = {r.key: r.spec for r in runs}
     budgets = {
         e.label: specs[keys[(e.label, EXPLORATIONS[0], RULES[0])][0][0]]["budget"] for e in ENVS
     }
+    return Measured(
+        quick=st.config.quick,
+        keys=keys,
+        results=results,
+        budgets=budgets,
+        arrays={k: _arrays(results, grid, budgets[k[0]]) for k, grid in keys.items()},
+        seeds=len(next(iter(keys.values()))[0]),
+    )
 
-    def arrays(label: str, expl: str, rule: str) -> dict[str, np.ndarray]:
-        grid = keys[(label, expl, rule)]
-        at = np.array([[int(results[k]["converged_at"]) for k in row] for row in grid])
-        cost = np.vectorize(converged_cost)(at, budgets[label]).astype(np.float64)
-        return {"cost": cost, "converged": (at >= 0).astype(np.float64)}
 
-    one_step = _one_step_index(quick)
-    rows, table, pooled = [], [], {r: ([], []) for r in RULES[1:]}
+# -- judge and write: arrays -> differences, verdict, Markdown, JSON --------------------------
+
+
+def _judge_rule(
+    a: dict[str, np.ndarray], std: dict[str, np.ndarray], rule: str, one: np.ndarray
+) -> dict[str, Any]:
+    """One rule's rates and its cost against standard and against one-step Q-learning (the
+    standard rule's λ = 0 cells, `one`), paired by cell."""
+    vs_std = mean_diff_by_cell(a["cost"], std["cost"]) if rule != "standard" else None
+    vs_one = mean_diff_by_cell(a["cost"], std["cost"][one])
+    return {
+        "converged": cell_mean(a["converged"]),
+        "cost": cell_mean(a["cost"]),
+        "vs_std": vs_std,
+        "j_std": judge_diff(vs_std, "<", MARGIN) if vs_std is not None else "—",
+        "vs_one": vs_one,
+        "j_one": judge_diff(vs_one, "<", MARGIN),
+        "cell_cost": a["cost"].mean(axis=1).tolist(),
+    }
+
+
+@dataclass(frozen=True)
+class Judged:
+    """Every setting's judgements, and the pooled differences to standard with theirs."""
+
+    settings: dict[Setting, dict[str, Any]]
+    pooled: dict[str, Estimate]
+    judged: dict[str, str]
+
+
+def judge(m: Measured) -> Judged:
+    """Per setting `_judge_rule`; pooled over the grids and explorations, paired by cell,
+    MCQ-L, Q(λ) and expected − standard (module docstring)."""
+    one_step = _one_step_index(m.quick)
+    settings, pooled = {}, {r: ([], []) for r in RULES[1:]}
     for e in ENVS:
         for expl in EXPLORATIONS:
-            std = arrays(e.label, expl, "standard")
+            std = m.arrays[(e.label, expl, "standard")]
             for rule in RULES:
-                a = arrays(e.label, expl, rule)
-                conv, cost = cell_mean(a["converged"]), cell_mean(a["cost"])
-                vs_std = mean_diff_by_cell(a["cost"], std["cost"]) if rule != "standard" else None
-                vs_one = mean_diff_by_cell(a["cost"], std["cost"][one_step])
-                j_std = judge(vs_std, "<", MARGIN) if vs_std is not None else "—"
-                j_one = judge(vs_one, "<", MARGIN)
+                a = m.arrays[(e.label, expl, rule)]
+                settings[(e.label, expl, rule)] = _judge_rule(a, std, rule, one_step)
                 if rule != "standard":
                     pooled[rule][0].append(a["cost"])
                     pooled[rule][1].append(std["cost"])
-                rows.append(
-                    [
-                        e.label,
-                        "ε-greedy" if expl == "epsilon" else "Boltzmann",
-                        NAMES[rule],
-                        conv.text(2),
-                        cost.text(2),
-                        "—" if vs_std is None else f"{vs_std.text(2)} ({j_std})",
-                        f"{vs_one.text(2)} ({j_one})",
-                    ]
-                )
-                table.append(
-                    {
-                        "env": e.label,
-                        "exploration": expl,
-                        "rule": rule,
-                        "converged": conv.as_dict(),
-                        "cost": cost.as_dict(),
-                        "vs_standard": None if vs_std is None else vs_std.as_dict(),
-                        "vs_standard_judged": j_std,
-                        "vs_one_step": vs_one.as_dict(),
-                        "vs_one_step_judged": j_one,
-                        "cell_cost": a["cost"].mean(axis=1).tolist(),
-                    }
-                )
     overall: dict[str, Estimate] = {
         r: mean_diff_by_cell(np.concatenate(a), np.concatenate(b)) for r, (a, b) in pooled.items()
     }
-    judged = {r: judge(e, "<", MARGIN) for r, e in overall.items()}
-    word, holds = verdict(judged["mcql"], judged["qlambda"])
-    n = len(next(iter(keys.values()))[0])
-    png = _figure(out, results, keys, budgets, n)
-    sentence = (
+    return Judged(settings, overall, {r: judge_diff(e, "<", MARGIN) for r, e in overall.items()})
+
+
+HEADER = [
+    "grid",
+    "exploration",
+    "rule",
+    "converged (rate)",
+    "cost (fraction of budget)",
+    "Δ cost vs standard",
+    "Δ cost vs one-step Q (standard, λ = 0)",
+]
+
+
+def _explore_name(expl: str) -> str:
+    return "ε-greedy" if expl == "epsilon" else "Boltzmann"
+
+
+def _row(key: Setting, x: dict[str, Any]) -> list[str]:
+    label, expl, rule = key
+    return [
+        label,
+        _explore_name(expl),
+        NAMES[rule],
+        x["converged"].text(2),
+        x["cost"].text(2),
+        "—" if x["vs_std"] is None else f"{x['vs_std'].text(2)} ({x['j_std']})",
+        f"{x['vs_one'].text(2)} ({x['j_one']})",
+    ]
+
+
+def _row_json(key: Setting, x: dict[str, Any]) -> dict[str, Any]:
+    label, expl, rule = key
+    return {
+        "env": label,
+        "exploration": expl,
+        "rule": rule,
+        "converged": x["converged"].as_dict(),
+        "cost": x["cost"].as_dict(),
+        "vs_standard": None if x["vs_std"] is None else x["vs_std"].as_dict(),
+        "vs_standard_judged": x["j_std"],
+        "vs_one_step": x["vs_one"].as_dict(),
+        "vs_one_step_judged": x["j_one"],
+        "cell_cost": x["cell_cost"],
+    }
+
+
+def _sentence(j: Judged, word: str, n: int) -> str:
+    return (
         f"MCQ-L and Q(λ) converge faster than standard Q-learning on discrete problems: {word}. "
         "Cost (steps to a greedy policy within 5 % of the optimum, as a fraction of the budget; "
         f"1 if never), pooled over the three grids and both explorations, paired by cell, {n} "
         "seed(s): "
-        + "; ".join(f"{NAMES[r]} − Standard {overall[r].text(2)} ({judged[r]})" for r in overall)
+        + "; ".join(
+            f"{NAMES[r]} − Standard {e.text(2)} ({j.judged[r]})" for r, e in j.pooled.items()
+        )
         + "."
     )
-    header = [
-        "grid",
-        "exploration",
-        "rule",
-        "converged (rate)",
-        "cost (fraction of budget)",
-        "Δ cost vs standard",
-        "Δ cost vs one-step Q (standard, λ = 0)",
-    ]
-    etas, lams = (QUICK_ETAS, QUICK_LAMS) if quick else (ETAS, LAMS)
-    setting = (
+
+
+def _setting(m: Measured) -> str:
+    etas, lams = (QUICK_ETAS, QUICK_LAMS) if m.quick else (ETAS, LAMS)
+    return (
         "Tabular learners (one-hot inputs, linear bias-free net, linear output) on "
-        + ", ".join(f"{e.label} ({e.env_id()}, {budgets[e.label]:,} steps)" for e in ENVS)
+        + ", ".join(f"{e.label} ({e.env_id()}, {m.budgets[e.label]:,} steps)" for e in ENVS)
         + f"; rules {', '.join(NAMES[r] for r in RULES)}; η ∈ {values_text(etas)} × λ ∈ "
         f"{values_text(lams)}, γ = {GAMMA:g}; ε-greedy (0.1 → 0.01) and Boltzmann exploration, "
-        f"annealed over the first {ANNEAL:.0%} of the budget; {n} seed(s) per cell. Convergence: "
-        f"the greedy policy's exact return within {TOLERANCE:.0%} of the optimum, checked every "
-        "few episodes. Choices and the verdict rule: the module docstring."
+        f"annealed over the first {ANNEAL:.0%} of the budget; {m.seeds} seed(s) per cell. "
+        f"Convergence: the greedy policy's exact return within {TOLERANCE:.0%} of the optimum, "
+        "checked every few episodes. Choices and the verdict rule: the module docstring."
     )
-    data = {
-        "envs": [
-            {
-                "label": e.label,
-                "id": e.env_id(),
-                "kwargs": dict(e.kwargs),
-                "budget": budgets[e.label],
-                "check_every": e.check_every,
-                "temperature": list(e.temperature),
-            }
-            for e in ENVS
-        ],
+
+
+def _data(m: Measured, j: Judged, word: str) -> dict[str, Any]:
+    etas, lams = (QUICK_ETAS, QUICK_LAMS) if m.quick else (ETAS, LAMS)
+    envs = [
+        {
+            "label": e.label,
+            "id": e.env_id(),
+            "kwargs": dict(e.kwargs),
+            "budget": m.budgets[e.label],
+            "check_every": e.check_every,
+            "temperature": list(e.temperature),
+        }
+        for e in ENVS
+    ]
+    return {
+        "envs": envs,
         "rules": list(RULES),
         "etas": list(etas),
         "lams": list(lams),
         "gamma": GAMMA,
         "epsilon": list(EPSILON),
-        "seeds": n,
+        "seeds": m.seeds,
         "tolerance": TOLERANCE,
         "margin": MARGIN,
-        "rows": table,
-        "pooled": {r: {"estimate": e.as_dict(), "judged": judged[r]} for r, e in overall.items()},
+        "rows": [_row_json(k, x) for k, x in j.settings.items()],
+        "pooled": {
+            r: {"estimate": e.as_dict(), "judged": j.judged[r]} for r, e in j.pooled.items()
+        },
         "verdict": word,
     }
-    ours = f"![{png}]({png})\n\n{md_table(header, rows)}"
-    result = ExperimentResult(
-        NAME, TITLE, setting, ours, claims(PAPER), sentence, holds, [png], data
+
+
+def _result(m: Measured, j: Judged, png: str) -> ExperimentResult:
+    """The section and its JSON."""
+    word, holds = verdict(j.judged["mcql"], j.judged["qlambda"])
+    rows = [_row(k, x) for k, x in j.settings.items()]
+    ours = f"![{png}]({png})\n\n{md_table(HEADER, rows)}"
+    sentence = _sentence(j, word, m.seeds)
+    return ExperimentResult(
+        NAME, TITLE, _setting(m), ours, claims(PAPER), sentence, holds, [png], _data(m, j, word)
     )
-    return write_result(out, NAME, result)
 
 
 def _one_step_index(quick: bool) -> np.ndarray:
