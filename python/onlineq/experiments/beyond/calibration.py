@@ -56,6 +56,7 @@ __all__ = [
     "Candidate",
     "calibration",
     "choose",
+    "measure",
     "score",
 ]
 
@@ -444,31 +445,45 @@ def _figure(measured: Sequence[dict[str, Any]], chosen_key: str, out: Path) -> s
 @experiment("calibration", TITLE, group="calibration", runs=CALIBRATION_RUNS, paper=TARGETS)
 def calibration(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
     """The calibration study: O1, O2 and the score of every candidate, and the chosen world."""
-    from onlineq.config import world_from
-
     st, out = open_store(store), Path(out)
+    measured, rooms = measure(st)
+    pick = _choose(measured)
+    png = _figure(measured, pick["chosen"]["candidate"].key, out)
+    return write_result(out, "calibration", _result(st, measured, pick, rooms, png))
+
+
+def measure(st: Any) -> tuple[list[dict[str, Any]], int]:
+    """Every candidate measured (`_measure`; quick: the quick candidates on 100 test rooms),
+    and the number of test rooms."""
     quick = st.config.quick
     rooms = 100 if quick else paper_data.TABLE_3_ROOMS
     cands = _QUICK if quick else CANDIDATES
-    measured = [_measure(st, c, quick, rooms) for c in cands]
-    pick = choose(measured, world_from(BASE_PRESET).model_dump(mode="json"))
-    chosen, baseline = pick["chosen"], measured[0]
-    png = _figure(measured, chosen["candidate"].key, out)
-    rows = [_row(m, m is chosen) for m in measured]
-    table = md_table(
-        [
-            "axis",
-            "value",
-            "O1 trial length",
-            "O2 crash %",
-            "O2 time-out %",
-            "score",
-            "training goal / crash / time-out % (final window, on-line)",
-            "replay trial length",
-            "seeds",
-        ],
-        rows,
-    )
+    return [_measure(st, c, quick, rooms) for c in cands], rooms
+
+
+def _choose(measured: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """`choose` against the v0.1 world."""
+    from onlineq.config import world_from
+
+    return choose(measured, world_from(BASE_PRESET).model_dump(mode="json"))
+
+
+HEADER = [
+    "axis",
+    "value",
+    "O1 trial length",
+    "O2 crash %",
+    "O2 time-out %",
+    "score",
+    "training goal / crash / time-out % (final window, on-line)",
+    "replay trial length",
+    "seeds",
+]
+
+
+def _ours(measured: Sequence[dict[str, Any]], chosen: dict[str, Any], png: str) -> str:
+    """The figure, the candidates' table and the Table 3 robot's failures by kind."""
+    table = md_table(HEADER, [_row(m, m is chosen) for m in measured])
     anatomy = md_table(
         ["axis", "value", *(k.replace("_", " ") for k in ANATOMY_KINDS)],
         [
@@ -477,6 +492,17 @@ def calibration(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResu
             for m in measured
         ],
     )
+    return (
+        f"![{png}]({png})\n\n{table}\n\nThe Table 3 robot's failures by kind (% of the test "
+        "rooms, mean over seeds; `onlineq.anatomy`, definitions in docs/world.md): crashes are "
+        "head-on, outside the arc or between rays, and some of them are wall or early "
+        "crashes; time-outs are in a loop or not.\n\n" + anatomy
+    )
+
+
+def _verdict(pick: dict[str, Any], baseline: dict[str, Any]) -> tuple[str, bool]:
+    """The verdict sentence, and whether the chosen world scores better than v0.1."""
+    chosen = pick["chosen"]
     better = chosen["score"].value < baseline["score"].value
     status = (
         "final"
@@ -495,6 +521,30 @@ def calibration(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResu
             else ". v0.1 matches at least as well; the default stays."
         )
     )
+    return verdict, better
+
+
+def _candidate_json(m: dict[str, Any]) -> dict[str, Any]:
+    return {
+        "axis": m["candidate"].axis,
+        "label": m["candidate"].label,
+        "changes": m["candidate"].changes,
+        "learner": m["candidate"].learner,
+        "seeds": m["seeds"],
+        "per_seed": m["per_seed"],
+        **{k: m[k].as_dict() for k in ("length", "goal", "crash", "timeout", "score")},
+        "training_mix": {k: v.as_dict() for k, v in m["training_mix"].items()},
+        "replay_length": m["replay_length"].as_dict(),
+        "anatomy": m["anatomy"],
+    }
+
+
+def _result(
+    st: Any, measured: Sequence[dict[str, Any]], pick: dict[str, Any], rooms: int, png: str
+) -> ExperimentResult:
+    """The section and its JSON."""
+    chosen = pick["chosen"]
+    verdict, better = _verdict(pick, measured[0])
     data = {
         "targets": TARGETS.__dict__,
         "chosen": chosen["candidate"].key,
@@ -502,21 +552,7 @@ def calibration(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResu
         "final": pick["final"],
         "better_than_v0.1": better,
         "finalists": [m["candidate"].key for m in pick["finalists"]],
-        "candidates": [
-            {
-                "axis": m["candidate"].axis,
-                "label": m["candidate"].label,
-                "changes": m["candidate"].changes,
-                "learner": m["candidate"].learner,
-                "seeds": m["seeds"],
-                "per_seed": m["per_seed"],
-                **{k: m[k].as_dict() for k in ("length", "goal", "crash", "timeout", "score")},
-                "training_mix": {k: v.as_dict() for k, v in m["training_mix"].items()},
-                "replay_length": m["replay_length"].as_dict(),
-                "anatomy": m["anatomy"],
-            }
-            for m in measured
-        ],
+        "candidates": [_candidate_json(m) for m in measured],
     }
     setting = (
         f"Every candidate changes the v0.1 world (or the learner) as listed; each is trained at "
@@ -525,23 +561,10 @@ def calibration(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResu
         f"frozen and greedy on {rooms} new rooms of {TEST_STEPS} steps. Intervals: 95 % "
         "percentile bootstrap over seeds (SciPy). The rule: docs/calibration.md §1."
     )
-    return write_result(
-        out,
-        "calibration",
-        ExperimentResult(
-            "calibration",
-            TITLE,
-            setting,
-            f"![{png}]({png})\n\n{table}\n\nThe Table 3 robot's failures by kind (% of the test "
-            "rooms, mean over seeds; `onlineq.anatomy`, definitions in docs/world.md): crashes are "
-            "head-on, outside the arc or between rays, and some of them are wall or early "
-            "crashes; time-outs are in a loop or not.\n\n" + anatomy,
-            f"- Trial length of the successful on-line robots: 57.8 / 52.6 / 49.6 steps "
-            f"(Table 2; target {TARGETS.length:.1f}).\n- The Table 3 robot at 200 steps, greedy: "
-            "980 goals, 5 crashes, 15 time-outs of 1,000.",
-            verdict,
-            None,
-            [png],
-            data,
-        ),
+    paper = (
+        f"- Trial length of the successful on-line robots: 57.8 / 52.6 / 49.6 steps "
+        f"(Table 2; target {TARGETS.length:.1f}).\n- The Table 3 robot at 200 steps, greedy: "
+        "980 goals, 5 crashes, 15 time-outs of 1,000."
     )
+    ours = _ours(measured, chosen, png)
+    return ExperimentResult("calibration", TITLE, setting, ours, paper, verdict, None, [png], data)

@@ -37,7 +37,7 @@ from onlineq.experiments.analysis.paper_findings import (
 )
 from onlineq.experiments.sweeps.registry import REGISTRY, Runs, experiment
 
-__all__ = ["FROZEN", "SEEDS", "WORLDS", "robustness"]
+__all__ = ["FROZEN", "SEEDS", "WORLDS", "held_in", "measure", "robustness"]
 
 TITLE = "Robustness across worlds: the paper's findings on three plausible worlds"
 NAME = "robustness"
@@ -122,33 +122,70 @@ def _frozen_data(frozen: dict[str, dict[str, Any] | None]) -> dict[str, Any]:
 def robustness(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
     """Every finding's verdict on each of `WORLDS`."""
     st, out = open_store(store), Path(out)
+    measured, frozen = measure(st)
+    return write_result(out, NAME, _result(measured, frozen, held_in(measured)))
+
+
+def measure(st: Any) -> tuple[dict[str, dict[str, Any]], dict[str, dict[str, Any] | None]]:
+    """Per world: every finding measured (`findings.measure_findings`), and the replay findings
+    again with frozen replay targets (None where the store has no such runs)."""
     measured = {label: measure_findings(st, world=w, learning=False) for label, w in WORLDS.items()}
-    labels = list(WORLDS)
-    rows = []
+    frozen = {label: measure_replay_findings(st, w, FROZEN) for label, w in WORLDS.items()}
+    return measured, frozen
+
+
+def held_in(measured: dict[str, dict[str, Any]]) -> dict[str, list[str]]:
+    """Finding key -> the worlds where it holds (findings that hold nowhere are left out)."""
     held: dict[str, list[str]] = {}
     for i, f in enumerate(FINDINGS):
-        cells = []
-        for label in labels:
-            r = measured[label]["results"][i]
-            cells.append(_cell(r))
-            if r["verdict"] == "holds":
+        for label, m in measured.items():
+            if m["results"][i]["verdict"] == "holds":
                 held.setdefault(f.key, []).append(label)
-        rows.append([f.key, f.claim, *cells])
-    frozen = {label: measure_replay_findings(st, w, FROZEN) for label, w in WORLDS.items()}
-    rows += _frozen_rows(frozen, labels)
-    table = md_table(["#", "finding", *labels], rows)
-    seeds = min(m["seeds"] for m in measured.values())
-    everywhere = [k for k, w in held.items() if len(w) == len(labels)]
-    some = [k for k, w in held.items() if 0 < len(w) < len(labels)]
+    return held
+
+
+def _verdict(seeds: int, held: dict[str, list[str]], frozen: dict[str, Any]) -> str:
+    """The findings by the number of worlds they hold in, then the frozen-target clause."""
+    n = len(WORLDS)
+    everywhere = [k for k, w in held.items() if len(w) == n]
+    some = [k for k, w in held.items() if 0 < len(w) < n]
     nowhere = [f.key for f in FINDINGS if f.key not in held]
     partly = ", ".join(f"{k} ({'; '.join(held[k])})" for k in some) or "none"
-    verdict = (
+    return (
         f"Over {seeds} seed(s) per world: holds in every world: {', '.join(everywhere) or 'none'};"
         f" in some worlds only: {partly};"
         f" in none: {', '.join(nowhere) or 'none'}"
         + (" (fewer than 5 seeds: not judged)." if seeds < MIN_SEEDS else ".")
         + _frozen_verdict(frozen)
     )
+
+
+def _table(measured: dict[str, dict[str, Any]], frozen: dict[str, Any]) -> str:
+    """A row per finding (a column per world), then the frozen-target rows."""
+    labels = list(WORLDS)
+    rows = [
+        [f.key, f.claim, *(_cell(measured[label]["results"][i]) for label in labels)]
+        for i, f in enumerate(FINDINGS)
+    ]
+    rows += _frozen_rows(frozen, labels)
+    return md_table(["#", "finding", *labels], rows)
+
+
+SETTING = (
+    "The runs of Figs. 4, 5 and 8 and Table 3 on each world (the calibrated world's are "
+    f"the paper experiments' own), ≥ {SEEDS} seeds per cell; each cell: verdict and Δ "
+    '[95 % interval] by the rule of docs/results.md, "How each finding is judged". '
+    "The rows marked ′ measure the replay findings again with the replay cells of "
+    '`replay_targets = "frozen"` (issue 18; the `replay_targets` experiment\'s runs), '
+    "beside the same on-line cells."
+)
+
+
+def _result(
+    measured: dict[str, dict[str, Any]], frozen: dict[str, Any], held: dict[str, list[str]]
+) -> ExperimentResult:
+    """The section and its JSON."""
+    seeds = min(m["seeds"] for m in measured.values())
     data = {
         "seeds": seeds,
         "worlds": {label: w for label, w in WORLDS.items()},
@@ -156,23 +193,8 @@ def robustness(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResul
         "estimates": {label: _keyed(m)["estimates"] for label, m in measured.items()},
         "frozen": _frozen_data(frozen),
     }
-    return write_result(
-        out,
-        NAME,
-        ExperimentResult(
-            NAME,
-            TITLE,
-            "The runs of Figs. 4, 5 and 8 and Table 3 on each world (the calibrated world's are "
-            f"the paper experiments' own), ≥ {SEEDS} seeds per cell; each cell: verdict and Δ "
-            '[95 % interval] by the rule of docs/results.md, "How each finding is judged". '
-            "The rows marked ′ measure the replay findings again with the replay cells of "
-            '`replay_targets = "frozen"` (issue 18; the `replay_targets` experiment\'s runs), '
-            "beside the same on-line cells.",
-            table,
-            "The claims of §5.3-§6.3, on the paper's one (unspecified) world.",
-            verdict,
-            None,
-            [],
-            data,
-        ),
+    paper = "The claims of §5.3-§6.3, on the paper's one (unspecified) world."
+    verdict = _verdict(seeds, held, frozen)
+    return ExperimentResult(
+        NAME, TITLE, SETTING, _table(measured, frozen), paper, verdict, None, [], data
     )
