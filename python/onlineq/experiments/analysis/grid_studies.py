@@ -28,6 +28,7 @@ Rummery & Niranjan (1994), §5.3 (the grids, the 0.95 criterion), Fig. 6 (update
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -43,9 +44,11 @@ from onlineq.experiments.analysis.cells import (
 )
 from onlineq.experiments.analysis.experiment_result import (
     ExperimentResult,
+    StoreLike,
     claims,
     find_runs,
     md_table,
+    open_store,
     write_result,
 )
 from onlineq.experiments.analysis.grids import PAPER_ETAS, PAPER_LAMS, RULE_NAMES
@@ -73,18 +76,23 @@ from onlineq.plots import (
 )
 
 __all__ = [
+    "MARGINS",
     "METRICS",
     "NAMES",
     "QUICK_BUDGET",
     "Comparison",
     "GridDesign",
     "Study",
+    "StudyJudgement",
     "Variant",
     "axes_text",
     "compare",
     "comparison_rows",
+    "delta",
     "grid_arrays",
+    "judge_study",
     "ours_md",
+    "rules_text",
     "run_study",
     "values_text",
     "variant_figure",
@@ -243,6 +251,24 @@ def compare(arrays: Arrays, c: Comparison) -> tuple[Estimate, str]:
             _stack(arrays, c.a, c.rules, c.metric), _stack(arrays, c.b, b_rules, c.metric)
         )
     return e, judge(e, c.claim, c.margin)
+
+
+MARGINS: dict[str, float] = {"success": 0.05, "early": 0.05, "spread": 0.01, "diverged": 0.01}
+"""The margin of each measure's claims (rates: 5 % of the robots; spread and diverged: 0.01)."""
+
+
+def delta(
+    label: str, a: str, b: str, rules: tuple[str, ...], metric: str = "success", key: str = ""
+) -> Comparison:
+    """The claim ``a − b > 0`` of `metric` over `rules`, with the measure's margin (`MARGINS`):
+    for ``"spread"`` and ``"diverged"``, where less is better, `a` is the variant claimed worse
+    (``delta(..., "fixed", "obgd", ..., "spread")``: the bounded step narrows the spread)."""
+    return Comparison(label, a, b, rules, metric, ">", MARGINS[metric], key=key)
+
+
+def rules_text(rules: Sequence[str]) -> str:
+    """The rules' names, ``"Standard Q, MCQ-L"``."""
+    return ", ".join(NAMES[r] for r in rules)
 
 
 def variant_rows(
@@ -453,47 +479,81 @@ class Study:
     "Ours" ("" for none) and JSON added under ``"more"``; it feeds no verdict."""
 
 
-def run_study(study: Study, st: Store, out: Path) -> ExperimentResult:
-    """A whole variants study: its arrays, its comparisons judged, the overall verdict from the
-    judgements of the keyed comparisons, the figure (the keyed comparisons in its forest), the
-    tables, and the result written (``<name>.png/.json/.md``)."""
-    design, name = study.design, study.name
+def run_study(study: Study, store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
+    """A whole variants study, the `analyse` of each (``run_study(STUDY, store, out)``): its
+    arrays (measure), its comparisons judged and the overall verdict from the judgements of the
+    keyed comparisons (`judge_study`), the figure (the keyed comparisons in its forest), and the
+    tables and words written (``<name>.png/.json/.md``)."""
+    st, out = open_store(store), Path(out)
     quick = st.config.quick
-    arrays = grid_arrays(st, design, quick)
-    rules = design.rules(design.variants[0], quick)
-    rows, cmp_data, done = comparison_rows(study.comparisons(rules), arrays)
+    arrays = grid_arrays(st, study.design, quick)
+    j = judge_study(study, arrays, quick)
+    png = variant_figure(out, study.name, study.design, arrays, j.keyed, quick, study.title)
+    return write_result(out, study.name, _study_result(study, st, arrays, j, png))
+
+
+@dataclass(frozen=True)
+class StudyJudgement:
+    """A study's comparisons judged (`comparison_rows`) and its overall verdict."""
+
+    quick: bool
+    rules: tuple[str, ...]
+    """The rules of the study's first variant (those the comparisons are over)."""
+    rows: list[list[str]]
+    data: list[dict[str, Any]]
+    keyed: list[tuple[Comparison, Estimate, str]]
+    """The comparisons that feed the verdict (and the figure's forest)."""
+    word: str
+    holds: bool | None
+
+    @property
+    def judged(self) -> dict[str, str]:
+        """Key -> judgement of the keyed comparisons."""
+        return {c.key: j for c, _, j in self.keyed}
+
+
+def judge_study(study: Study, arrays: Arrays, quick: bool) -> StudyJudgement:
+    """Every comparison of `study` judged, and its verdict from the keyed ones."""
+    rules = study.design.rules(study.design.variants[0], quick)
+    rows, data, done = comparison_rows(study.comparisons(rules), arrays)
     keyed = [d for d in done if d[0].key]
-    judged = {c.key: j for c, _, j in keyed}
-    word, holds = study.verdict(judged, rules)
-    png = variant_figure(out, name, design, arrays, keyed, quick, study.title)
-    vrows, vdata = variant_rows(design, arrays, quick)
+    word, holds = study.verdict({c.key: j for c, _, j in keyed}, rules)
+    return StudyJudgement(quick, rules, rows, data, keyed, word, holds)
+
+
+def _study_result(
+    study: Study, st: Store, arrays: Arrays, j: StudyJudgement, png: str
+) -> ExperimentResult:
+    """The section and its JSON: the verdict sentence, the setting, the two tables, the
+    study's own descriptive part."""
+    design, quick = study.design, j.quick
     n = next(iter(arrays.values()))["success"].shape[1]
-    first = arrays[(design.variants[0].key, rules[0])]["run_ids"][0][0]
-    text = "; ".join(f"{c.label} {e.text(2)} ({j})" for c, e, j in keyed)
-    sentence = f"{study.claim}: {word}. Paired by cell, {n} seed(s): {text}."
+    first = arrays[(design.variants[0].key, j.rules[0])]["run_ids"][0][0]
+    text = "; ".join(f"{c.label} {e.text(2)} ({v})" for c, e, v in j.keyed)
+    sentence = f"{study.claim}: {j.word}. Paired by cell, {n} seed(s): {text}."
     where = (
-        f"{study.setting(rules)}, {axes_text(design, quick)}, {n} seed(s) per cell, "
+        f"{study.setting(j.rules)}, {axes_text(design, quick)}, {n} seed(s) per cell, "
         f"{st.spec(first).config.trials} trials per robot, the paper's other settings. Success: "
         "final payoff > 0.95; differences paired by cell with 95 % bootstrap intervals over "
         "seeds; the verdict rule is in the module docstring."
     )
     etas, lams = design.axes(quick)
+    vrows, vdata = variant_rows(design, arrays, quick)
     data: dict[str, Any] = {
         **study.extra,
-        "rules": list(rules),
+        "rules": list(j.rules),
         "etas": list(etas),
         "lams": list(lams),
         "seeds": n,
         "variants": vdata,
-        "comparisons": cmp_data,
-        "judged": judged,
-        "verdict": word,
+        "comparisons": j.data,
+        "judged": j.judged,
+        "verdict": j.word,
     }
-    ours = ours_md(png, vrows, rows)
+    ours = ours_md(png, vrows, j.rows)
     if study.more is not None:
         more_md, data["more"] = study.more(arrays, quick)
         ours += f"\n\n{more_md}" if more_md else ""
-    result = ExperimentResult(
-        name, study.title, where, ours, claims(study.paper), sentence, holds, [png], data
+    return ExperimentResult(
+        study.name, study.title, where, ours, claims(study.paper), sentence, j.holds, [png], data
     )
-    return write_result(out, name, result)

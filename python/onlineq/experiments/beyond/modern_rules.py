@@ -33,15 +33,16 @@ arXiv:2410.14606; van Seijen, van Hasselt, Whiteson & Wiering (2009).
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
-from onlineq.experiments.analysis.experiment_result import ExperimentResult, StoreLike, open_store
+from onlineq.experiments.analysis.experiment_result import ExperimentResult, StoreLike
 from onlineq.experiments.analysis.grid_studies import (
     NAMES,
     Comparison,
     GridDesign,
     Study,
     Variant,
+    delta,
+    rules_text,
     run_study,
     values_text,
 )
@@ -90,20 +91,10 @@ def _comparisons(rules: tuple[str, ...]) -> list[Comparison]:
         for k in KAPPAS:
             v = f"obgd-k{k:g}"
             out += [
-                Comparison(f"{name}: ObGD κ = {k:g} − fixed", v, "fixed", (r,), key=f"{r}-k{k:g}"),
-                Comparison(
-                    f"{name}: spread fixed − ObGD κ = {k:g}", "fixed", v, (r,), "spread", ">", 0.01
-                ),
-                Comparison(
-                    f"{name}: diverged fixed − ObGD κ = {k:g}",
-                    "fixed",
-                    v,
-                    (r,),
-                    "diverged",
-                    ">",
-                    0.01,
-                ),
-                Comparison(
+                delta(f"{name}: ObGD κ = {k:g} − fixed", v, "fixed", (r,), key=f"{r}-k{k:g}"),
+                delta(f"{name}: spread fixed − ObGD κ = {k:g}", "fixed", v, (r,), "spread"),
+                delta(f"{name}: diverged fixed − ObGD κ = {k:g}", "fixed", v, (r,), "diverged"),
+                delta(
                     f"{name}: > 0.95 at 1.5 M, ObGD κ = {k:g} − fixed", v, "fixed", (r,), "early"
                 ),
             ]
@@ -136,10 +127,9 @@ def verdict(judged: dict[str, str], rules: tuple[str, ...]) -> tuple[str, bool |
 
 
 def _setting(rules: tuple[str, ...]) -> str:
-    names = ", ".join(NAMES[r] for r in rules)
     return (
-        f"On-line updates, rules {names}, with the fixed step η (standard and MCQ-L: Fig. 5's "
-        f"runs) and with ObGD's bounded step, κ ∈ {values_text(KAPPAS)}"
+        f"On-line updates, rules {rules_text(rules)}, with the fixed step η (standard and MCQ-L: "
+        f"Fig. 5's runs) and with ObGD's bounded step, κ ∈ {values_text(KAPPAS)}"
     )
 
 
@@ -159,4 +149,4 @@ STUDY = Study(
 @experiment(NAME, TITLE, group="beyond", runs=DESIGN.runs(SEEDS), paper=PAPER)
 def modern_rules(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
     """Expected SARSA(λ) and ObGD (κ ∈ {1, 2, 4}) on the on-line η × λ grid of Fig. 5."""
-    return run_study(STUDY, open_store(store), Path(out))
+    return run_study(STUDY, store, out)

@@ -37,16 +37,10 @@ Rummery & Niranjan (1994), §6.2, Figs. 4-5, Tables 1-2; the momentum option: do
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
 import numpy as np
 
-from onlineq.experiments.analysis.experiment_result import (
-    ExperimentResult,
-    StoreLike,
-    md_table,
-    open_store,
-)
+from onlineq.experiments.analysis.experiment_result import ExperimentResult, StoreLike, md_table
 from onlineq.experiments.analysis.grid_studies import (
     NAMES,
     Arrays,
@@ -54,6 +48,8 @@ from onlineq.experiments.analysis.grid_studies import (
     GridDesign,
     Study,
     Variant,
+    delta,
+    rules_text,
     run_study,
     values_text,
 )
@@ -93,26 +89,22 @@ def _comparisons(rules: tuple[str, ...], tag: str = "") -> list[Comparison]:
     """The comparisons over `rules` (pooled); `tag` prefixes labels, and only the pooled ones
     (no tag) carry the keys of the verdict."""
     key = (lambda k: k) if not tag else (lambda k: "")
-    out = [Comparison(f"{tag}on-line − replay μ = 0", "online", "replay", rules, key=key("gap0"))]
+    out = [delta(f"{tag}on-line − replay μ = 0", "online", "replay", rules, key=key("gap0"))]
     for m in MOMENTA:
         mu = f"replay-mu{m:g}"
         out += [
-            Comparison(
+            delta(
                 f"{tag}replay μ = {m:g} − replay μ = 0", mu, "replay", rules, key=key(f"help{m:g}")
             ),
-            Comparison(
-                f"{tag}on-line − replay μ = {m:g}", "online", mu, rules, key=key(f"gap{m:g}")
-            ),
+            delta(f"{tag}on-line − replay μ = {m:g}", "online", mu, rules, key=key(f"gap{m:g}")),
         ]
     if tag:
         return out
     for m in MOMENTA:
         mu = f"replay-mu{m:g}"
         out += [
-            Comparison(
-                f"spread: replay μ = 0 − replay μ = {m:g}", "replay", mu, rules, "spread", ">", 0.01
-            ),
-            Comparison(
+            delta(f"spread: replay μ = 0 − replay μ = {m:g}", "replay", mu, rules, "spread"),
+            delta(
                 f"> 0.95 at 1.5 M updates: replay μ = {m:g} − μ = 0", mu, "replay", rules, "early"
             ),
         ]
@@ -205,10 +197,9 @@ def effective_step(arrays: Arrays, quick: bool) -> tuple[str, dict[str, object]]
 
 
 def _setting(rules: tuple[str, ...]) -> str:
-    names = ", ".join(NAMES[r] for r in rules)
     return (
         f"Backward replay with momentum μ ∈ {values_text(MOMENTA)} (new cells) beside μ = 0 "
-        f"(Fig. 4's runs) and on-line updates (Fig. 5's runs), rules {names}"
+        f"(Fig. 4's runs) and on-line updates (Fig. 5's runs), rules {rules_text(rules)}"
     )
 
 
@@ -229,4 +220,4 @@ STUDY = Study(
 @experiment(NAME, TITLE, group="beyond", runs=DESIGN.runs(SEEDS), paper=PAPER)
 def replay_momentum(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
     """Replay with momentum μ ∈ {0.5, 0.9} beside replay (Fig. 4) and on-line (Fig. 5)."""
-    return run_study(STUDY, open_store(store), Path(out))
+    return run_study(STUDY, store, out)

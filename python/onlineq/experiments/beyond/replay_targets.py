@@ -31,15 +31,15 @@ Rummery & Niranjan (1994), §3.1 (eqs. 6-7, backward replay), §6.2, Fig. 4, Tab
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
-from onlineq.experiments.analysis.experiment_result import ExperimentResult, StoreLike, open_store
+from onlineq.experiments.analysis.experiment_result import ExperimentResult, StoreLike
 from onlineq.experiments.analysis.grid_studies import (
     NAMES,
     Comparison,
     GridDesign,
     Study,
     Variant,
+    rules_text,
     run_study,
 )
 from onlineq.experiments.sweeps.registry import experiment
@@ -128,12 +128,11 @@ def verdict(judged: dict[str, str]) -> tuple[str, bool | None]:
 
 
 def _setting(rules: tuple[str, ...]) -> str:
-    names = ", ".join(NAMES[r] for r in rules)
     return (
         "Backward replay with the targets of eq. 7 from the trial's final weights "
         "(`replay_targets = \"frozen\"`, new cells) beside the replay's current weights (Fig. 4's "
         f"runs) and on-line updates (Fig. 5's runs), on the calibrated world and on v0.1's, rules "
-        f"{names}"
+        f"{rules_text(rules)}"
     )
 
 
@@ -153,4 +152,4 @@ STUDY = Study(
 @experiment(NAME, TITLE, group="calibration", runs=DESIGN.runs(SEEDS), paper=PAPER)
 def replay_targets(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
     """Replay with frozen targets beside current targets and on-line, on two worlds."""
-    return run_study(STUDY, open_store(store), Path(out))
+    return run_study(STUDY, store, out)
