@@ -118,3 +118,61 @@ def test_without_the_extra_the_section_says_so(
     assert result.holds is None and "pip install 'onlineq[baselines]'" in result.verdict
     md = (tmp_path / "out" / "dqn_baseline.md").read_text()
     assert "Not run" in md and "**Verdict.**" in md
+
+
+def _stand_in_dqn(spec: dict, store_dir: Path | None = None) -> dict[str, np.ndarray]:
+    """A stand-in for `train_dqn` (no SB3 needed): 400 episodes drawn from the spec's seed."""
+    rng = np.random.default_rng(spec["seed"])
+    steps = rng.integers(5, 40, 400)
+    env_steps = np.cumsum(steps)
+    outcome = rng.choice([1, 2, 3], 400, p=[0.7, 0.2, 0.1])
+    return {
+        "payoff": np.where(outcome == 1, 1.0, rng.uniform(0, 0.5, 400)),
+        "outcome": outcome,
+        "steps": steps,
+        "env_steps": env_steps,
+        "time": env_steps / 1000.0,
+        "params": np.asarray(6214),
+        "total_steps": np.asarray(int(env_steps[-1])),
+        "wall_time": np.asarray(float(env_steps[-1]) / 1000.0),
+    }
+
+
+def test_the_sweep_computes_the_dqn_runs_and_analyse_reads_them(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    """The analysis path with SB3 stood in for: the sweep computes the DQN runs the experiment
+    declares (one per MCQ-L robot), `analyse` reads them (its final payoffs are theirs), and
+    without them it raises and computes nothing."""
+    import shutil
+
+    from onlineq.experiments.sweeps.runner import run_sweep
+    from onlineq.experiments.sweeps.side_runs import MissingSideRunsError, load_batch
+    from onlineq.experiments.sweeps.spec import SweepConfig
+    from onlineq.experiments.sweeps.store import Store
+
+    monkeypatch.setattr(dq, "sb3_missing", lambda: None)
+    monkeypatch.setattr(dq, "_versions", lambda: {"stable_baselines3": "0", "torch": "0"})
+    monkeypatch.setattr(dq, "train_dqn", _stand_in_dqn)
+    cfg = SweepConfig(experiments=["dqn_baseline"], quick=True)
+    rep = run_sweep(cfg, tmp_path / "s", backend="inline", progress=False)
+    assert rep.total == dq.SEEDS and rep.side_failed == []
+    st = Store.open(tmp_path / "s")
+    (batch,) = dq.side_batches(st)
+    assert len(batch.runs) == dq.SEEDS and batch.fn is _stand_in_dqn
+    logs = load_batch(st, batch)  # complete: the sweep computed them
+    result = dq.dqn_baseline(st, tmp_path / "out")
+    finals = [
+        dq._measures(
+            logs[r.key]["payoff"], logs[r.key]["env_steps"], int(logs[r.key]["total_steps"])
+        )
+        for r in batch.runs
+    ]
+    got = result.data["learners"]["dqn"]["final_payoff"]["value"]
+    assert got == pytest.approx(np.mean([f["final"] for f in finals]))
+    assert result.data["learners"]["dqn"]["params"] == 6214
+    assert result.data["dqn_specs"] == [r.spec for r in batch.runs]
+    shutil.rmtree(tmp_path / "s" / "side" / "dqn_baseline")
+    with pytest.raises(MissingSideRunsError, match="dqn_baseline/dqn-s0 is missing"):
+        dq.dqn_baseline(st, tmp_path / "out2")
+    assert not (tmp_path / "s" / "side" / "dqn_baseline").exists()
