@@ -94,6 +94,7 @@ __all__ = [
     "ours_md",
     "rules_text",
     "run_study",
+    "some_setting_verdict",
     "values_text",
     "variant_figure",
     "variant_rows",
@@ -264,6 +265,21 @@ def delta(
     for ``"spread"`` and ``"diverged"``, where less is better, `a` is the variant claimed worse
     (``delta(..., "fixed", "obgd", ..., "spread")``: the bounded step narrows the spread)."""
     return Comparison(label, a, b, rules, metric, ">", MARGINS[metric], key=key)
+
+
+def some_setting_verdict(
+    judged: dict[str, str], settings: Sequence[tuple[bool, bool]]
+) -> tuple[str, bool | None]:
+    """The verdict of a study whose claim is "for some setting" (κ of ObGD, μ of momentum): per
+    setting (passes, fails) from its judgements. *not judged* if any judgement is; *holds* if
+    some setting passes; *does not hold* if every setting fails; *inconclusive* otherwise."""
+    if "not judged" in judged.values():
+        return "not judged", None
+    if any(passes for passes, _ in settings):
+        return "holds", True
+    if all(fails for _, fails in settings):
+        return "does not hold", False
+    return "inconclusive", None
 
 
 def rules_text(rules: Sequence[str]) -> str:

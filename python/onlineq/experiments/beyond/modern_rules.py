@@ -44,6 +44,7 @@ from onlineq.experiments.analysis.grid_studies import (
     delta,
     rules_text,
     run_study,
+    some_setting_verdict,
     values_text,
 )
 from onlineq.experiments.sweeps.registry import experiment
@@ -115,15 +116,13 @@ def _comparisons(rules: tuple[str, ...]) -> list[Comparison]:
 
 def verdict(judged: dict[str, str], rules: tuple[str, ...]) -> tuple[str, bool | None]:
     """The overall verdict (module docstring) from the Δ-success judgements keyed
-    ``"<rule>-k<κ>"``; returns (word, holds)."""
-    if "not judged" in judged.values():
-        return "not judged", None
+    ``"<rule>-k<κ>"``; returns (word, holds). A κ passes if it holds for every rule and fails
+    if it does not hold for some rule."""
     per_k = [[judged[f"{r}-k{k:g}"] for r in rules] for k in KAPPAS]
-    if any(all(j == "holds" for j in js) for js in per_k):
-        return "holds", True
-    if all(any(j == "does not hold" for j in js) for js in per_k):
-        return "does not hold", False
-    return "inconclusive", None
+    return some_setting_verdict(
+        judged,
+        [(all(j == "holds" for j in js), any(j == "does not hold" for j in js)) for js in per_k],
+    )
 
 
 def _setting(rules: tuple[str, ...]) -> str:

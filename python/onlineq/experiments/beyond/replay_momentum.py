@@ -51,6 +51,7 @@ from onlineq.experiments.analysis.grid_studies import (
     delta,
     rules_text,
     run_study,
+    some_setting_verdict,
     values_text,
 )
 from onlineq.experiments.analysis.stats import mean_diff_by_cell
@@ -113,18 +114,19 @@ def _comparisons(rules: tuple[str, ...], tag: str = "") -> list[Comparison]:
 
 def verdict(judged: dict[str, str]) -> tuple[str, bool | None]:
     """The overall verdict (module docstring) from the pooled judgements, keyed ``"gap0"``,
-    ``"help<μ>"``, ``"gap<μ>"``; returns (word, holds)."""
-    if "not judged" in judged.values():
-        return "not judged", None
-    if judged["gap0"] != "holds":
+    ``"help<μ>"``, ``"gap<μ>"``; returns (word, holds). A μ passes if help(μ) holds and gap(μ)
+    does not hold, and fails if help(μ) does not hold or gap(μ) holds."""
+    if "not judged" not in judged.values() and judged["gap0"] != "holds":
         return "inconclusive (no gap to close)", None
     helps = [judged[f"help{m:g}"] for m in MOMENTA]
     gaps = [judged[f"gap{m:g}"] for m in MOMENTA]
-    if any(h == "holds" and g == "does not hold" for h, g in zip(helps, gaps, strict=True)):
-        return "holds", True
-    if all(h == "does not hold" or g == "holds" for h, g in zip(helps, gaps, strict=True)):
-        return "does not hold", False
-    return "inconclusive", None
+    return some_setting_verdict(
+        judged,
+        [
+            (h == "holds" and g == "does not hold", h == "does not hold" or g == "holds")
+            for h, g in zip(helps, gaps, strict=True)
+        ],
+    )
 
 
 def _all_comparisons(rules: tuple[str, ...]) -> list[Comparison]:
