@@ -437,21 +437,25 @@ def variant_figure(
         )
     if handles:
         legend_below(fig, handles, ncol=3)
-    axf = fig.add_subplot(gs[:, ncol])
+    _success_forest(fig.add_subplot(gs[:, ncol]), done)
+    fig.suptitle(title, fontsize=11)
+    png = f"{name}.png"
+    save(fig, out / png)
+    return png
+
+
+def _success_forest(ax: Any, done: Sequence[tuple[Comparison, Estimate, str]]) -> None:
+    """The forest plot of the success-rate comparisons of `done`, those that hold highlighted."""
     shown = [(c, e, j) for c, e, j in done if c.metric == "success"]
     forest(
-        axf,
+        ax,
         [f"{c.label} ({j})" for c, _, j in shown],
         [e for _, e, _ in shown],
         target=0.0,
         tolerance=shown[0][0].margin if shown else None,
         highlight=[j == "holds" for _, _, j in shown],
     )
-    axf.set_title("success rate: Δ with 95 % interval\n(paired by cell)", fontsize=9)
-    fig.suptitle(title, fontsize=11)
-    png = f"{name}.png"
-    save(fig, out / png)
-    return png
+    ax.set_title("success rate: Δ with 95 % interval\n(paired by cell)", fontsize=9)
 
 
 def values_text(values: Sequence[float]) -> str:

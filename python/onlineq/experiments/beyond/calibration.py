@@ -267,6 +267,33 @@ def _table3_robot(st: Any, run: Any, rooms: int) -> dict[str, float]:
     return {k: c[k] / rooms for k in ("goal", "crash", "timeout", *ANATOMY_KINDS)}
 
 
+def _mean_or_nan(values: list[float]) -> float:
+    return float(np.mean(values)) if values else math.nan
+
+
+def _one_seed(
+    st: Any, s: int, online: list[dict[int, Any]], replay: list[dict[int, Any]]
+) -> dict[str, Any]:
+    """Seed `s`'s training observables: O1 (the on-line runs' final goal-trial length), the
+    on-line runs' goal / crash / time-out mix over the final window, the replay runs' length."""
+    ss = [st.summary(c[s].run_id) for c in online if s in c]
+    lengths = [x["final_trial_length"] for x in ss if x["final_trial_length"] is not None]
+    n_final = sum(x["final_window"] for x in ss)
+    cols = {"goal": "goals_final", "crash": "crashes_final", "timeout": "timeouts_final"}
+    rl = [
+        st.summary(c[s].run_id)["final_trial_length"]
+        for c in replay
+        if s in c and st.summary(c[s].run_id)["final_trial_length"] is not None
+    ]
+    return {
+        "length": _mean_or_nan(lengths),
+        "mix": {
+            k: sum(x[col] for x in ss) / n_final if n_final else math.nan for k, col in cols.items()
+        },
+        "replay_length": _mean_or_nan(rl),
+    }
+
+
 def _measure(st: Any, cand: Candidate, quick: bool, rooms: int) -> dict[str, Any]:
     """Per-seed O1, O2 and the descriptive numbers of one candidate."""
     cal = (TABLE3_ETA_LAM,) if quick else CALIBRATION_CELLS
@@ -275,33 +302,10 @@ def _measure(st: Any, cand: Candidate, quick: bool, rooms: int) -> dict[str, Any
     replay = [_by_replicate(st, c) for c in cand.cells(("replay",), replay_rules, cal)]
     robot = _by_replicate(st, cand.cells(("online",), ("mcql",), (TABLE3_ETA_LAM,))[0])
     seeds = sorted(robot)
-    o1, crash, timeout, goal = [], [], [], []
-    kinds: dict[str, list[float]] = {k: [] for k in ANATOMY_KINDS}
-    mix = {"goal": [], "crash": [], "timeout": []}
-    replay_len = []
-    for s in seeds:
-        ss = [st.summary(c[s].run_id) for c in online if s in c]
-        lengths = [x["final_trial_length"] for x in ss if x["final_trial_length"] is not None]
-        o1.append(float(np.mean(lengths)) if lengths else math.nan)
-        n_final = sum(x["final_window"] for x in ss)
-        for k, col in (
-            ("goal", "goals_final"),
-            ("crash", "crashes_final"),
-            ("timeout", "timeouts_final"),
-        ):
-            mix[k].append(sum(x[col] for x in ss) / n_final if n_final else math.nan)
-        rl = [
-            st.summary(c[s].run_id)["final_trial_length"]
-            for c in replay
-            if s in c and st.summary(c[s].run_id)["final_trial_length"] is not None
-        ]
-        replay_len.append(float(np.mean(rl)) if rl else math.nan)
-        t3 = _table3_robot(st, robot[s], rooms)
-        goal.append(t3["goal"])
-        for k in ANATOMY_KINDS:
-            kinds[k].append(t3[k])
-        crash.append(t3["crash"])
-        timeout.append(t3["timeout"])
+    train = [_one_seed(st, s, online, replay) for s in seeds]
+    t3 = [_table3_robot(st, robot[s], rooms) for s in seeds]
+    o1 = [x["length"] for x in train]
+    goal, crash, timeout = ([x[k] for x in t3] for k in ("goal", "crash", "timeout"))
     sc = seed_bootstrap(
         [o1, crash, timeout],
         lambda a, b, c, axis: score(
@@ -317,9 +321,11 @@ def _measure(st: Any, cand: Candidate, quick: bool, rooms: int) -> dict[str, Any
         "crash": mean_over_seeds(crash),
         "timeout": mean_over_seeds(timeout),
         "score": sc,
-        "training_mix": {k: mean_over_seeds(v) for k, v in mix.items()},
-        "replay_length": mean_over_seeds(replay_len),
-        "anatomy": {k: float(np.mean(v)) for k, v in kinds.items()},
+        "training_mix": {
+            k: mean_over_seeds([x["mix"][k] for x in train]) for k in ("goal", "crash", "timeout")
+        },
+        "replay_length": mean_over_seeds([x["replay_length"] for x in train]),
+        "anatomy": {k: float(np.mean([x[k] for x in t3])) for k in ANATOMY_KINDS},
     }
 
 

@@ -415,8 +415,8 @@ def tabular_rules(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentRe
 
 # -- measure: the side runs -> (cells, seeds) arrays of cost and convergence ------------------
 
-Setting = tuple[str, str, str]
-"""(grid label, exploration, rule)."""
+Case = tuple[str, str, str]
+"""(grid label, exploration, rule): one row of the table."""
 
 
 @dataclass(frozen=True)
@@ -424,13 +424,13 @@ class Measured:
     """Per (grid, exploration, rule) the (cells, seeds) arrays ``cost`` and ``converged``."""
 
     quick: bool
-    keys: dict[Setting, list[list[str]]]
+    keys: dict[Case, list[list[str]]]
     """The side runs' keys by cell and seed."""
     results: dict[str, dict[str, np.ndarray]]
     """Every side run's arrays, by key (for the figure)."""
     budgets: dict[str, int]
     """Step budget per grid label."""
-    arrays: dict[Setting, dict[str, np.ndarray]]
+    arrays: dict[Case, dict[str, np.ndarray]]
     seeds: int
 
 
@@ -481,31 +481,31 @@ def _judge_rule(
 
 @dataclass(frozen=True)
 class Judged:
-    """Every setting's judgements, and the pooled differences to standard with theirs."""
+    """Every case's judgements, and the pooled differences to standard with theirs."""
 
-    settings: dict[Setting, dict[str, Any]]
+    cases: dict[Case, dict[str, Any]]
     pooled: dict[str, Estimate]
     judged: dict[str, str]
 
 
 def judge(m: Measured) -> Judged:
-    """Per setting `_judge_rule`; pooled over the grids and explorations, paired by cell,
+    """Per case `_judge_rule`; pooled over the grids and explorations, paired by cell,
     MCQ-L, Q(λ) and expected − standard (module docstring)."""
     one_step = _one_step_index(m.quick)
-    settings, pooled = {}, {r: ([], []) for r in RULES[1:]}
+    cases, pooled = {}, {r: ([], []) for r in RULES[1:]}
     for e in ENVS:
         for expl in EXPLORATIONS:
             std = m.arrays[(e.label, expl, "standard")]
             for rule in RULES:
                 a = m.arrays[(e.label, expl, rule)]
-                settings[(e.label, expl, rule)] = _judge_rule(a, std, rule, one_step)
+                cases[(e.label, expl, rule)] = _judge_rule(a, std, rule, one_step)
                 if rule != "standard":
                     pooled[rule][0].append(a["cost"])
                     pooled[rule][1].append(std["cost"])
     overall: dict[str, Estimate] = {
         r: mean_diff_by_cell(np.concatenate(a), np.concatenate(b)) for r, (a, b) in pooled.items()
     }
-    return Judged(settings, overall, {r: judge_diff(e, "<", MARGIN) for r, e in overall.items()})
+    return Judged(cases, overall, {r: judge_diff(e, "<", MARGIN) for r, e in overall.items()})
 
 
 HEADER = [
@@ -523,7 +523,7 @@ def _explore_name(expl: str) -> str:
     return "ε-greedy" if expl == "epsilon" else "Boltzmann"
 
 
-def _row(key: Setting, x: dict[str, Any]) -> list[str]:
+def _row(key: Case, x: dict[str, Any]) -> list[str]:
     label, expl, rule = key
     return [
         label,
@@ -536,7 +536,7 @@ def _row(key: Setting, x: dict[str, Any]) -> list[str]:
     ]
 
 
-def _row_json(key: Setting, x: dict[str, Any]) -> dict[str, Any]:
+def _row_json(key: Case, x: dict[str, Any]) -> dict[str, Any]:
     label, expl, rule = key
     return {
         "env": label,
@@ -601,7 +601,7 @@ def _data(m: Measured, j: Judged, word: str) -> dict[str, Any]:
         "seeds": m.seeds,
         "tolerance": TOLERANCE,
         "margin": MARGIN,
-        "rows": [_row_json(k, x) for k, x in j.settings.items()],
+        "rows": [_row_json(k, x) for k, x in j.cases.items()],
         "pooled": {
             r: {"estimate": e.as_dict(), "judged": j.judged[r]} for r, e in j.pooled.items()
         },
@@ -612,7 +612,7 @@ def _data(m: Measured, j: Judged, word: str) -> dict[str, Any]:
 def _result(m: Measured, j: Judged, png: str) -> ExperimentResult:
     """The section and its JSON."""
     word, holds = verdict(j.judged["mcql"], j.judged["qlambda"])
-    rows = [_row(k, x) for k, x in j.settings.items()]
+    rows = [_row(k, x) for k, x in j.cases.items()]
     ours = f"![{png}]({png})\n\n{md_table(HEADER, rows)}"
     sentence = _sentence(j, word, m.seeds)
     return ExperimentResult(
