@@ -33,16 +33,18 @@ arXiv:2410.14606; van Seijen, van Hasselt, Whiteson & Wiering (2009).
 from __future__ import annotations
 
 import os
-from pathlib import Path
 
-from onlineq.experiments.analysis.experiment_result import ExperimentResult, StoreLike, open_store
+from onlineq.experiments.analysis.experiment_result import ExperimentResult, StoreLike
 from onlineq.experiments.analysis.grid_studies import (
     NAMES,
     Comparison,
     GridDesign,
     Study,
     Variant,
+    delta,
+    rules_text,
     run_study,
+    some_setting_verdict,
     values_text,
 )
 from onlineq.experiments.sweeps.registry import experiment
@@ -90,20 +92,10 @@ def _comparisons(rules: tuple[str, ...]) -> list[Comparison]:
         for k in KAPPAS:
             v = f"obgd-k{k:g}"
             out += [
-                Comparison(f"{name}: ObGD κ = {k:g} − fixed", v, "fixed", (r,), key=f"{r}-k{k:g}"),
-                Comparison(
-                    f"{name}: spread fixed − ObGD κ = {k:g}", "fixed", v, (r,), "spread", ">", 0.01
-                ),
-                Comparison(
-                    f"{name}: diverged fixed − ObGD κ = {k:g}",
-                    "fixed",
-                    v,
-                    (r,),
-                    "diverged",
-                    ">",
-                    0.01,
-                ),
-                Comparison(
+                delta(f"{name}: ObGD κ = {k:g} − fixed", v, "fixed", (r,), key=f"{r}-k{k:g}"),
+                delta(f"{name}: spread fixed − ObGD κ = {k:g}", "fixed", v, (r,), "spread"),
+                delta(f"{name}: diverged fixed − ObGD κ = {k:g}", "fixed", v, (r,), "diverged"),
+                delta(
                     f"{name}: > 0.95 at 1.5 M, ObGD κ = {k:g} − fixed", v, "fixed", (r,), "early"
                 ),
             ]
@@ -124,22 +116,19 @@ def _comparisons(rules: tuple[str, ...]) -> list[Comparison]:
 
 def verdict(judged: dict[str, str], rules: tuple[str, ...]) -> tuple[str, bool | None]:
     """The overall verdict (module docstring) from the Δ-success judgements keyed
-    ``"<rule>-k<κ>"``; returns (word, holds)."""
-    if "not judged" in judged.values():
-        return "not judged", None
+    ``"<rule>-k<κ>"``; returns (word, holds). A κ passes if it holds for every rule and fails
+    if it does not hold for some rule."""
     per_k = [[judged[f"{r}-k{k:g}"] for r in rules] for k in KAPPAS]
-    if any(all(j == "holds" for j in js) for js in per_k):
-        return "holds", True
-    if all(any(j == "does not hold" for j in js) for js in per_k):
-        return "does not hold", False
-    return "inconclusive", None
+    return some_setting_verdict(
+        judged,
+        [(all(j == "holds" for j in js), any(j == "does not hold" for j in js)) for js in per_k],
+    )
 
 
 def _setting(rules: tuple[str, ...]) -> str:
-    names = ", ".join(NAMES[r] for r in rules)
     return (
-        f"On-line updates, rules {names}, with the fixed step η (standard and MCQ-L: Fig. 5's "
-        f"runs) and with ObGD's bounded step, κ ∈ {values_text(KAPPAS)}"
+        f"On-line updates, rules {rules_text(rules)}, with the fixed step η (standard and MCQ-L: "
+        f"Fig. 5's runs) and with ObGD's bounded step, κ ∈ {values_text(KAPPAS)}"
     )
 
 
@@ -159,4 +148,4 @@ STUDY = Study(
 @experiment(NAME, TITLE, group="beyond", runs=DESIGN.runs(SEEDS), paper=PAPER)
 def modern_rules(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
     """Expected SARSA(λ) and ObGD (κ ∈ {1, 2, 4}) on the on-line η × λ grid of Fig. 5."""
-    return run_study(STUDY, open_store(store), Path(out))
+    return run_study(STUDY, store, out)
