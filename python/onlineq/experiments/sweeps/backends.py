@@ -2,8 +2,9 @@
 
 A job (`Job`) is a module-level function and its arguments; a backend runs a list of them and
 reports each as it ends. The store's runs are jobs of `job.run_one` (`Backend.run`), the side runs
-jobs of `side_runs.compute` (`side_runs.run_side`), so both get the same pool, the same retry of
-a dead worker, the same reaping and the same Ctrl-C. Backends import only `job` (one run), never
+jobs of `side_runs.compute` (`side_runs.run_batches`, which the sweep calls after the store's
+runs), so both get the same pool, the same retry of a dead worker, the same reaping and the same
+Ctrl-C. Backends import only `job` (one run), never
 `runner` (the sweep), which imports them.
 
 - `LocalBackend`: a `concurrent.futures.ProcessPoolExecutor` (``forkserver`` context on Linux,
