@@ -7,7 +7,6 @@ use std::str::FromStr;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::learn::net;
 
 /// The update rule that turns a transition into a temporal-difference error.
 ///
@@ -193,6 +192,33 @@ pub const DEFAULT_KAPPA: f64 = 2.0;
 /// Largest number of network parameters a config may ask for (1 GiB of f64 per vector).
 const MAX_PARAMS: usize = 1 << 27;
 
+/// Number of parameters of a network, or `None` if it overflows `usize`.
+///
+/// # References
+/// Appendix A (eqs. 16–17: one weight per connection, biases on hidden and output units unless
+/// `bias` is false); `Linear` has no hidden layer (`n_hidden` is ignored).
+pub fn checked_n_params(
+    arch: Architecture,
+    bias: bool,
+    n_inputs: usize,
+    n_hidden: usize,
+    n_actions: usize,
+) -> Option<usize> {
+    let b = usize::from(bias);
+    if arch == Architecture::Linear {
+        return n_actions.checked_mul(n_inputs.checked_add(b)?);
+    }
+    let nets = match arch {
+        Architecture::Shared => 1,
+        _ => n_actions,
+    };
+    let hidden = nets
+        .checked_mul(n_hidden)?
+        .checked_mul(n_inputs.checked_add(b)?)?;
+    let out = n_actions.checked_mul(n_hidden.checked_add(b)?)?;
+    hidden.checked_add(out)
+}
+
 impl AgentConfig {
     /// Checks every field; the error names the field (`agent.eta`, ...) and its allowed range.
     ///
@@ -219,7 +245,7 @@ impl AgentConfig {
             ));
         }
         self.validate_options()?;
-        match net::checked_n_params(
+        match checked_n_params(
             self.architecture,
             self.bias,
             self.n_inputs,

@@ -16,6 +16,8 @@
 
 use crate::error::{Error, Result};
 use crate::fastmath::sigmoid_in_place;
+/// The parameter count of a network (defined beside the config it checks).
+pub use crate::learn::config::checked_n_params;
 use crate::learn::config::{Architecture, Output};
 use crate::rng::Rng;
 
@@ -157,33 +159,6 @@ fn row_block<const R: usize>(w: &[f64], b: &[f64], x: &[f64], o: &mut [f64]) {
     for (r, acc_r) in acc.into_iter().enumerate() {
         o[r] = b[r] + finish(acc_r, &w[r * n + m4..(r + 1) * n], &x[m4..]);
     }
-}
-
-/// Number of parameters of a network, or `None` if it overflows `usize`.
-///
-/// # References
-/// Appendix A (eqs. 16–17: one weight per connection, biases on hidden and output units unless
-/// `bias` is false); `Linear` has no hidden layer (`n_hidden` is ignored).
-pub fn checked_n_params(
-    arch: Architecture,
-    bias: bool,
-    n_inputs: usize,
-    n_hidden: usize,
-    n_actions: usize,
-) -> Option<usize> {
-    let b = usize::from(bias);
-    if arch == Architecture::Linear {
-        return n_actions.checked_mul(n_inputs.checked_add(b)?);
-    }
-    let nets = match arch {
-        Architecture::Shared => 1,
-        _ => n_actions,
-    };
-    let hidden = nets
-        .checked_mul(n_hidden)?
-        .checked_mul(n_inputs.checked_add(b)?)?;
-    let out = n_actions.checked_mul(n_hidden.checked_add(b)?)?;
-    hidden.checked_add(out)
 }
 
 /// The Q-function approximator: `A` single-output networks (`Separate`), one network with `A`

@@ -7,7 +7,7 @@
 //! # References
 //! §5.1: "accurate distance measurements to obstructions"; "an action results in a collision".
 
-use super::room::{Obstacle, Room};
+use super::shapes::{Obstacle, Room};
 use std::f64::consts::{PI, TAU};
 
 /// Relative slack on bounding-circle rejects so that rounding never skips a tangent hit.

@@ -5,8 +5,10 @@
 //! The modules, one per concept:
 //! - [`config`]: every world parameter, and validation;
 //! - [`presets`]: the named worlds (`"paper"`, the default; `"v0.1"`, frozen; `"circle"`);
-//! - [`geometry`]: pure 2-D functions (hull, distances, ray casts, swept-disc contact);
-//! - [`room`]: obstacles, poses, rooms and their seeded generation;
+//! - [`shapes`]: the plain data of a room: poses, obstacles, rooms;
+//! - [`geometry`]: 2-D functions (hull, distances, ray casts, swept-disc contact) on points and
+//!   those shapes;
+//! - [`room`]: the checks of rooms and obstacles, their seeded generation, the room sequence;
 //! - [`sensors`]: the raw sensor readings (ranges, goal distance, goal angle);
 //! - [`coding`]: the sigmoidal coarse coding of the readings into network inputs;
 //! - [`sim`]: actions, payoffs and the [`World`] state machine of one trial;
@@ -27,6 +29,7 @@ pub mod presets;
 pub mod room;
 mod scene;
 pub mod sensors;
+pub mod shapes;
 pub mod sim;
 
 pub use coding::code;

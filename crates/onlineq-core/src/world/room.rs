@@ -1,5 +1,5 @@
-//! Rooms: obstacles, the robot's start pose and the goal, their seeded generation and the
-//! reproducible sequence of training rooms (one new room per trial).
+//! Rooms: the checks of obstacles and rooms (the shapes of [`super::shapes`]), their seeded
+//! generation and the reproducible sequence of training rooms (one new room per trial).
 //!
 //! # References
 //! §5.1: "a square room, with randomly placed convex polygonal obstacles"; "the robot starts at a
@@ -16,64 +16,13 @@ use crate::rng::{derive_index, derive_seed, Rng};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 
+pub use super::shapes::{Obstacle, Pose, Room};
+
 /// Redraws of a polygon's points allowed when their hull is degenerate (< 3 vertices).
 const MAX_HULL_REDRAWS: u32 = 100;
 /// Draws of one obstacle allowed when it breaks the overlap rules (`obstacles.overlap = false`
 /// or `obstacles.overlap_walls = false`); then the whole layout is abandoned.
 pub const MAX_OBSTACLE_REDRAWS: u32 = 100;
-
-/// Position and heading of the robot; heading in radians, counter-clockwise from +x.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Pose {
-    /// x coordinate of the robot's centre.
-    pub x: f64,
-    /// y coordinate of the robot's centre.
-    pub y: f64,
-    /// Heading in radians, counter-clockwise from the +x axis.
-    pub heading: f64,
-}
-
-impl Pose {
-    /// The centre `[x, y]`.
-    pub fn position(&self) -> [f64; 2] {
-        [self.x, self.y]
-    }
-}
-
-/// One obstacle of a room.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "lowercase")]
-pub enum Obstacle {
-    /// A convex polygon.
-    Polygon {
-        /// Convex hull, counter-clockwise, no repeated last vertex.
-        vertices: Vec<[f64; 2]>,
-        /// Centre of a circle containing every vertex.
-        centre: [f64; 2],
-        /// Radius of that circle (max vertex distance from `centre`).
-        bound_radius: f64,
-    },
-    /// A disc.
-    Circle {
-        /// Centre.
-        centre: [f64; 2],
-        /// Radius.
-        radius: f64,
-    },
-}
-
-/// A room [0, size]² with its obstacles, the robot's start pose and the goal.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Room {
-    /// Side L of the square room.
-    pub size: f64,
-    /// The obstacles (they may overlap each other and the walls unless the config forbids it).
-    pub obstacles: Vec<Obstacle>,
-    /// The robot's start pose.
-    pub start: Pose,
-    /// The goal's centre.
-    pub goal: [f64; 2],
-}
 
 fn bad_room(field: &str, value: impl std::fmt::Display, expected: &str) -> Error {
     Error::config(&format!("room.{field}"), value, expected)

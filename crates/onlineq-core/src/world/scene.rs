@@ -13,7 +13,7 @@
 use super::coding::sigmoid_in_place;
 use super::config::WorldConfig;
 use super::geometry::{self, may_reach_radius, ray_circle, ray_walls, wrap_pi};
-use super::room::{Obstacle, Room};
+use super::shapes::{Obstacle, Room};
 use crate::fastmath::exact_reciprocal;
 
 /// Relative margin for deciding `hypot(x, y) <= r` from `x² + y²` without the `hypot` call; far

@@ -8,7 +8,7 @@
 
 use super::config::WorldConfig;
 use super::geometry::{dist, ray_obstacle, ray_walls, wrap_pi};
-use super::room::{Pose, Room};
+use super::shapes::{Pose, Room};
 
 /// Exact distance from `origin` along the absolute direction `angle` (radians) to the first wall or
 /// obstacle boundary (polygon edge or circle), at most `max_range`.

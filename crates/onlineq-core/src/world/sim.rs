@@ -7,8 +7,8 @@
 
 use super::config::WorldConfig;
 use super::geometry::{first_contact, wrap_two_pi};
-use super::room::{Pose, Room};
 use super::scene::Scene;
+use super::shapes::{Pose, Room};
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 
