@@ -81,10 +81,13 @@ pub fn workload_config(
     trials: u64,
 ) -> TrainConfig {
     TrainConfig {
-        rule,
-        mode,
-        eta: 2.0,
-        lam: 0.25,
+        learner: crate::learn::AgentConfig {
+            rule,
+            mode,
+            eta: 2.0,
+            lam: 0.25,
+            ..Default::default()
+        },
         trials,
         t_trials: trials / 2,
         seed: 1,
@@ -217,10 +220,13 @@ mod tests {
 
     fn small(rule: Rule, mode: Mode, bootstrap_timeout: bool) -> TrainConfig {
         let mut cfg = TrainConfig {
-            rule,
-            mode,
-            eta: 2.0,
-            lam: 0.25,
+            learner: crate::learn::AgentConfig {
+                rule,
+                mode,
+                eta: 2.0,
+                lam: 0.25,
+                ..Default::default()
+            },
             trials: 40,
             t_trials: 20,
             seed: 4,

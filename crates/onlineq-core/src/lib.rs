@@ -10,6 +10,7 @@
 
 pub mod anatomy;
 pub mod bench;
+pub mod columns;
 pub mod error;
 pub mod fastmath;
 pub mod learn;

@@ -12,11 +12,9 @@ use std::ops::Range;
 
 use serde::{Deserialize, Serialize};
 
+use crate::columns::Column;
 use crate::error::{Error, Result};
-use crate::learn::{
-    Agent, AgentConfig, Architecture, Mode, Output, Policy, PrevQ, QNet, ReplayTargets, Rule,
-    StepSize,
-};
+use crate::learn::{Agent, AgentConfig, Policy, QNet};
 use crate::rng::Rng;
 use crate::world::{Outcome, Pose, RoomSequence, World, WorldConfig, N_ACTIONS};
 
@@ -48,36 +46,11 @@ pub const MAX_TEMPERATURE: f64 = 1e6;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TrainConfig {
-    /// Update rule (eq. 5, eq. 9 or eq. 12).
-    pub rule: Rule,
-    /// On-line (Figs. 1, 2) or backward replay (eqs. 6, 7).
-    pub mode: Mode,
-    /// One network per action (the paper's choice) or one shared network.
-    pub architecture: Architecture,
-    /// Learning rate η.
-    pub eta: f64,
-    /// TD parameter λ.
-    pub lam: f64,
-    /// Discount factor γ.
-    pub gamma: f64,
-    /// Hidden units per network.
-    pub n_hidden: usize,
-    /// Initial weights are U(−init_range, init_range).
-    pub init_range: f64,
-    /// The output unit (sigmoid, the paper's, or linear).
-    pub output: Output,
-    /// Whether the units have biases.
-    pub bias: bool,
-    /// Momentum μ of the replayed updates (replay only).
-    pub momentum: f64,
-    /// Step size of the on-line single-trace rules: fixed η or ObGD.
-    pub step_size: StepSize,
-    /// κ of the ObGD step.
-    pub kappa: f64,
-    /// Which Q_{t−1} enters Fig. 1/2 step 4 (on-line only).
-    pub prev_q: PrevQ,
-    /// Which weights give eq. 7's values (replay only).
-    pub replay_targets: ReplayTargets,
+    /// The learner: every field of [`AgentConfig`] but the network's shape (`n_inputs` comes
+    /// from the world's coding, `n_actions` is [`N_ACTIONS`]), flattened into the run's JSON
+    /// (`{"rule": "mcql", "eta": 1.0, ..., "trials": 50000, ...}`).
+    #[serde(flatten)]
+    pub learner: AgentConfig,
     /// Number of trials, each in a fresh room.
     pub trials: u64,
     /// Run seed: rooms, weights and exploration derive from it (see [`crate::rng`]).
@@ -104,23 +77,8 @@ pub struct TrainConfig {
 
 impl Default for TrainConfig {
     fn default() -> Self {
-        let a = AgentConfig::default();
         TrainConfig {
-            rule: a.rule,
-            mode: a.mode,
-            architecture: a.architecture,
-            eta: a.eta,
-            lam: a.lam,
-            gamma: a.gamma,
-            n_hidden: a.n_hidden,
-            init_range: a.init_range,
-            output: a.output,
-            bias: a.bias,
-            momentum: a.momentum,
-            step_size: a.step_size,
-            kappa: a.kappa,
-            prev_q: a.prev_q,
-            replay_targets: a.replay_targets,
+            learner: AgentConfig::default(),
             trials: 50_000,
             seed: 0,
             t_start: 0.05,
@@ -140,29 +98,26 @@ impl TrainConfig {
     /// The learner's configuration: inputs from the world's coding, one output per action.
     pub fn agent_config(&self) -> AgentConfig {
         AgentConfig {
-            rule: self.rule,
-            mode: self.mode,
-            architecture: self.architecture,
-            eta: self.eta,
-            lam: self.lam,
-            gamma: self.gamma,
             n_inputs: self.world.n_inputs(),
-            n_hidden: self.n_hidden,
             n_actions: N_ACTIONS,
-            init_range: self.init_range,
-            output: self.output,
-            bias: self.bias,
-            momentum: self.momentum,
-            step_size: self.step_size,
-            kappa: self.kappa,
-            prev_q: self.prev_q,
-            replay_targets: self.replay_targets,
+            ..self.learner.clone()
         }
     }
 
     /// Checks every field; errors name the field and the allowed range.
     pub fn validate(&self) -> Result<()> {
         self.world.validate()?;
+        let shape = AgentConfig::default();
+        for (name, n, of) in [
+            ("n_inputs", self.learner.n_inputs, shape.n_inputs),
+            ("n_actions", self.learner.n_actions, shape.n_actions),
+        ] {
+            if n != of {
+                let expected = "is the world's (its coding's inputs, its 6 actions): a training \
+                                run does not take it";
+                return Err(Error::config(name, n, expected));
+            }
+        }
         self.agent_config().validate()?;
         if !(1..=MAX_TRIALS).contains(&self.trials) {
             let expected = format!("must be in 1..={MAX_TRIALS}");
@@ -229,8 +184,14 @@ impl TrainConfig {
     }
 }
 
-/// `start` falling (or rising) linearly to `end` over `trials` trials, then `end` (§5.2).
-fn linear(start: f64, end: f64, trials: u64, trial: u64) -> f64 {
+/// `start` falling (or rising) linearly to `end` over `trials` trials (or steps, or episodes),
+/// then `end`: the one linear schedule of the project (§5.2's temperature schedule, in trials; the
+/// continuing run's in steps; ε's; Python's `TrainConfig.temperature` and
+/// `tasks.linear_schedule` call it through `_core.linear_schedule`).
+///
+/// # References
+/// §5.2 ("the temperature ... was reduced linearly").
+pub fn linear(start: f64, end: f64, trials: u64, trial: u64) -> f64 {
     if trials == 0 || trial >= trials {
         end
     } else {
@@ -267,6 +228,18 @@ impl TrialLog {
     /// Number of trials recorded.
     pub fn len(&self) -> usize {
         self.payoff.len()
+    }
+
+    /// The columns, in the order of the log files and of `onlineq.TrainResult`: the one list of
+    /// them ([`crate::columns`]).
+    pub fn columns(&self) -> [(&'static str, Column<'_>); 5] {
+        [
+            ("payoff", Column::F64(&self.payoff)),
+            ("outcome", Column::U8(&self.outcome)),
+            ("steps", Column::U32(&self.steps)),
+            ("updates", Column::U32(&self.updates)),
+            ("temperature", Column::F64(&self.temperature)),
+        ]
     }
 
     /// True when no trial is recorded.
@@ -483,6 +456,17 @@ pub struct EvalLog {
     pub steps: Vec<u32>,
 }
 
+impl EvalLog {
+    /// The columns, in order ([`crate::columns`]).
+    pub fn columns(&self) -> [(&'static str, Column<'_>); 3] {
+        [
+            ("payoff", Column::F64(&self.payoff)),
+            ("outcome", Column::U8(&self.outcome)),
+            ("steps", Column::U32(&self.steps)),
+        ]
+    }
+}
+
 /// Rollout of a fixed Q-function in one room, without learning: greedy, Boltzmann (a
 /// temperature, eq. 15) or ε-greedy, as `policy` says (a bare `f64` is a temperature).
 ///
@@ -630,4 +614,72 @@ pub fn trajectory(
         Some(&mut poses),
     )?;
     Ok((room, poses, tr))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::learn::{Mode, Rule};
+
+    #[test]
+    fn the_learner_is_flattened_into_the_runs_json() {
+        let c: TrainConfig =
+            serde_json::from_str(r#"{"rule": "qlambda", "eta": 2.0, "trials": 7, "seed": 3}"#)
+                .unwrap();
+        assert_eq!((c.learner.rule, c.learner.eta), (Rule::Qlambda, 2.0));
+        assert_eq!((c.trials, c.seed, c.learner.lam), (7, 3, 0.5));
+        let json = serde_json::to_value(&c).unwrap();
+        assert_eq!(json["rule"], "qlambda");
+        assert!(json.get("learner").is_none(), "no nested object: {json}");
+        // a typo is refused, in the learner's fields and in the run's alike
+        for bad in [r#"{"etaa": 2.0}"#, r#"{"trialz": 2}"#, r#"{"learner": {}}"#] {
+            let e = serde_json::from_str::<TrainConfig>(bad)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("unknown field"), "{bad}: {e}");
+        }
+        assert!(serde_json::from_str::<TrainConfig>(r#"{"mode": "batch"}"#).is_err());
+    }
+
+    #[test]
+    fn the_networks_shape_comes_from_the_world_not_the_runs_json() {
+        let c: TrainConfig = serde_json::from_str(r#"{"trials": 1}"#).unwrap();
+        c.validate().unwrap();
+        let a = c.agent_config();
+        assert_eq!((a.n_inputs, a.n_actions), (c.world.n_inputs(), N_ACTIONS));
+        for (text, field) in [
+            (r#"{"trials": 1, "n_inputs": 30}"#, "n_inputs"),
+            (r#"{"trials": 1, "n_actions": 2}"#, "n_actions"),
+        ] {
+            let c: TrainConfig = serde_json::from_str(text).unwrap();
+            match c.validate() {
+                Err(Error::Config { field: f, .. }) => assert_eq!(f, field),
+                other => panic!("{text}: {other:?}"),
+            }
+        }
+        let replay = TrainConfig {
+            learner: AgentConfig {
+                mode: Mode::Replay,
+                momentum: 0.5,
+                ..AgentConfig::default()
+            },
+            ..TrainConfig::default()
+        };
+        replay.validate().unwrap();
+    }
+
+    #[test]
+    fn the_linear_schedule_falls_then_stays() {
+        assert_eq!(linear(1.0, 0.0, 4, 0), 1.0);
+        assert_eq!(linear(1.0, 0.0, 4, 1), 0.75);
+        assert_eq!(linear(1.0, 0.0, 4, 4), 0.0);
+        assert_eq!(linear(1.0, 0.0, 4, 400), 0.0);
+        assert_eq!(linear(0.2, 0.4, 0, 0), 0.4, "no schedule: the end value");
+        let c = TrainConfig::default();
+        assert!((c.temperature(10_000) - 0.03).abs() < 1e-15);
+        assert_eq!(
+            crate::train_continuing::temperature(0.05, 0.01, 20_000, 10_000),
+            c.temperature(10_000)
+        );
+    }
 }

@@ -14,6 +14,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::columns::Column;
 use crate::error::{Error, Result};
 use crate::learn::{select_action, Agent, Mode, QNet};
 use crate::rng::Rng;
@@ -76,11 +77,7 @@ impl ContinuingRun {
 /// Boltzmann temperature after `step` steps (§5.2's schedule in steps): linear from `t_start` to
 /// `t_end` over the first `t_steps` steps, then constant.
 pub fn temperature(t_start: f64, t_end: f64, t_steps: u64, step: u64) -> f64 {
-    if t_steps == 0 || step >= t_steps {
-        t_end
-    } else {
-        t_start + (t_end - t_start) * step as f64 / t_steps as f64
-    }
+    crate::train::linear(t_start, t_end, t_steps, step)
 }
 
 /// Event counts per window of a continuing run (one entry per window).
@@ -150,6 +147,20 @@ impl WindowLog {
         self.steps.len()
     }
 
+    /// The columns, in order ([`crate::columns`]).
+    pub fn columns(&self) -> [(&'static str, Column<'_>); 8] {
+        [
+            ("steps", Column::U32(&self.steps)),
+            ("goals", Column::U32(&self.goals)),
+            ("crashes", Column::U32(&self.crashes)),
+            ("timeouts", Column::U32(&self.timeouts)),
+            ("rooms", Column::U32(&self.rooms)),
+            ("payoff", Column::F64(&self.payoff)),
+            ("updates", Column::U64(&self.updates)),
+            ("temperature", Column::F64(&self.temperature)),
+        ]
+    }
+
     /// True when no window is recorded.
     pub fn is_empty(&self) -> bool {
         self.steps.is_empty()
@@ -172,7 +183,7 @@ pub struct ContinuingResult {
 
 /// Checks that `cfg` can learn on-line (the continuing world has no trial end to replay).
 fn check_online(cfg: &TrainConfig) -> Result<()> {
-    if cfg.mode != Mode::Online {
+    if cfg.learner.mode != Mode::Online {
         return Err(Error::config(
             "mode",
             "replay",

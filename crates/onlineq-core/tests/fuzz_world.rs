@@ -13,7 +13,7 @@
 //! Budget: `CASES_*` below; the whole file runs in a few seconds at the test profile's opt-level 2.
 
 use onlineq_core::error::Error;
-use onlineq_core::learn::{Architecture, Mode, Rule};
+use onlineq_core::learn::{AgentConfig, Architecture, Mode, Rule};
 use onlineq_core::train::{train, TrainConfig};
 use onlineq_core::world::{
     CodingConfig, Obstacle, ObstacleConfig, Outcome, Pose, Room, RoomSequence, World, WorldConfig,
@@ -721,14 +721,17 @@ fn train_config() -> impl Strategy<Value = TrainConfig> {
             (trials, seed, t_start, t_end, t_trials, bootstrap_timeout),
             (world, max_steps, goal_payoff),
         )| TrainConfig {
-            rule,
-            mode,
-            architecture,
-            eta,
-            lam,
-            gamma,
-            n_hidden,
-            init_range,
+            learner: AgentConfig {
+                rule,
+                mode,
+                architecture,
+                eta,
+                lam,
+                gamma,
+                n_hidden,
+                init_range,
+                ..AgentConfig::default()
+            },
             trials,
             seed,
             t_start,

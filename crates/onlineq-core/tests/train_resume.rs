@@ -3,7 +3,7 @@
 //! learners under Boltzmann and ε-greedy exploration; and it refuses an agent of another config
 //! or trials outside the run.
 
-use onlineq_core::learn::{Agent, Mode, Rule};
+use onlineq_core::learn::{Agent, AgentConfig, Mode, Rule};
 use onlineq_core::train::{train, train_from, Exploration, TrainConfig, TrialLog};
 use onlineq_core::world::WorldConfig;
 
@@ -13,8 +13,11 @@ fn small(trials: u64, rule: Rule, mode: Mode, exploration: Exploration) -> Train
         t_trials: trials / 2,
         epsilon_trials: trials / 2,
         seed: 11,
-        rule,
-        mode,
+        learner: AgentConfig {
+            rule,
+            mode,
+            ..AgentConfig::default()
+        },
         exploration,
         world: WorldConfig {
             max_steps: 40,

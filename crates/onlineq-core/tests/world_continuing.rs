@@ -136,10 +136,8 @@ fn frozen_run_is_the_continuing_world_stepped_by_the_greedy_net() {
 
 #[test]
 fn bad_input_names_the_field() {
-    let replay = TrainConfig {
-        mode: Mode::Replay,
-        ..small()
-    };
+    let mut replay = small();
+    replay.learner.mode = Mode::Replay;
     let e = train(&replay, &run(10), &mut |_| true, 1)
         .unwrap_err()
         .to_string();
@@ -172,10 +170,8 @@ fn bad_input_names_the_field() {
     assert!(e.to_string().contains("temperature"));
     let e = evaluate(&net, &WorldConfig::circle_world(), &run(10), 0, f64::NAN).unwrap_err();
     assert!(e.to_string().contains("temperature"));
-    let q_lambda = TrainConfig {
-        rule: Rule::Qlambda,
-        ..small()
-    };
+    let mut q_lambda = small();
+    q_lambda.learner.rule = Rule::Qlambda;
     assert!(train(&q_lambda, &run(600), &mut |_| true, 1)
         .unwrap()
         .agent

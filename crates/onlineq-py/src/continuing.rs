@@ -165,14 +165,7 @@ impl ContinuingWorld {
 /// The window counts of a continuing run as a dict of arrays.
 fn window_dict<'py>(py: Python<'py>, log: WindowLog) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("steps", PyArray1::from_vec(py, log.steps))?;
-    d.set_item("goals", PyArray1::from_vec(py, log.goals))?;
-    d.set_item("crashes", PyArray1::from_vec(py, log.crashes))?;
-    d.set_item("timeouts", PyArray1::from_vec(py, log.timeouts))?;
-    d.set_item("rooms", PyArray1::from_vec(py, log.rooms))?;
-    d.set_item("payoff", PyArray1::from_vec(py, log.payoff))?;
-    d.set_item("updates", PyArray1::from_vec(py, log.updates))?;
-    d.set_item("temperature", PyArray1::from_vec(py, log.temperature))?;
+    crate::columns::put_all(&d, &log.columns())?;
     Ok(d)
 }
 

@@ -7,6 +7,8 @@ use pyo3::prelude::*;
 mod agent;
 mod anatomy;
 mod bench;
+mod columns;
+mod config;
 mod continuing;
 mod errors;
 mod train;
@@ -18,6 +20,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("N_ACTIONS", onlineq_core::world::N_ACTIONS)?;
     m.add("OUTCOMES", outcomes())?;
+    m.add("TRIAL_LOG_COLUMNS", columns::trial_log())?;
+    m.add("EVAL_LOG_COLUMNS", columns::eval_log())?;
+    m.add("WINDOW_LOG_COLUMNS", columns::window_log())?;
     errors::register(m)?;
     m.add_class::<world::World>()?;
     m.add_class::<agent::Agent>()?;
@@ -36,6 +41,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bench::bench_world, m)?)?;
     m.add_function(wrap_pyfunction!(bench::bench_learner, m)?)?;
     m.add_function(wrap_pyfunction!(bench::bench_train, m)?)?;
+    m.add_function(wrap_pyfunction!(config::learner_fields_json, m)?)?;
+    m.add_function(wrap_pyfunction!(config::check_agent_config, m)?)?;
+    m.add_function(wrap_pyfunction!(config::linear_schedule, m)?)?;
+    m.add_function(wrap_pyfunction!(config::limits_json, m)?)?;
     m.add_function(wrap_pyfunction!(errors::_panic, m)?)?;
     Ok(())
 }

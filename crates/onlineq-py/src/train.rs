@@ -56,23 +56,7 @@ fn batch<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("start", first + range.start as u64)?;
-    d.set_item(
-        "payoff",
-        PyArray1::from_slice(py, &log.payoff[range.clone()]),
-    )?;
-    d.set_item(
-        "outcome",
-        PyArray1::from_slice(py, &log.outcome[range.clone()]),
-    )?;
-    d.set_item("steps", PyArray1::from_slice(py, &log.steps[range.clone()]))?;
-    d.set_item(
-        "updates",
-        PyArray1::from_slice(py, &log.updates[range.clone()]),
-    )?;
-    d.set_item(
-        "temperature",
-        PyArray1::from_slice(py, &log.temperature[range]),
-    )?;
+    crate::columns::put_rows(&d, &log.columns(), range)?;
     Ok(d)
 }
 
@@ -183,11 +167,7 @@ pub fn train<'py>(
         _ => None,
     };
     let d = PyDict::new(py);
-    d.set_item("payoff", PyArray1::from_vec(py, r.log.payoff))?;
-    d.set_item("outcome", PyArray1::from_vec(py, r.log.outcome))?;
-    d.set_item("steps", PyArray1::from_vec(py, r.log.steps))?;
-    d.set_item("updates", PyArray1::from_vec(py, r.log.updates))?;
-    d.set_item("temperature", PyArray1::from_vec(py, r.log.temperature))?;
+    crate::columns::put_all(&d, &r.log.columns())?;
     d.set_item("diverged_at", r.diverged_at)?;
     d.set_item("completed", r.completed)?;
     d.set_item("stopped_by", stopped_by.filter(|_| !r.completed))?;
@@ -222,9 +202,7 @@ pub fn evaluate<'py>(
     let net = agent.inner.net().clone();
     let log = py.detach(|| guard(|| t::evaluate(&net, &cfg, rooms, seed, policy)))?;
     let d = PyDict::new(py);
-    d.set_item("payoff", PyArray1::from_vec(py, log.payoff))?;
-    d.set_item("outcome", PyArray1::from_vec(py, log.outcome))?;
-    d.set_item("steps", PyArray1::from_vec(py, log.steps))?;
+    crate::columns::put_all(&d, &log.columns())?;
     Ok(d)
 }
 

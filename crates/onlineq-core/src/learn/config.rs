@@ -7,6 +7,7 @@ use std::str::FromStr;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::learn::fields::{at, beyond, names, FieldKind, FieldSpec, FieldValue};
 
 /// The update rule that turns a transition into a temporal-difference error.
 ///
@@ -114,75 +115,127 @@ pub enum ReplayTargets {
     Frozen,
 }
 
-/// The configuration of a learning agent.
-///
-/// Defaults: on-line MCQ-L, separate 26-3-1 networks for 6 actions with sigmoid units and biases,
-/// η = 1, λ = 0.5, γ = 0.99, initial weights uniform in (−0.1, 0.1); no momentum, fixed steps,
-/// `prev_q` = selection, replay targets = current (the paper's algorithms as printed).
-///
-/// # References
-/// §5.2 (26 inputs, 3 hidden units, 6 actions, γ = 0.99), Fig. 8 (η = 1.0, λ = 0.5), eqs. 5, 9, 12.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct AgentConfig {
-    /// Update rule (eq. 5, 9 or 12).
-    pub rule: Rule,
-    /// On-line (Figs. 1–2) or backward replay (eqs. 6–7).
-    pub mode: Mode,
-    /// Network architecture (§3).
-    pub architecture: Architecture,
-    /// Learning constant η, finite and > 0.
-    pub eta: f64,
-    /// TD parameter λ in [0, 1].
-    pub lam: f64,
-    /// Discount factor γ in [0, 1].
-    pub gamma: f64,
-    /// Number of network inputs (26 in the robot task).
-    pub n_inputs: usize,
-    /// Number of hidden units per network (3 in the robot task).
-    pub n_hidden: usize,
-    /// Number of actions |A| (6 in the robot task).
-    pub n_actions: usize,
-    /// Initial weights are drawn uniformly from (−init_range, init_range); finite, >= 0.
-    pub init_range: f64,
-    /// The output unit (eq. 16's sigmoid, or linear).
-    pub output: Output,
-    /// Whether every unit has a bias weight (eq. 17's `o_j = 1` input).
-    pub bias: bool,
-    /// Momentum μ in [0, 1) of the replayed updates (§6.2); replay only, 0 = eq. 6 as printed.
-    pub momentum: f64,
-    /// Step size of the on-line single-trace rules (Fig. 1 step 4): η, or ObGD's bound.
-    pub step_size: StepSize,
-    /// κ > 0 of the ObGD step (used with `step_size = obgd`).
-    pub kappa: f64,
-    /// Which `Q_{t−1}` enters Fig. 1/2 step 4 (on-line only).
-    pub prev_q: PrevQ,
-    /// Which weights give the values inside eq. 7 (replay only).
-    pub replay_targets: ReplayTargets,
+/// Generates [`AgentConfig`], its [`Default`], its field table [`AGENT_FIELDS`] and
+/// [`AgentConfig::value_of`] from one list: each field once, with its rustdoc, its type, its
+/// default, its values and limits, whether a `TrainConfig` has it, and its one-line help.
+macro_rules! agent_config {
+    (
+        $(#[$meta:meta])*
+        pub struct AgentConfig {
+            $(
+                $(#[doc = $doc:literal])*
+                $name:ident: $ty:ty = $default:expr, $kind:expr, train: $train:literal, $help:literal;
+            )*
+        }
+    ) => {
+        $(#[$meta])*
+        #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+        #[serde(deny_unknown_fields, default)]
+        pub struct AgentConfig {
+            $( $(#[doc = $doc])* pub $name: $ty, )*
+        }
+
+        impl Default for AgentConfig {
+            fn default() -> Self {
+                AgentConfig { $( $name: $default, )* }
+            }
+        }
+
+        /// Every field of [`AgentConfig`], in its order: the one table of the learner's
+        /// options (names, values, limits, help) that the checks, the Python models, the
+        /// command line and the docs take them from.
+        pub const AGENT_FIELDS: &[FieldSpec] = &[
+            $( FieldSpec { name: stringify!($name), kind: $kind, train: $train, help: $help }, )*
+        ];
+
+        impl AgentConfig {
+            /// The value of the field `name` (one of [`AGENT_FIELDS`]); None for another name.
+            pub fn value_of(&self, name: &str) -> Option<FieldValue> {
+                match name {
+                    $( stringify!($name) => Some(FieldValue::from(self.$name)), )*
+                    _ => None,
+                }
+            }
+        }
+    };
 }
 
-impl Default for AgentConfig {
-    fn default() -> Self {
-        AgentConfig {
-            rule: Rule::Mcql,
-            mode: Mode::Online,
-            architecture: Architecture::Separate,
-            eta: 1.0,
-            lam: 0.5,
-            gamma: 0.99,
-            n_inputs: 26,
-            n_hidden: 3,
-            n_actions: 6,
-            init_range: 0.1,
-            output: Output::Sigmoid,
-            bias: true,
-            momentum: 0.0,
-            step_size: StepSize::Fixed,
-            kappa: DEFAULT_KAPPA,
-            prev_q: PrevQ::Selection,
-            replay_targets: ReplayTargets::Current,
-        }
+const UNIT: FieldKind = FieldKind::Float {
+    min: at(0.0),
+    max: at(1.0),
+};
+const COUNT: FieldKind = FieldKind::Int { min: 1, max: None };
+
+agent_config! {
+    /// The configuration of a learning agent.
+    ///
+    /// Defaults: on-line MCQ-L, separate 26-3-1 networks for 6 actions with sigmoid units and
+    /// biases, η = 1, λ = 0.5, γ = 0.99, initial weights uniform in (−0.1, 0.1); no momentum,
+    /// fixed steps, `prev_q` = selection, replay targets = current (the paper's algorithms as
+    /// printed). **Adding an option** is one entry here (its type, default, limits and help) and
+    /// its use; Python's `LearnerConfig`, `TrainConfig`, `Agent`, the command line and the docs'
+    /// table follow from [`AGENT_FIELDS`].
+    ///
+    /// # References
+    /// §5.2 (26 inputs, 3 hidden units, 6 actions, γ = 0.99), Fig. 8 (η = 1.0, λ = 0.5), eqs. 5,
+    /// 9, 12.
+    pub struct AgentConfig {
+        /// Update rule (eq. 5, 9 or 12, or Expected SARSA(λ)).
+        rule: Rule = Rule::Mcql, FieldKind::Choice(&RULE_NAMES), train: true,
+            "update rule: standard (eq. 5), mcql (eq. 9), qlambda (eq. 12), expected (Expected SARSA(lambda))";
+        /// On-line (Figs. 1–2) or backward replay (eqs. 6–7).
+        mode: Mode = Mode::Online, FieldKind::Choice(&MODE_NAMES), train: true,
+            "online (Fig. 1/2) or replay (Lin, eqs. 6-7)";
+        /// Network architecture (§3).
+        architecture: Architecture = Architecture::Separate,
+            FieldKind::Choice(&ARCHITECTURE_NAMES), train: true,
+            "one net per action, one shared net, or linear (no hidden layer)";
+        /// Learning constant η (Fig. 1 step 4), in (0, 10⁶].
+        eta: f64 = 1.0, FieldKind::Float { min: beyond(0.0), max: at(1e6) }, train: true,
+            "learning rate eta";
+        /// TD parameter λ in [0, 1] (eq. 13).
+        lam: f64 = 0.5, UNIT, train: true, "TD parameter lambda";
+        /// Discount factor γ in [0, 1].
+        gamma: f64 = 0.99, UNIT, train: true, "discount factor gamma";
+        /// Number of network inputs (26 in the robot task; a run takes its world's).
+        n_inputs: usize = 26, COUNT, train: false, "inputs of the network (26 in the paper)";
+        /// Number of hidden units per network (3 in the robot task), in 1..=4096.
+        n_hidden: usize = 3, FieldKind::Int { min: 1, max: Some(4096) }, train: true,
+            "hidden units per network";
+        /// Number of actions |A| (6 in the robot task; a run has the world's 6).
+        n_actions: usize = 6, COUNT, train: false, "actions, one output each (6 in the paper)";
+        /// Initial weights are drawn uniformly from (−init_range, init_range), in [0, 100].
+        init_range: f64 = 0.1, FieldKind::Float { min: at(0.0), max: at(100.0) }, train: true,
+            "initial weights U(-r, r)";
+        /// The output unit (eq. 16's sigmoid, or linear).
+        output: Output = Output::Sigmoid, FieldKind::Choice(&OUTPUT_NAMES), train: true,
+            "output unit: sigmoid (the paper's, Q in (0, 1)) or linear";
+        /// Whether every unit has a bias weight (eq. 17's `o_j = 1` input).
+        bias: bool = true, FieldKind::Bool, train: true, "every unit has a bias weight";
+        /// Momentum μ in [0, 1) of the replayed updates (§6.2); replay only, 0 = eq. 6 as printed.
+        momentum: f64 = 0.0, FieldKind::Float { min: at(0.0), max: beyond(1.0) }, train: true,
+            "momentum mu of the replayed updates (replay only, 6.2)";
+        /// Step size of the on-line single-trace rules (Fig. 1 step 4): η, or ObGD's bound.
+        step_size: StepSize = StepSize::Fixed, FieldKind::Choice(&STEP_SIZE_NAMES), train: true,
+            "on-line step: fixed eta, or obgd (overshooting-bounded, Elsayed et al. 2024; standard/mcql/expected)";
+        /// κ of the ObGD step (used with `step_size = obgd`), in (0, 10¹²].
+        kappa: f64 = DEFAULT_KAPPA, FieldKind::Float { min: beyond(0.0), max: at(1e12) },
+            train: true, "kappa of the obgd step";
+        /// Which `Q_{t−1}` enters Fig. 1/2 step 4 (on-line only).
+        prev_q: PrevQ = PrevQ::Selection, FieldKind::Choice(&PREV_Q_NAMES), train: true,
+            "Q_{t-1} in Fig. 1/2 step 4: as stored at selection, or updated (recomputed with w_{t-1}); on-line only";
+        /// Which weights give the values inside eq. 7 (replay only).
+        replay_targets: ReplayTargets = ReplayTargets::Current,
+            FieldKind::Choice(&REPLAY_TARGET_NAMES), train: true,
+            "eq. 7's values from the replay's current weights, or frozen at the trial's end; replay only";
     }
+}
+
+/// [`AGENT_FIELDS`] as JSON (see [`crate::learn::fields::FieldSpec::to_json`]), each default
+/// read from `AgentConfig::default()`: what `onlineq._core.learner_fields_json()` returns.
+pub fn agent_fields_json() -> serde_json::Value {
+    let defaults = serde_json::to_value(AgentConfig::default()).expect("a config serialises");
+    crate::learn::fields::fields_json(AGENT_FIELDS, &defaults)
 }
 
 /// The default κ of the ObGD step: 2, the value of Elsayed, Vasan & Mahmood (2024) for their
@@ -190,7 +243,7 @@ impl Default for AgentConfig {
 pub const DEFAULT_KAPPA: f64 = 2.0;
 
 /// Largest number of network parameters a config may ask for (1 GiB of f64 per vector).
-const MAX_PARAMS: usize = 1 << 27;
+pub const MAX_PARAMS: usize = 1 << 27;
 
 /// Number of parameters of a network, or `None` if it overflows `usize`.
 ///
@@ -225,24 +278,11 @@ impl AgentConfig {
     /// # References
     /// eqs. 5, 9, 12 (η, λ, γ), §5.2 (network sizes).
     pub fn validate(&self) -> Result<()> {
-        if !(self.eta.is_finite() && self.eta > 0.0) {
-            return Err(Error::config(
-                "agent.eta",
-                self.eta,
-                "must be finite and > 0",
-            ));
-        }
-        unit_interval("agent.lam", self.lam)?;
-        unit_interval("agent.gamma", self.gamma)?;
-        at_least_one("agent.n_inputs", self.n_inputs)?;
-        at_least_one("agent.n_hidden", self.n_hidden)?;
-        at_least_one("agent.n_actions", self.n_actions)?;
-        if !(self.init_range.is_finite() && self.init_range >= 0.0) {
-            return Err(Error::config(
-                "agent.init_range",
-                self.init_range,
-                "must be finite and >= 0",
-            ));
+        for f in AGENT_FIELDS {
+            let v = self
+                .value_of(f.name)
+                .expect("every field of the table has a value");
+            f.check("agent.", v)?;
         }
         self.validate_options()?;
         match checked_n_params(
@@ -263,23 +303,10 @@ impl AgentConfig {
 }
 
 impl AgentConfig {
-    /// The options beyond the paper: ranges, and the combinations they are defined for. An
-    /// option that has no effect in the chosen mode is an error unless it is at its default.
+    /// The cross-field rules: the combinations the options are defined for (each field's own
+    /// range is in [`AGENT_FIELDS`]). An option that has no effect in the chosen mode is an error
+    /// unless it is at its default, and ObGD needs a single trace.
     fn validate_options(&self) -> Result<()> {
-        if !(0.0..1.0).contains(&self.momentum) {
-            return Err(Error::config(
-                "agent.momentum",
-                self.momentum,
-                "must be in [0, 1)",
-            ));
-        }
-        if !(self.kappa.is_finite() && self.kappa > 0.0) {
-            return Err(Error::config(
-                "agent.kappa",
-                self.kappa,
-                "must be finite and > 0",
-            ));
-        }
         let online = self.mode == Mode::Online;
         if self.momentum != 0.0 && online {
             return Err(Error::config(
@@ -322,22 +349,6 @@ impl AgentConfig {
     }
 }
 
-fn unit_interval(field: &str, v: f64) -> Result<()> {
-    if (0.0..=1.0).contains(&v) {
-        Ok(())
-    } else {
-        Err(Error::config(field, v, "must be in [0, 1]"))
-    }
-}
-
-fn at_least_one(field: &str, v: usize) -> Result<()> {
-    if v >= 1 {
-        Ok(())
-    } else {
-        Err(Error::config(field, v, "must be >= 1"))
-    }
-}
-
 /// Parses `s` (ASCII case-insensitive) as one of `names`, or names the allowed values.
 fn parse_named<T: Copy>(field: &str, what: &str, s: &str, names: &[(&str, T)]) -> Result<T> {
     for &(name, v) in names {
@@ -376,6 +387,14 @@ const REPLAY_TARGETS: [(&str, ReplayTargets); 2] = [
     ("frozen", ReplayTargets::Frozen),
 ];
 
+const RULE_NAMES: [&str; 4] = names(&RULES);
+const MODE_NAMES: [&str; 2] = names(&MODES);
+const ARCHITECTURE_NAMES: [&str; 3] = names(&ARCHITECTURES);
+const OUTPUT_NAMES: [&str; 2] = names(&OUTPUTS);
+const STEP_SIZE_NAMES: [&str; 2] = names(&STEP_SIZES);
+const PREV_Q_NAMES: [&str; 2] = names(&PREV_QS);
+const REPLAY_TARGET_NAMES: [&str; 2] = names(&REPLAY_TARGETS);
+
 fn name_of<T: PartialEq + Copy>(v: T, names: &[(&'static str, T)]) -> &'static str {
     names
         .iter()
@@ -396,6 +415,12 @@ macro_rules! named_enum {
         impl fmt::Display for $t {
             fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
                 f.write_str(name_of(*self, &$table))
+            }
+        }
+
+        impl From<$t> for FieldValue {
+            fn from(v: $t) -> Self {
+                FieldValue::Name(name_of(v, &$table))
             }
         }
     };
@@ -422,6 +447,90 @@ named_enum!(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_field_table_is_the_configs_fields_in_order_with_their_defaults() {
+        let json = serde_json::to_value(AgentConfig::default()).unwrap();
+        let keys: Vec<&str> = json
+            .as_object()
+            .unwrap()
+            .keys()
+            .map(String::as_str)
+            .collect();
+        let mut sorted: Vec<&str> = AGENT_FIELDS.iter().map(|f| f.name).collect();
+        sorted.sort_unstable();
+        assert_eq!(
+            keys, sorted,
+            "serde_json's map is sorted; the table has every field once"
+        );
+        let table = agent_fields_json();
+        let rows = table.as_array().unwrap();
+        assert_eq!(rows.len(), AGENT_FIELDS.len());
+        assert_eq!(rows[3]["name"], "eta");
+        assert_eq!(rows[3]["default"], 1.0);
+        assert_eq!(rows[3]["min_inclusive"], false);
+        assert_eq!(rows[14]["name"], "kappa");
+        assert_eq!(rows[14]["default"], DEFAULT_KAPPA);
+        assert_eq!(rows[0]["choices"], serde_json::json!(RULE_NAMES));
+        let shape: Vec<&str> = AGENT_FIELDS
+            .iter()
+            .filter(|f| !f.train)
+            .map(|f| f.name)
+            .collect();
+        assert_eq!(shape, ["n_inputs", "n_actions"]);
+        let c = AgentConfig::default();
+        assert_eq!(c.value_of("kappa"), Some(FieldValue::Float(DEFAULT_KAPPA)));
+        assert_eq!(c.value_of("rule"), Some(FieldValue::Name("mcql")));
+        assert_eq!(c.value_of("nope"), None);
+    }
+
+    #[test]
+    fn the_tables_limits_are_checked() {
+        for (field, c) in [
+            (
+                "agent.eta",
+                AgentConfig {
+                    eta: 2e6,
+                    ..Default::default()
+                },
+            ),
+            (
+                "agent.n_hidden",
+                AgentConfig {
+                    n_hidden: 4097,
+                    ..Default::default()
+                },
+            ),
+            (
+                "agent.init_range",
+                AgentConfig {
+                    init_range: 100.5,
+                    ..Default::default()
+                },
+            ),
+            (
+                "agent.kappa",
+                AgentConfig {
+                    kappa: 2e12,
+                    ..Default::default()
+                },
+            ),
+        ] {
+            match c.validate() {
+                Err(Error::Config { field: f, .. }) => assert_eq!(f, field),
+                other => panic!("{field}: expected a config error, got {other:?}"),
+            }
+        }
+        AgentConfig {
+            eta: 1e6,
+            n_hidden: 4096,
+            init_range: 100.0,
+            kappa: 1e12,
+            ..Default::default()
+        }
+        .validate()
+        .unwrap();
+    }
 
     #[test]
     fn defaults_are_the_papers_and_valid() {

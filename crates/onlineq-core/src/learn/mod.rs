@@ -8,13 +8,16 @@
 pub mod agent;
 pub mod config;
 pub mod exploration;
+pub mod fields;
 pub mod net;
 mod online;
 mod replay;
 mod traces;
 
 pub use agent::Agent;
-pub use config::{AgentConfig, Architecture, Mode, Output, PrevQ, ReplayTargets, Rule, StepSize};
+pub use config::{
+    AgentConfig, Architecture, Mode, Output, PrevQ, ReplayTargets, Rule, StepSize, AGENT_FIELDS,
+};
 pub use exploration::{
     boltzmann_probabilities, epsilon_greedy_probabilities, greedy_action, select_action,
     select_epsilon_greedy, Policy,
