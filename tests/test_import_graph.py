@@ -1,5 +1,5 @@
 """The import graph of `onlineq` is one-way, with no circle and no exception: the library
-(config → core → learners, environments, run loops) below the lab (plots → sweep engine →
+(core and config → learners, environments, run loops) below the lab (plots → sweep engine →
 analysis → studies → report → reproduce → CLI); the library never imports the lab, and no study
 imports another.
 
@@ -23,12 +23,12 @@ ROOT = Path(onlineq.__file__).parent
 
 LAYERS: dict[str, int] = {
     # the library: the learners, the world, the environments and their run loops
+    "onlineq._core": 0,
     "onlineq.config": 0,
     "onlineq.atomic": 0,
     "onlineq.paper_data": 0,
     "onlineq.safe_read": 0,
     "onlineq.reference": 0,
-    "onlineq._core": 1,
     "onlineq": 2,
     # the lab: the paper's figures, the sweep engine, the analysis, the studies, the report
     "onlineq.plots": 3,
@@ -44,8 +44,9 @@ LAYERS: dict[str, int] = {
     "onlineq.cli": 10,
     "onlineq.__main__": 10,
 }
-"""Layer of each module (the longest matching prefix decides). The library: 0 config and the
-NumPy reference, 1 the core, 2 the package and every module of the library (`agent`,
+"""Layer of each module (the longest matching prefix decides). The library: 0 the compiled core
+(it imports nothing of onlineq), config (its models built from the core's tables) and the NumPy
+reference, 2 the package and every module of the library (`agent`,
 `training`, `env`, `tasks`, `render`, ...). The lab above it: 3 plots, 4 the sweep engine (and
 `results`, which reads its store), 5 the analysis, 6 the studies (paper, beyond), 7 the
 experiments' face (the registry's one list), 8 the report, 9 `reproduce`, 10 the CLI and bench.

@@ -67,8 +67,11 @@ class _ContinuingTrainOutput(_Windows):
     agent: Agent
 
 __all__ = [
+    "EVAL_LOG_COLUMNS",
     "N_ACTIONS",
     "OUTCOMES",
+    "TRIAL_LOG_COLUMNS",
+    "WINDOW_LOG_COLUMNS",
     "Agent",
     "ContinuingWorld",
     "GenerationError",
@@ -81,10 +84,15 @@ __all__ = [
     "bench_learner",
     "bench_train",
     "bench_world",
+    "check_agent_config",
+    "default_train_config_json",
     "default_world_config",
     "evaluate",
     "evaluate_continuing",
     "generate_room",
+    "learner_fields_json",
+    "limits_json",
+    "linear_schedule",
     "train",
     "train_continuing",
     "trajectory",
@@ -95,6 +103,9 @@ __all__ = [
 __version__: str
 N_ACTIONS: int
 OUTCOMES: list[tuple[str, int]]
+TRIAL_LOG_COLUMNS: list[tuple[str, str]]
+EVAL_LOG_COLUMNS: list[tuple[str, str]]
+WINDOW_LOG_COLUMNS: list[tuple[str, str]]
 
 class GenerationError(ValueError): ...
 class InternalError(RuntimeError): ...
@@ -197,6 +208,11 @@ class Agent:
     def set_rng_json(self, text: str) -> None: ...
     def __copy__(self) -> Agent: ...
 
+def learner_fields_json() -> str: ...
+def check_agent_config(config_json: str) -> None: ...
+def linear_schedule(start: float, end: float, trials: int, trial: int) -> float: ...
+def limits_json() -> str: ...
+def default_train_config_json() -> str: ...
 def generate_room(config_json: str, seed: int, index: int = 0, stream: str = "rooms") -> str: ...
 def default_world_config() -> str: ...
 def world_preset(name: str) -> str: ...

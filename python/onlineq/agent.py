@@ -19,6 +19,7 @@ True
 from __future__ import annotations
 
 import contextlib
+import inspect
 import json
 import os
 import zipfile
@@ -48,14 +49,8 @@ OUTPUTS: tuple[str, ...] = get_args(config.Output)
 STEP_SIZES: tuple[str, ...] = get_args(config.StepSize)
 PREV_QS: tuple[str, ...] = get_args(config.PrevQ)
 REPLAY_TARGETS: tuple[str, ...] = get_args(config.ReplayTargets)
-_NAMED = {
-    "rule": RULES,
-    "mode": MODES,
-    "architecture": ARCHITECTURES,
-    "output": OUTPUTS,
-    "step_size": STEP_SIZES,
-    "prev_q": PREV_QS,
-    "replay_targets": REPLAY_TARGETS,
+_NAMED: dict[str, tuple[str, ...]] = {
+    f["name"]: tuple(f["choices"]) for f in config.LEARNER_FIELDS if f["type"] == "choice"
 }
 """The fields whose values are names, and the names allowed (case-insensitive)."""
 
@@ -64,26 +59,60 @@ PREDICT_TEMPERATURE: float = config.TrainConfig.model_fields["t_end"].default
 temperature (0.01, §5.2; Table 3's exploring test)."""
 
 
-class AgentConfigDict(TypedDict):
-    """An agent's configuration (`Agent.config`): the core's `AgentConfig` as a dict."""
+AgentConfigDict = TypedDict(  # type: ignore[misc]
+    "AgentConfigDict",
+    {f["name"]: config.field_annotation(f) for f in config.LEARNER_FIELDS},
+)
+AgentConfigDict.__doc__ = """An agent's configuration (`Agent.config`): the core's `AgentConfig` as
+a dict, one key per field of `onlineq.config.LEARNER_FIELDS`, in its order."""
 
-    rule: config.Rule
-    mode: config.Mode
-    architecture: config.Architecture
-    eta: float
-    lam: float
-    gamma: float
-    n_inputs: int
-    n_hidden: int
-    n_actions: int
-    init_range: float
-    output: config.Output
-    bias: bool
-    momentum: float
-    step_size: config.StepSize
-    kappa: float
-    prev_q: config.PrevQ
-    replay_targets: config.ReplayTargets
+_POSITIONAL = (
+    "rule",
+    "mode",
+    "eta",
+    "lam",
+    "gamma",
+    "n_inputs",
+    "n_actions",
+    "n_hidden",
+    "architecture",
+    "init_range",
+)
+"""The learner's fields that `Agent(...)` also takes by position, in their historical order (then
+`seed`); every other field of the table is keyword-only."""
+
+
+def _signature() -> inspect.Signature:
+    """`Agent(...)`'s parameters: the table's fields (defaults and types from the core's table),
+    `_POSITIONAL` and `seed` first, the rest keyword-only."""
+    par = inspect.Parameter
+    spec = {f["name"]: f for f in config.LEARNER_FIELDS}
+
+    def field(name: str, kind: Any) -> inspect.Parameter:
+        f = spec[name]
+        return par(name, kind, default=f["default"], annotation=config.field_annotation(f))
+
+    return inspect.Signature(
+        [
+            par("self", par.POSITIONAL_OR_KEYWORD),
+            *(field(n, par.POSITIONAL_OR_KEYWORD) for n in _POSITIONAL),
+            par("seed", par.POSITIONAL_OR_KEYWORD, default=0, annotation=int),
+            *(field(n, par.KEYWORD_ONLY) for n in spec if n not in _POSITIONAL),
+        ],
+        return_annotation=None,
+    )
+
+
+_SIGNATURE = _signature()
+
+
+def _options_doc() -> str:
+    """The learner's fields as the docstring's list (from the core's table)."""
+    lines = []
+    for f in config.LEARNER_FIELDS:
+        default = f["default"]
+        lines.append(f"        {f['name']}: {f['help']} (default {default!r}).")
+    return "\n".join(lines)
 
 
 def _shapes(cfg: AgentConfigDict) -> dict[str, tuple[int, ...]]:
@@ -105,92 +134,39 @@ def _shapes(cfg: AgentConfigDict) -> dict[str, tuple[int, ...]]:
 class Agent:
     """A connectionist Q-learner: one update rule in one mode (§3, §4).
 
-    Args:
-        rule: ``"standard"`` (eq. 5, λ cut on exploratory actions), ``"mcql"`` (eq. 9, SARSA(λ)),
-            ``"qlambda"`` (Peng's Q(λ), eq. 12) or ``"expected"`` (Expected SARSA(λ)).
-        mode: ``"online"`` (Fig. 1 / Fig. 2) or ``"replay"`` (Lin's backward replay, eqs. 6-7).
-        eta: learning rate η > 0.
-        lam: TD parameter λ ∈ [0, 1].
-        gamma: discount γ ∈ [0, 1].
-        n_inputs: inputs of the network (26 in the paper, §5.2).
-        n_actions: actions, one output each (6 in the paper).
-        n_hidden: hidden units per network (3 in the paper).
-        architecture: ``"separate"`` (one net per action, the paper's), ``"shared"`` or
-            ``"linear"`` (no hidden layer; `n_hidden` is ignored).
-        init_range: initial weights are U(-init_range, init_range), from the seed's "weights"
-            stream (0 allowed: all weights 0).
-        seed: seeds the "weights" and "exploration" streams.
-        output: the output unit, ``"sigmoid"`` (the paper's, Q in (0, 1)) or ``"linear"``.
-        bias: whether every unit has a bias.
-        momentum: μ ∈ [0, 1) of the replayed updates (§6.2; replay only, 0 = eq. 6 as printed).
-        step_size: ``"fixed"`` (η) or ``"obgd"`` (Elsayed et al. 2024; on-line standard, mcql and
-            expected only).
-        kappa: κ > 0 of the ObGD step.
-        prev_q: ``"selection"`` (Fig. 1/2 step 4 as printed) or ``"updated"`` (on-line only).
-        replay_targets: ``"current"`` or ``"frozen"`` weights for eq. 7's values (replay only).
+    Every field of the learner's table (`onlineq.config.LEARNER_FIELDS`, the core's
+    `AGENT_FIELDS`: the same names, defaults and limits as `LearnerConfig` and `TrainConfig`) is
+    a keyword; `rule`, `mode`, `eta`, `lam`, `gamma`, `n_inputs`, `n_actions`, `n_hidden`,
+    `architecture`, `init_range` and `seed` may also be given by position, in that order.
+    `seed` seeds the "weights" and "exploration" streams; `n_inputs` and `n_actions` are the
+    network's shape (26 and 6 in the paper, §5.2). The core checks every value and the
+    combinations the options are defined for (a `ValueError` naming the field).
 
+    Args:
+        seed: seeds the "weights" and "exploration" streams (an integer in [0, 2**64)).
     Names are case-insensitive, as in `TrainConfig` (``rule="MCQL"`` is ``rule="mcql"``); the
     types are `TrainConfig`'s. `Agent.from_config` builds the agent a `TrainConfig` trains. See
     docs/algorithms.md and docs/api.md.
     """
 
-    def __init__(
-        self,
-        rule: config.Rule = "mcql",
-        mode: config.Mode = "online",
-        eta: float = 1.0,
-        lam: float = 0.5,
-        gamma: float = 0.99,
-        n_inputs: int = 26,
-        n_actions: int = 6,
-        n_hidden: int = 3,
-        architecture: config.Architecture = "separate",
-        init_range: float = 0.1,
-        seed: int = 0,
-        *,
-        output: config.Output = "sigmoid",
-        bias: bool = True,
-        momentum: float = 0.0,
-        step_size: config.StepSize = "fixed",
-        kappa: float = config.DEFAULT_KAPPA,
-        prev_q: config.PrevQ = "selection",
-        replay_targets: config.ReplayTargets = "current",
-    ) -> None:
-        cfg: dict[str, Any] = {
-            "rule": rule,
-            "mode": mode,
-            "architecture": architecture,
-            "eta": eta,
-            "lam": lam,
-            "gamma": gamma,
-            "n_inputs": n_inputs,
-            "n_hidden": n_hidden,
-            "n_actions": n_actions,
-            "init_range": init_range,
-            "output": output,
-            "bias": bias,
-            "momentum": momentum,
-            "step_size": step_size,
-            "kappa": kappa,
-            "prev_q": prev_q,
-            "replay_targets": replay_targets,
-        }
-        _check_seed(seed)
+    def __init__(self, *args: object, **kwargs: object) -> None:
+        bound = _SIGNATURE.bind(self, *args, **kwargs)
+        bound.apply_defaults()
+        values = dict(bound.arguments)
+        seed = values["seed"]
+        _check_seed(seed)  # type: ignore[arg-type]
+        cfg: dict[str, object] = {f["name"]: values[f["name"]] for f in config.LEARNER_FIELDS}
         for field, allowed in _NAMED.items():
             cfg[field] = _named(field, cfg[field], allowed)
-        if not isinstance(bias, (bool, np.bool_)):
-            raise ValueError(f"bias = {bias!r}: must be True or False")
-        cfg["bias"] = bool(bias)
-        if isinstance(momentum, (int, float)) and not isinstance(momentum, bool):
-            config.check_learner_options(
-                cfg["rule"],
-                cfg["mode"],
-                momentum,
-                cfg["step_size"],
-                cfg["prev_q"],
-                cfg["replay_targets"],
-            )
-        self._core = _core.Agent(json.dumps(cfg), int(seed))
+        for f in config.LEARNER_FIELDS:
+            if f["type"] == "bool":
+                v = cfg[f["name"]]
+                if not isinstance(v, (bool, np.bool_)):
+                    raise ValueError(f"{f['name']} = {v!r}: must be True or False")
+                cfg[f["name"]] = bool(v)
+        self._core = _core.Agent(json.dumps(cfg), int(seed))  # type: ignore[call-overload]
+
+    __init__.__signature__ = _SIGNATURE  # type: ignore[attr-defined]
 
     @classmethod
     def from_config(cls, train_config: config.TrainConfig) -> Agent:
@@ -199,24 +175,10 @@ class Agent:
         exploration stream)."""
         c = train_config
         return cls(
-            rule=c.rule,
-            mode=c.mode,
-            eta=c.eta,
-            lam=c.lam,
-            gamma=c.gamma,
+            **c.learner_options(),
             n_inputs=c.world.n_inputs,
             n_actions=_core.N_ACTIONS,
-            n_hidden=c.n_hidden,
-            architecture=c.architecture,
-            init_range=c.init_range,
             seed=c.seed,
-            output=c.output,
-            bias=c.bias,
-            momentum=c.momentum,
-            step_size=c.step_size,
-            kappa=c.kappa,
-            prev_q=c.prev_q,
-            replay_targets=c.replay_targets,
         )
 
     @classmethod
@@ -494,6 +456,10 @@ def _what_is(path: str | os.PathLike[str]) -> str:
     if not all(c.isprintable() or c in "\n\r\t" for c in text):
         return "binary data of an unknown kind"
     return "a JSON file" if text.lstrip()[:1] in ("{", "[") else "a text file"
+
+
+if Agent.__doc__:  # the learner's fields, listed from the core's table
+    Agent.__doc__ += "\n    Learner fields:\n" + _options_doc() + "\n"
 
 
 def _named(field: str, value: object, allowed: tuple[str, ...]) -> str:

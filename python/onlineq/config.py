@@ -1,17 +1,23 @@
 """Typed, validated configuration: one model per concept, checked once at the edge.
 
 `WorldConfig` mirrors `onlineq_core::world::WorldConfig`, `TrainConfig` mirrors
-`onlineq_core::train::TrainConfig` (agent fields flattened in). Both forbid unknown keys, so a typo
-is an error, never silently ignored. Every default is the paper's value where the paper gives one
-(§5.2), and otherwise the default named in the issue; see `docs/world.md` and `docs/algorithms.md`.
+`onlineq_core::train::TrainConfig` (a `LearnerConfig` and the run's fields, flattened). All
+forbid unknown keys, so a typo is an error, never silently ignored. Every default is the paper's
+value where the paper gives one (§5.2), and otherwise the default named in the issue; see
+`docs/world.md` and `docs/algorithms.md`.
 
-The named worlds (`WORLD_PRESETS`: `"paper"`, the default; the frozen `"v0.1"` and `"v0.2"`; Fig.
-7's `"circle"` and `"circle-v0.1"`) are defined once here: `V0_1_WORLD` (frozen), `V0_2_CHANGES`
-(frozen: the world calibrated in docs/calibration.md, as changes from v0.1) and `PAPER_CHANGES`,
-**the one table** of the default world (today `V0_2_CHANGES`). Every
-field default of `WorldConfig` and its sub-configs is read from them. Rust's mirror
-(`WorldConfig::paper()` in `crates/onlineq-core/src/world/presets.rs`) is kept equal by
-`tests/test_world_options.py`. `world_from(name)` and `WorldConfig.preset(name)` know every name.
+**Stated once, in the core.** The learner's fields (their names, types, defaults, limits and help)
+are the core's table `AGENT_FIELDS` (`crates/onlineq-core/src/learn/config.rs`), read here through
+`_core.learner_fields_json()` (`LEARNER_FIELDS`): `LearnerConfig` (and so `TrainConfig`,
+`onlineq.Agent`, the command line's options and the docs' table) is built from it, and its
+cross-field rules are the core's (`check_learner`, `_core.check_agent_config`). The limits
+(`MAX_TRIALS`, `MAX_PARAMS`, the world's `MAX_*`) are the core's constants
+(`_core.limits_json()`), the run's defaults the core's `TrainConfig::default()`, the named worlds
+(`WORLD_PRESETS`: `"paper"`, the default; the frozen `"v0.1"` and `"v0.2"`; Fig. 7's `"circle"`
+and `"circle-v0.1"`) the core's presets (`crates/onlineq-core/src/world/presets.rs`,
+`_core.world_preset`), and the linear schedule the core's (`_core.linear_schedule`).
+`V0_1_WORLD`, `V0_2_CHANGES` and `PAPER_CHANGES` are read from those presets; every field default
+of `WorldConfig` and its sub-configs is the `"paper"` preset's.
 
 The Rust side validates again (defence in depth); the JSON produced by `to_core_json()` is what
 crosses the boundary, once per training run.
@@ -19,21 +25,25 @@ crosses the boundary, once per training run.
 
 from __future__ import annotations
 
-import copy
 import json
 import math
 from collections.abc import Mapping
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, ClassVar, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, create_model, model_validator
+from pydantic.fields import FieldInfo
+
+from . import _core
 
 __all__ = [
+    "LEARNER_FIELDS",
     "PAPER_CHANGES",
     "V0_1_WORLD",
     "V0_2_CHANGES",
     "WORLD_PRESETS",
     "CirclesConfig",
     "CodingConfig",
+    "LearnerConfig",
     "PolygonsConfig",
     "TrainConfig",
     "WorldConfig",
@@ -46,121 +56,77 @@ _STRICT = ConfigDict(
 """Unknown keys, NaN/inf and values of the wrong type (``"2"`` or ``True`` for a number, ``"yes"``
 for a flag) are errors: a config is never silently coerced (ints are accepted for floats)."""
 
-MAX_OBSTACLES = 100_000
-"""Most obstacles per room (as `onlineq_core::world::config::MAX_OBSTACLES`)."""
-MAX_SEPARATE_OBSTACLES = 1_000
-"""Most obstacles per room when they may not overlap (as the core's `MAX_SEPARATE_OBSTACLES`)."""
-MAX_POLYGON_POINTS = 1_000
-"""Most points per polygon obstacle (as `onlineq_core::world::config::MAX_POLYGON_POINTS`)."""
-MAX_ROOM_SIZE = 1e6
-"""Largest room side (as the core's `MAX_ROOM_SIZE`): beyond it the geometry overflows."""
-MIN_POLYGON_RADIUS = 1e-9
-"""Smallest polygon radius relative to the room (as the core's `MIN_POLYGON_RADIUS`)."""
-MAX_PARAMS = 1 << 27
-"""Most network parameters (as `onlineq_core::learn::config::MAX_PARAMS`)."""
-MAX_TRIALS = 100_000_000
-"""Most trials of a run, and the longest temperature schedule (as the core's `MAX_TRIALS`)."""
-MAX_TEMPERATURE = 1e6
-"""Highest Boltzmann temperature (as `onlineq_core::train::MAX_TEMPERATURE`): far above any Q scale
-(eq. 15 is uniform there), and with `MAX_TRIALS` it keeps the schedule's arithmetic finite."""
-MAX_ROOM_DRAWS = 10_000_000
-"""Most start/goal draws per room, `placement_tries` x `room_tries` (as the core's
+_LIMITS: dict[str, Any] = json.loads(_core.limits_json())
+
+MAX_OBSTACLES: int = _LIMITS["MAX_OBSTACLES"]
+"""Most obstacles per room (the core's `onlineq_core::world::config::MAX_OBSTACLES`)."""
+MAX_SEPARATE_OBSTACLES: int = _LIMITS["MAX_SEPARATE_OBSTACLES"]
+"""Most obstacles per room when they may not overlap (the core's `MAX_SEPARATE_OBSTACLES`)."""
+MAX_POLYGON_POINTS: int = _LIMITS["MAX_POLYGON_POINTS"]
+"""Most points per polygon obstacle (the core's `MAX_POLYGON_POINTS`)."""
+MAX_ROOM_SIZE: float = _LIMITS["MAX_ROOM_SIZE"]
+"""Largest room side (the core's `MAX_ROOM_SIZE`): beyond it the geometry overflows."""
+MIN_POLYGON_RADIUS: float = _LIMITS["MIN_POLYGON_RADIUS"]
+"""Smallest polygon radius relative to the room (the core's `MIN_POLYGON_RADIUS`)."""
+MAX_PARAMS: int = _LIMITS["MAX_PARAMS"]
+"""Most network parameters (the core's `onlineq_core::learn::config::MAX_PARAMS`)."""
+MAX_TRIALS: int = _LIMITS["MAX_TRIALS"]
+"""Most trials of a run, and the longest temperature schedule (the core's `MAX_TRIALS`)."""
+MAX_TEMPERATURE: float = _LIMITS["MAX_TEMPERATURE"]
+"""Highest Boltzmann temperature (the core's `onlineq_core::train::MAX_TEMPERATURE`): far above
+any Q scale (eq. 15 is uniform there), and with `MAX_TRIALS` it keeps the schedule's arithmetic
+finite."""
+MAX_STEPS: int = _LIMITS["MAX_STEPS"]
+"""Most steps of a trial, `max_steps` (the core's `MAX_STEPS`)."""
+MAX_PLACEMENT_TRIES: int = _LIMITS["MAX_PLACEMENT_TRIES"]
+"""Most start/goal draws per room layout (the core's `MAX_PLACEMENT_TRIES`)."""
+MAX_ROOM_TRIES: int = _LIMITS["MAX_ROOM_TRIES"]
+"""Most room layouts drawn per room (the core's `MAX_ROOM_TRIES`)."""
+MAX_ROOM_DRAWS: int = _LIMITS["MAX_ROOM_DRAWS"]
+"""Most start/goal draws per room, `placement_tries` x `room_tries` (the core's
 `MAX_ROOM_DRAWS`): 100 times the default, about 10 s of a failing generator."""
+CIRCLE_ROOM_SCALE: float = _LIMITS["CIRCLE_ROOM_SCALE"]
+"""Fig. 7: the circle world's room is "2.5 times larger" than the training room (the core's)."""
 
-V0_1_WORLD: dict[str, Any] = {
-    "room_size": 10.0,
-    "robot_radius": 0.2,
-    "goal_radius": 0.5,
-    "min_start_goal": 2.0,
-    "start_clearance": 0.0,
-    "goal_clearance": None,
-    "turn_deg": 15.0,
-    "move_distance": 0.25,
-    "max_steps": 200,
-    "ray_angles_deg": [-30.0, -15.0, 0.0, 15.0, 30.0],
-    "max_range": None,
-    "obstacles": {
-        "kind": "polygons",
-        "count_min": 3,
-        "count_max": 5,
-        "points": 6,
-        "radius_min": 0.5,
-        "radius_max": 1.5,
-        "overlap": True,
-        "overlap_walls": True,
-    },
-    "coding": {
-        "range_centres": [0.5, 1.0, 2.0],
-        "range_scale_ratio": 0.25,
-        "distance_centres": [0.5, 1.0, 2.0, 4.0, 8.0],
-        "distance_scale_ratio": 0.25,
-        "angle_centres_deg": [-120.0, -60.0, -20.0, 20.0, 60.0, 120.0],
-        "angle_scale_deg": 10.0,
-    },
-    "goal_payoff": 1.0,
-    "crash_scale": 0.5,
-    "crash_decay": 2.0,
-    "timeout_bonus": 0.3,
-    "placement_tries": 1000,
-    "room_tries": 100,
+_PRESETS: dict[str, dict[str, Any]] = {
+    name: json.loads(_core.world_preset(name)) for name in _core.world_preset_names()
 }
-"""Version 0.1's world, every field written out: frozen forever (old stores load and re-run)."""
-
-V0_2_CHANGES: dict[str, Any] = {"robot_radius": 0.0, "room_size": 15.0}
-"""Version 0.2's world, frozen: the world calibrated on the paper's task observables (trial
-length, the Table 3 robot's failures; docs/calibration.md §1 rule, §4 choice) as its changes from
-`V0_1_WORLD`: a point robot (crashes when its centre, where the rays start, enters an obstacle or
-leaves the room) in a 15 × 15 room."""
-
-PAPER_CHANGES: dict[str, Any] = V0_2_CHANGES
-"""**The one table** of the default world `"paper"`: the fields in which it differs from
-`V0_1_WORLD` (sub-configs `obstacles` and `coding` key by key); today version 0.2's calibrated
-world. Rust's `WorldConfig::paper()` mirrors it (`tests/test_world_options.py`)."""
-
-CIRCLE_ROOM_SCALE = 2.5
-"""Fig. 7: the circle world's room is "2.5 times larger" than the training room."""
-
-_CIRCLE_OBSTACLES: dict[str, Any] = {
-    "kind": "circles",
-    "count_min": 10,
-    "count_max": 20,
-    "radius_min": 0.5,
-    "radius_max": 1.5,
-}
+WORLD_PRESETS: tuple[str, ...] = tuple(_PRESETS)
+"""The named worlds, the default first: "paper", "v0.1" and "v0.2" (frozen), "circle",
+"circle-v0.1" (the core's `PRESET_NAMES`)."""
 
 
-def _merged(base: dict[str, Any], changes: dict[str, Any]) -> dict[str, Any]:
-    """`base` with `changes`: `coding`, and `obstacles` of the same kind, merged key by key."""
-    out = copy.deepcopy(base)
-    for key, value in changes.items():
-        kind = out["obstacles"]["kind"]
-        if key == "coding" or (key == "obstacles" and value.get("kind", kind) == kind):
-            out[key] = {**out[key], **value}
-        else:
+def _changes(world: dict[str, Any], base: dict[str, Any]) -> dict[str, Any]:
+    """The fields of `world` that differ from `base` (`coding`, and `obstacles` of the same kind,
+    key by key)."""
+    out: dict[str, Any] = {}
+    for key, value in world.items():
+        old = base[key]
+        if isinstance(value, dict) and (key == "coding" or value.get("kind") == old.get("kind")):
+            sub = {k: v for k, v in value.items() if old.get(k) != v}
+            if sub:
+                out[key] = sub
+        elif value != old:
             out[key] = value
     return out
 
 
-def _circle_of(base: dict[str, Any]) -> dict[str, Any]:
-    flags = {k: base["obstacles"][k] for k in ("overlap", "overlap_walls")}
-    return {
-        **base,
-        "room_size": CIRCLE_ROOM_SCALE * base["room_size"],
-        "obstacles": {**_CIRCLE_OBSTACLES, **flags},
-    }
+V0_1_WORLD: dict[str, Any] = _PRESETS["v0.1"]
+"""Version 0.1's world, every field written out (the core's `WorldConfig::v0_1()`): frozen
+forever (old stores load and re-run)."""
 
+V0_2_CHANGES: dict[str, Any] = _changes(_PRESETS["v0.2"], V0_1_WORLD)
+"""Version 0.2's world, frozen, as its changes from `V0_1_WORLD` (the core's
+`WorldConfig::v0_2()`): the world calibrated on the paper's task observables (trial length, the
+Table 3 robot's failures; docs/calibration.md §1 rule, §4 choice): a point robot (crashes when
+its centre, where the rays start, enters an obstacle or leaves the room) in a 15 x 15 room."""
 
-_PAPER = _merged(V0_1_WORLD, PAPER_CHANGES)
-_PRESETS: dict[str, dict[str, Any]] = {
-    "paper": _PAPER,
-    "v0.1": V0_1_WORLD,
-    "v0.2": _merged(V0_1_WORLD, V0_2_CHANGES),
-    "circle": _circle_of(_PAPER),
-    "circle-v0.1": _circle_of(V0_1_WORLD),
-}
-WORLD_PRESETS: tuple[str, ...] = tuple(_PRESETS)
-"""The named worlds, the default first: "paper", "v0.1" and "v0.2" (frozen), "circle",
-"circle-v0.1"."""
+PAPER_CHANGES: dict[str, Any] = _changes(_PRESETS["paper"], V0_1_WORLD)
+"""The default world `"paper"` as the fields in which it differs from `V0_1_WORLD` (read from the
+core's `WorldConfig::paper()`, **the one table** of the default world); today version 0.2's
+calibrated world."""
+
+_PAPER = _PRESETS["paper"]
 
 
 def _known_worlds() -> str:
@@ -315,7 +281,7 @@ class WorldConfig(BaseModel):
         _PAPER["move_distance"], description="forward move d of the moving actions"
     )
     max_steps: int = Field(
-        _PAPER["max_steps"], ge=1, le=1_000_000, description="timeout: steps per trial"
+        _PAPER["max_steps"], ge=1, le=MAX_STEPS, description="timeout: steps per trial"
     )
     ray_angles_deg: list[float] = Field(list(_PAPER["ray_angles_deg"]), min_length=1)
     max_range: PosFloat | None = Field(
@@ -329,8 +295,8 @@ class WorldConfig(BaseModel):
     crash_scale: float = Field(_PAPER["crash_scale"], ge=0)
     crash_decay: float = Field(_PAPER["crash_decay"], ge=0)
     timeout_bonus: float = _PAPER["timeout_bonus"]
-    placement_tries: int = Field(_PAPER["placement_tries"], ge=1, le=10_000_000)
-    room_tries: int = Field(_PAPER["room_tries"], ge=1, le=1_000_000)
+    placement_tries: int = Field(_PAPER["placement_tries"], ge=1, le=MAX_PLACEMENT_TRIES)
+    room_tries: int = Field(_PAPER["room_tries"], ge=1, le=MAX_ROOM_TRIES)
 
     @model_validator(mode="after")
     def _fits(self) -> WorldConfig:
@@ -458,171 +424,198 @@ def _world_base(world: str | WorldConfig | Mapping[str, object] | None) -> World
     raise ValueError(f"world = {world!r}: expected {_known_worlds()}, a dict or a WorldConfig")
 
 
-Rule = Literal["standard", "mcql", "qlambda", "expected"]
-Mode = Literal["online", "replay"]
-Architecture = Literal["separate", "shared", "linear"]
-Output = Literal["sigmoid", "linear"]
-StepSize = Literal["fixed", "obgd"]
-PrevQ = Literal["selection", "updated"]
-ReplayTargets = Literal["current", "frozen"]
+LEARNER_FIELDS: tuple[dict[str, Any], ...] = tuple(json.loads(_core.learner_fields_json()))
+"""The learner's fields, the core's one table (`AGENT_FIELDS` in
+`crates/onlineq-core/src/learn/config.rs`), in its order: each a dict of `name`, `type`
+(``"choice"``, ``"float"``, ``"int"``, ``"bool"``), `default`, `choices`, `min`, `min_inclusive`,
+`max`, `max_inclusive`, `train` (False for the network's shape, `n_inputs` and `n_actions`, which a
+run takes from its world) and `help`."""
+
+_SPECS: dict[str, dict[str, Any]] = {f["name"]: f for f in LEARNER_FIELDS}
+_RUN_DEFAULTS: dict[str, Any] = json.loads(_core.default_train_config_json())
+"""The core's `TrainConfig::default()`: the defaults of the run's own fields."""
+
+
+def _choices(name: str) -> Any:
+    """The `Literal` of a choice field's names, as the core lists them."""
+    return Literal[tuple(_SPECS[name]["choices"])]
+
+
+Rule = _choices("rule")
+Mode = _choices("mode")
+Architecture = _choices("architecture")
+Output = _choices("output")
+StepSize = _choices("step_size")
+PrevQ = _choices("prev_q")
+ReplayTargets = _choices("replay_targets")
 Exploration = Literal["boltzmann", "epsilon"]
 
-DEFAULT_KAPPA = 2.0
-"""κ of the ObGD step (as `onlineq_core::learn::config::DEFAULT_KAPPA`; Elsayed et al. 2024)."""
+DEFAULT_KAPPA: float = _SPECS["kappa"]["default"]
+"""κ of the ObGD step (the core's `onlineq_core::learn::config::DEFAULT_KAPPA`; Elsayed et al.
+2024)."""
+
+
+def field_annotation(spec: Mapping[str, Any]) -> Any:
+    """The Python type of a field of `LEARNER_FIELDS`."""
+    kind = spec["type"]
+    if kind == "choice":
+        return Literal[tuple(spec["choices"])]
+    return {"float": float, "int": int, "bool": bool}[kind]
+
+
+def field_info(spec: Mapping[str, Any]) -> FieldInfo:
+    """The pydantic field of a field of `LEARNER_FIELDS`: its default, limits and help."""
+    bounds: dict[str, Any] = {}
+    for end, (inclusive, exclusive) in (("min", ("ge", "gt")), ("max", ("le", "lt"))):
+        value = spec[end]
+        if value is not None:
+            value = int(value) if spec["type"] == "int" else float(value)
+            bounds[inclusive if spec[f"{end}_inclusive"] else exclusive] = value
+    info: FieldInfo = Field(spec["default"], description=spec["help"], **bounds)
+    return info
+
+
+def check_learner(options: Mapping[str, object], n_inputs: int, n_actions: int) -> None:
+    """The core's checks of a learner (`AgentConfig::validate`: every field's range, the
+    cross-field rules, the network's size) on `options` (fields of `LearnerConfig`) with the
+    network's shape; `ValueError` ``"<field> = <value>: <why>"`` otherwise."""
+    cfg = {**options, "n_inputs": n_inputs, "n_actions": n_actions}
+    try:
+        _core.check_agent_config(json.dumps(cfg))
+    except ValueError as e:
+        msg = str(e).removeprefix("invalid config: ").removeprefix("agent.")
+        raise ValueError(msg) from None
 
 
 def check_learner_options(
     rule: str, mode: str, momentum: float, step_size: str, prev_q: str, replay_targets: str
 ) -> None:
-    """The combinations the learner options are defined for (as the core's
-    `AgentConfig::validate_options`): an option that has no effect in the chosen mode must stay
-    at its default, and ObGD needs a single trace."""
-    online = mode == "online"
-    if momentum != 0.0 and online:
-        raise ValueError(
-            f"momentum = {momentum}: momentum applies to the replayed updates (mode = replay); "
-            "it must be 0 on-line"
-        )
-    if replay_targets != "current" and online:
-        raise ValueError(
-            f"replay_targets = {replay_targets!r}: applies to backward replay (mode = replay); "
-            "it must be 'current' on-line"
-        )
-    if prev_q != "selection" and not online:
-        raise ValueError(
-            f"prev_q = {prev_q!r}: applies to the on-line algorithms (mode = online); replay "
-            "recomputes Q_t (eq. 6), so it must be 'selection'"
-        )
-    if step_size == "obgd" and not online:
-        raise ValueError(
-            "step_size = 'obgd': bounds the on-line step of Fig. 1 (mode = online); replay takes "
-            "'fixed'"
-        )
-    if step_size == "obgd" and rule == "qlambda":
-        raise ValueError(
-            "step_size = 'obgd': defined for the single-trace rules (standard, mcql, expected); "
-            "Q(lambda)'s update has two error terms (eq. 12): use 'fixed'"
-        )
+    """The combinations the learner options are defined for, as the core states them
+    (`AgentConfig::validate_options`): an option that has no effect in the chosen mode must stay
+    at its default, and ObGD needs a single trace. (Kept for its callers: `check_learner` checks
+    every field.)"""
+    options = {
+        "rule": rule,
+        "mode": mode,
+        "momentum": momentum,
+        "step_size": step_size,
+        "prev_q": prev_q,
+        "replay_targets": replay_targets,
+    }
+    check_learner(options, _SPECS["n_inputs"]["default"], _SPECS["n_actions"]["default"])
 
 
-def _linear(start: float, end: float, trials: int, trial: int) -> float:
-    """`start` moving linearly to `end` over `trials` trials, then `end` (§5.2's schedule)."""
-    if trials == 0 or trial >= trials:
-        return end
-    return start + (end - start) * trial / trials
-
-
-class TrainConfig(BaseModel):
-    """One training run: N trials, each in a fresh room (§5.3). Defaults: the paper's."""
+class _Names(BaseModel):
+    """Names (of the choice fields) are case-insensitive: ``"MCQL"`` is ``"mcql"``."""
 
     model_config = _STRICT
-    rule: Rule = Field(
-        "mcql",
-        description="update rule: standard (eq. 5), mcql (eq. 9), qlambda (eq. 12), expected "
-        "(Expected SARSA(lambda))",
+    _named: ClassVar[frozenset[str]] = frozenset(
+        f["name"] for f in LEARNER_FIELDS if f["type"] == "choice"
     )
-    mode: Mode = Field("online", description="online (Fig. 1/2) or replay (Lin, eqs. 6-7)")
-    architecture: Architecture = Field(
-        "separate", description="one net per action, one shared net, or linear (no hidden layer)"
+
+    @model_validator(mode="before")
+    @classmethod
+    def _lower(cls, data: Any) -> Any:
+        if not isinstance(data, dict):
+            return data
+        return {
+            k: v.lower() if isinstance(v, str) and k in cls._named else v for k, v in data.items()
+        }
+
+    def _shape(self) -> tuple[int, int]:
+        """(n_inputs, n_actions) of the network these options are checked for."""
+        return _SPECS["n_inputs"]["default"], _SPECS["n_actions"]["default"]
+
+    def learner_options(self) -> dict[str, object]:
+        """The learner's fields (those of `LearnerConfig`) and their values, in the table's
+        order."""
+        return {name: getattr(self, name) for name in LearnerConfig.model_fields}
+
+    @model_validator(mode="after")
+    def _cross_field_rules(self) -> Any:
+        check_learner(self.learner_options(), *self._shape())
+        return self
+
+
+LearnerConfig = create_model(
+    "LearnerConfig",
+    __base__=_Names,
+    __module__=__name__,
+    __doc__="""The learner's options: every field of the core's table `LEARNER_FIELDS` that a
+    training run sets (all but the network's shape), with its default, limits and help, and the
+    core's cross-field rules. `TrainConfig` is a `LearnerConfig` plus the run's fields;
+    `onlineq.Agent` takes the same keywords (plus `n_inputs`, `n_actions`, `seed`).""",
+    **{f["name"]: (field_annotation(f), field_info(f)) for f in LEARNER_FIELDS if f["train"]},
+)
+
+
+class TrainConfig(LearnerConfig):  # type: ignore[valid-type,misc]
+    """One training run: N trials, each in a fresh room (§5.3). Defaults: the paper's.
+
+    The learner's fields come first (`LearnerConfig`, from the core's table), then the run's."""
+
+    model_config = _STRICT
+    _named: ClassVar[frozenset[str]] = _Names._named | {"exploration"}
+    trials: int = Field(
+        _RUN_DEFAULTS["trials"], ge=1, le=MAX_TRIALS, description="number of trials (rooms)"
     )
-    eta: float = Field(1.0, gt=0, le=1e6, description="learning rate eta")
-    lam: float = Field(0.5, ge=0, le=1, description="TD parameter lambda")
-    gamma: float = Field(0.99, ge=0, le=1, description="discount factor gamma")
-    n_hidden: int = Field(3, ge=1, le=4096, description="hidden units per network")
-    init_range: float = Field(0.1, ge=0, le=100, description="initial weights U(-r, r)")
-    output: Output = Field(
-        "sigmoid", description="output unit: sigmoid (the paper's, Q in (0, 1)) or linear"
+    seed: int = Field(
+        _RUN_DEFAULTS["seed"], ge=0, lt=2**64, description="run seed; every stream derives from it"
     )
-    bias: bool = Field(True, description="every unit has a bias weight")
-    momentum: float = Field(
-        0.0, ge=0, lt=1, description="momentum mu of the replayed updates (replay only, 6.2)"
-    )
-    step_size: StepSize = Field(
-        "fixed",
-        description="on-line step: fixed eta, or obgd (overshooting-bounded, Elsayed et al. "
-        "2024; standard/mcql/expected)",
-    )
-    kappa: float = Field(DEFAULT_KAPPA, gt=0, le=1e12, description="kappa of the obgd step")
-    prev_q: PrevQ = Field(
-        "selection",
-        description="Q_{t-1} in Fig. 1/2 step 4: as stored at selection, or updated (recomputed "
-        "with w_{t-1}); on-line only",
-    )
-    replay_targets: ReplayTargets = Field(
-        "current",
-        description="eq. 7's values from the replay's current weights, or frozen at the trial's "
-        "end; replay only",
-    )
-    trials: int = Field(50_000, ge=1, le=MAX_TRIALS, description="number of trials (rooms)")
-    seed: int = Field(0, ge=0, lt=2**64, description="run seed; every stream derives from it")
     t_start: float = Field(
-        0.05, ge=0, le=MAX_TEMPERATURE, description="Boltzmann temperature at trial 0 (eq. 15)"
+        _RUN_DEFAULTS["t_start"],
+        ge=0,
+        le=MAX_TEMPERATURE,
+        description="Boltzmann temperature at trial 0 (eq. 15)",
     )
     t_end: float = Field(
-        0.01, ge=0, le=MAX_TEMPERATURE, description="temperature after t_trials trials"
+        _RUN_DEFAULTS["t_end"],
+        ge=0,
+        le=MAX_TEMPERATURE,
+        description="temperature after t_trials trials",
     )
     t_trials: int = Field(
-        20_000, ge=0, le=MAX_TRIALS, description="trials over which T falls linearly"
+        _RUN_DEFAULTS["t_trials"],
+        ge=0,
+        le=MAX_TRIALS,
+        description="trials over which T falls linearly",
     )
     exploration: Exploration = Field(
-        "boltzmann",
+        _RUN_DEFAULTS["exploration"],
         description="boltzmann (eq. 15, the t_* schedule) or epsilon (epsilon-greedy, the "
         "epsilon_* schedule)",
     )
-    epsilon_start: float = Field(0.1, ge=0, le=1, description="epsilon at trial 0")
-    epsilon_end: float = Field(0.01, ge=0, le=1, description="epsilon after epsilon_trials")
-    epsilon_trials: int = Field(
-        20_000, ge=0, le=MAX_TRIALS, description="trials over which epsilon falls linearly"
+    epsilon_start: float = Field(
+        _RUN_DEFAULTS["epsilon_start"], ge=0, le=1, description="epsilon at trial 0"
     )
-    bootstrap_timeout: bool = Field(False, description="bootstrap from the last state on timeout")
+    epsilon_end: float = Field(
+        _RUN_DEFAULTS["epsilon_end"], ge=0, le=1, description="epsilon after epsilon_trials"
+    )
+    epsilon_trials: int = Field(
+        _RUN_DEFAULTS["epsilon_trials"],
+        ge=0,
+        le=MAX_TRIALS,
+        description="trials over which epsilon falls linearly",
+    )
+    bootstrap_timeout: bool = Field(
+        _RUN_DEFAULTS["bootstrap_timeout"], description="bootstrap from the last state on timeout"
+    )
     world: WorldConfig = Field(default_factory=WorldConfig)
 
-    @field_validator(
-        "rule",
-        "mode",
-        "architecture",
-        "output",
-        "step_size",
-        "prev_q",
-        "replay_targets",
-        "exploration",
-        mode="before",
-    )
-    @classmethod
-    def _lower(cls, v: Any) -> Any:
-        return v.lower() if isinstance(v, str) else v
-
-    @model_validator(mode="after")
-    def _net_size(self) -> TrainConfig:
-        b = int(self.bias)
-        i = self.world.n_inputs
-        if self.architecture == "linear":
-            n = 6 * (i + b)
-        else:
-            nets = 6 if self.architecture == "separate" else 1
-            n = nets * self.n_hidden * (i + b) + 6 * (self.n_hidden + b)
-        if n > MAX_PARAMS:
-            raise ValueError(
-                f"n_hidden = {self.n_hidden}: network too large ({n} parameters with "
-                f"{self.world.n_inputs} inputs); the number of parameters must be <= {MAX_PARAMS}"
-            )
-        return self
-
-    @model_validator(mode="after")
-    def _options(self) -> TrainConfig:
-        check_learner_options(
-            self.rule, self.mode, self.momentum, self.step_size, self.prev_q, self.replay_targets
-        )
-        return self
+    def _shape(self) -> tuple[int, int]:
+        return self.world.n_inputs, _core.N_ACTIONS
 
     def temperature(self, trial: int) -> float:
-        """T of the schedule at `trial` (linear from t_start to t_end, then constant)."""
-        return _linear(self.t_start, self.t_end, self.t_trials, trial)
+        """T of the schedule at `trial` (linear from t_start to t_end, then constant; the core's
+        schedule)."""
+        return _core.linear_schedule(self.t_start, self.t_end, self.t_trials, trial)
 
     def epsilon(self, trial: int) -> float:
         """ε of the schedule at `trial` (linear from epsilon_start to epsilon_end, then
-        constant)."""
-        return _linear(self.epsilon_start, self.epsilon_end, self.epsilon_trials, trial)
+        constant; the core's schedule)."""
+        return _core.linear_schedule(
+            self.epsilon_start, self.epsilon_end, self.epsilon_trials, trial
+        )
 
     def exploration_value(self, trial: int) -> float:
         """The exploration parameter of `trial`: T (boltzmann) or ε (epsilon); the per-trial

@@ -151,6 +151,10 @@ def _continuing(continuing: ContinuingConfig | dict[str, Any] | None) -> Continu
     )
 
 
+_FIELD_OF = {"steps": "window_steps"}
+"""`ContinuingResult`'s name of a column of the core's window log where it is not the column's."""
+
+
 def _result(
     out: dict[str, Any],
     window: int,
@@ -159,16 +163,10 @@ def _result(
     seed: int,
     **extra: Any,
 ) -> ContinuingResult:
+    columns = {_FIELD_OF.get(name, name): out[name] for name, _ in _core.WINDOW_LOG_COLUMNS}
     return ContinuingResult(
         window=window,
-        window_steps=out["steps"],
-        goals=out["goals"],
-        crashes=out["crashes"],
-        timeouts=out["timeouts"],
-        rooms=out["rooms"],
-        payoff=out["payoff"],
-        updates=out["updates"],
-        temperature=out["temperature"],
+        **columns,
         world=world,
         continuing=continuing,
         seed=seed,

@@ -33,6 +33,7 @@ from typing import IO, TYPE_CHECKING
 
 import numpy as np
 
+from . import _core
 from .outcome import Outcome
 
 if TYPE_CHECKING:
@@ -40,8 +41,9 @@ if TYPE_CHECKING:
 
 __all__ = ["CSV_COLUMNS", "MetricsCsv", "TensorBoard", "TensorBoardMissingError", "chain"]
 
-CSV_COLUMNS = ("trial", "payoff", "outcome", "steps", "updates", "temperature")
-"""The columns of `MetricsCsv` (the per-trial log's, after ``trial``)."""
+CSV_COLUMNS: tuple[str, ...] = ("trial", *(name for name, _ in _core.TRIAL_LOG_COLUMNS))
+"""The columns of `MetricsCsv`: ``trial``, then the per-trial log's (the core's
+`_core.TRIAL_LOG_COLUMNS`)."""
 
 _LABELS = np.array([o.label for o in sorted(Outcome)], dtype=object)
 """Outcome label by code."""

@@ -36,6 +36,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from . import _core
 from .agent import Agent
 
 __all__ = [
@@ -170,14 +171,13 @@ def encoder_for(
 
 
 def linear_schedule(start: float, end: float, episodes: int) -> Callable[[int], float]:
-    """start moving linearly to end over `episodes` episodes, then end (§5.2's shape)."""
+    """start moving linearly to end over `episodes` episodes, then end (§5.2's shape: the core's
+    one linear schedule, `_core.linear_schedule`)."""
     if episodes < 0:
         raise ValueError(f"episodes = {episodes}: must be >= 0")
 
     def value(k: int) -> float:
-        if episodes == 0 or k >= episodes:
-            return end
-        return start + (end - start) * k / episodes
+        return _core.linear_schedule(start, end, episodes, k)
 
     return value
 

@@ -416,13 +416,10 @@ class _Run:
 
 
 _EMPTY_LOG: dict[str, np.ndarray] = {
-    "payoff": np.zeros(0, np.float64),
-    "outcome": np.zeros(0, np.uint8),
-    "steps": np.zeros(0, np.uint32),
-    "updates": np.zeros(0, np.uint32),
-    "temperature": np.zeros(0, np.float64),
+    name: np.zeros(0, dtype) for name, dtype in _core.TRIAL_LOG_COLUMNS
 }
-"""The per-trial arrays of a run (the core's output, `TrainResult`'s fields), with none yet."""
+"""The per-trial arrays of a run (the core's output, `TrainResult`'s fields), with none yet: the
+core's one list of the log's columns (`_core.TRIAL_LOG_COLUMNS`, from `TrialLog::columns`)."""
 
 
 def _config(config: TrainConfig | Mapping[str, object] | None) -> TrainConfig:
@@ -556,9 +553,7 @@ def evaluate(
     w = world_from(world, max_steps)
     out = _core.evaluate(agent._core, w.to_core_json(), n, int(seed), t, e)
     return EvalResult(
-        payoff=out["payoff"],
-        outcome=out["outcome"],
-        steps=out["steps"],
+        **{name: out[name] for name, _ in _core.EVAL_LOG_COLUMNS},
         max_steps=w.max_steps,
         temperature=t,
         epsilon=e,

@@ -56,3 +56,10 @@ pub fn limits_json() -> String {
     })
     .to_string()
 }
+
+/// The core's default training run (`TrainConfig::default()`) as JSON: the defaults of the run's
+/// own fields (`trials`, `t_start`, ...) that `onlineq.TrainConfig` takes.
+#[pyfunction]
+pub fn default_train_config_json() -> String {
+    serde_json::to_string(&t::TrainConfig::default()).expect("a config serialises")
+}

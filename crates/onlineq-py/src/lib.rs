@@ -45,6 +45,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(config::check_agent_config, m)?)?;
     m.add_function(wrap_pyfunction!(config::linear_schedule, m)?)?;
     m.add_function(wrap_pyfunction!(config::limits_json, m)?)?;
+    m.add_function(wrap_pyfunction!(config::default_train_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(errors::_panic, m)?)?;
     Ok(())
 }

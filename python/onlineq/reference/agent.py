@@ -105,7 +105,10 @@ class Agent:
         kappa: float = 2.0,
         prev_q: str = "selection",
         replay_targets: str = "current",
+        **options: Any,
     ) -> None:
+        """`options`: further constants of the on-line algorithms, passed to `online.Params` as
+        they are (a field it does not have is a TypeError)."""
         self.rule = _one_of("rule", rule, RULES)
         self.mode = _one_of("mode", mode, MODES)
         self.architecture = _one_of("architecture", architecture, ARCHITECTURES)
@@ -151,6 +154,7 @@ class Agent:
             step_size=self.step_size,
             kappa=self.kappa,
             prev_q=self.prev_q,
+            **options,
         )
         self.updates = 0
         self._active = False  # between begin and end

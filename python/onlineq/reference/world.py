@@ -23,50 +23,20 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from onlineq.config import V0_1_WORLD
+
 Config = dict[str, Any]
 Room = Mapping[str, Any]
 Vec = tuple[float, float]
 
 #: Every world parameter, as version 0.1 set them (the named world "v0.1"), with the paper's
-#: value where it gives one (§5.1–5.2). The cross-checks pass every field explicitly.
-DEFAULT_CONFIG: Config = {
-    "room_size": 10.0,
-    "robot_radius": 0.2,  # 0 = a point robot
-    "goal_radius": 0.5,
-    "min_start_goal": 2.0,
-    "start_clearance": 0.0,  # free distance around a generated start beyond the robot's radius
-    "goal_clearance": None,  # free radius around a generated goal; None => goal_radius
-    "turn_deg": 15.0,  # §5.2 "turn left 15°, turn right 15°"
-    "move_distance": 0.25,  # §5.2 "a fixed distance d"
-    "max_steps": 200,  # §5.2 "timed-out ... after 200 steps"
-    "ray_angles_deg": [-30.0, -15.0, 0.0, 15.0, 30.0],  # §5.1 "−30° to +30° at 15° intervals"
-    "max_range": None,  # None => room diagonal L·√2
-    "goal_payoff": 1.0,  # §5.2 "Goal ... 1"
-    "crash_scale": 0.5,  # §5.2 r_final = 0.5 exp(−2 d_goal / l_room)
-    "crash_decay": 2.0,
-    "timeout_bonus": 0.3,  # §5.2 "Safe ... +0.3 bonus"
-    "coding": {
-        "range_centres": [0.5, 1.0, 2.0],
-        "range_scale_ratio": 0.25,
-        "distance_centres": [0.5, 1.0, 2.0, 4.0, 8.0],
-        "distance_scale_ratio": 0.25,
-        "angle_centres_deg": [-120.0, -60.0, -20.0, 20.0, 60.0, 120.0],
-        "angle_scale_deg": 10.0,
-    },
-    # §5.1 "randomly placed convex polygonal obstacles" (replaced as a whole by make_config)
-    "obstacles": {
-        "kind": "polygons",
-        "count_min": 3,
-        "count_max": 5,
-        "points": 6,
-        "radius_min": 0.5,
-        "radius_max": 1.5,
-        "overlap": True,  # obstacles may overlap each other
-        "overlap_walls": True,  # obstacles may extend past the walls
-    },
-    "placement_tries": 1000,
-    "room_tries": 100,
-}
+#: value where it gives one (§5.1–5.2): §5.1's five rays at −30°…+30° every 15° and its convex
+#: polygonal obstacles, §5.2's turn of 15°, move d, 200-step timeout, goal payoff 1, crash payoff
+#: 0.5·exp(−2 d_goal / L) and +0.3 "safe" bonus, and the coarse coding's centres. The *numbers*
+#: are the core's preset (`onlineq.config.V0_1_WORLD`, read from `WorldConfig::v0_1()`): one
+#: table, not a copy; the *physics* below is this module's own. The cross-checks pass every field
+#: explicitly.
+DEFAULT_CONFIG: Config = copy.deepcopy(V0_1_WORLD)
 
 #: Outcome names, indexed by outcome code (World.step returns the code).
 OUTCOMES = ("running", "goal", "crash", "timeout")
