@@ -31,8 +31,8 @@ def _subset(now: Any, stored: Any, path: str) -> None:
 
 
 def test_python_defaults_are_the_cores_paper_world():
-    """Python's one table (`PAPER_CHANGES` over `V0_1_WORLD`) and Rust's `WorldConfig::paper()`
-    must agree: edit both, or this fails."""
+    """Python's defaults are read from the core's presets (`WorldConfig::paper()`): every field
+    default of the models is the core's (a default written in Python that differs fails)."""
     assert tuple(_core.world_preset_names()) == WORLD_PRESETS
     core = json.loads(_core.default_world_config())
     assert json.loads(onlineq.WorldConfig().to_core_json()) == core

@@ -2,11 +2,11 @@
 //! that old stores still load and re-run), `"v0.2"` (the world calibrated on the paper's task
 //! observables, docs/calibration.md; frozen too), and Fig. 7's circle world.
 //!
-//! **The one table.** [`WorldConfig::paper`] is the only Rust definition of the default world:
-//! [`Default`] and the `"circle"` world follow it. Python's one table is `PAPER_CHANGES` (over the
-//! frozen `V0_1_WORLD`) in `python/onlineq/config.py`, from which every `WorldConfig()` default is
-//! read; `tests/test_world_options.py` holds the two equal, preset by preset. `v0_1` and `v0_2`
-//! must never change; a newly calibrated world is a new preset, and `paper` follows it.
+//! **The one table.** [`WorldConfig::paper`] is the only definition of the default world:
+//! [`Default`] and the `"circle"` world follow it, and Python reads every preset from here
+//! (`_core.world_preset`: `python/onlineq/config.py` derives `V0_1_WORLD`, `PAPER_CHANGES` and
+//! every `WorldConfig()` default from them; the NumPy reference takes v0.1's numbers). `v0_1` and
+//! `v0_2` must never change; a newly calibrated world is a new preset, and `paper` follows it.
 //!
 //! # References
 //! §5.1–5.2 (the room, robot and payoffs), §5.4 and Fig. 7 (the circle world: "a novel
