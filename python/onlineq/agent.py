@@ -142,11 +142,12 @@ class Agent:
     network's shape (26 and 6 in the paper, §5.2). The core checks every value and the
     combinations the options are defined for (a `ValueError` naming the field).
 
-    Args:
-        seed: seeds the "weights" and "exploration" streams (an integer in [0, 2**64)).
     Names are case-insensitive, as in `TrainConfig` (``rule="MCQL"`` is ``rule="mcql"``); the
     types are `TrainConfig`'s. `Agent.from_config` builds the agent a `TrainConfig` trains. See
-    docs/algorithms.md and docs/api.md.
+    docs/algorithms.md ("The learner's fields") and docs/api.md.
+
+    Args:
+        seed: seeds the "weights" and "exploration" streams (an integer in [0, 2**64)).
     """
 
     def __init__(self, *args: object, **kwargs: object) -> None:
@@ -458,8 +459,8 @@ def _what_is(path: str | os.PathLike[str]) -> str:
     return "a JSON file" if text.lstrip()[:1] in ("{", "[") else "a text file"
 
 
-if Agent.__doc__:  # the learner's fields, listed from the core's table
-    Agent.__doc__ += "\n    Learner fields:\n" + _options_doc() + "\n"
+if Agent.__doc__:  # the Args of the learner's fields, listed from the core's table
+    Agent.__doc__ = Agent.__doc__.rstrip() + "\n" + _options_doc() + "\n    "
 
 
 def _named(field: str, value: object, allowed: tuple[str, ...]) -> str:
