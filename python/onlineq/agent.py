@@ -18,28 +18,23 @@ True
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
-import zipfile
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, TypedDict, get_args
 
 import numpy as np
 
 from . import _core, config
+from .agent_file import AGENT_FORMATS_READ, agent_file, read_run
 from .atomic import atomic_write
-from .config import MAX_PARAMS
-from .safe_read import loads_json, open_regular
 
 __all__ = ["AGENT_FORMAT", "AGENT_FORMATS_READ", "RULES", "Agent", "AgentConfigDict", "read_run"]
 
 AGENT_FORMAT = 2
 """Version of the agent file format written (an .npz of plain arrays: no pickle, no code on
 load). Format 2 adds the optional ``run`` record (`read_run`); format 1 files have none."""
-AGENT_FORMATS_READ = (1, 2)
-"""The agent file formats `Agent.load` reads."""
 
 RULES: tuple[str, ...] = get_args(config.Rule)
 MODES: tuple[str, ...] = get_args(config.Mode)
@@ -408,12 +403,12 @@ class Agent:
         Only a regular file is read, and the sizes its members declare are checked before any of
         them is read (`_npz`), so neither a FIFO nor a zip bomb gets far.
         """
-        with _agent_file(path) as (npz, meta):
-            core = _core.Agent(json.dumps(meta["config"]), 0)  # validates the config
+        with agent_file(path) as (npz, meta):  # the one parser (`onlineq.agent_file`)
+            core = _core.Agent(json.dumps(meta.config), 0)  # validates the config
             params = npz.params(len(core.params()))
             core.set_params(params)  # checks the length against the architecture
-            core.set_rng_json(json.dumps(meta["rng"]))
-            core.set_updates(int(meta.get("updates", 0)))
+            core.set_rng_json(json.dumps(meta.rng))
+            core.set_updates(meta.updates)
         return cls._wrap(core)
 
     def __repr__(self) -> str:
@@ -424,76 +419,6 @@ class Agent:
             f"architecture={c['architecture']!r}, output={c['output']!r}, bias={c['bias']}, "
             f"updates={self.updates})"
         )
-
-
-@contextlib.contextmanager
-def _agent_file(path: str | os.PathLike[str]) -> Iterator[tuple[Any, dict[str, Any]]]:
-    """An agent file's members and its meta, open while the block runs; any error reading it
-    (in the block too) is a `ValueError` saying what the file is or what is wrong with it."""
-    try:
-        with _npz(path) as npz:
-            yield npz, _meta(path, npz)
-    except _NotAnAgentError:
-        raise
-    except zipfile.BadZipFile:
-        raise ValueError(f"{path}: {_what_is(path)}, not an onlineq agent file") from None
-    except (KeyError, TypeError, ValueError, OSError, EOFError) as e:
-        raise ValueError(f"{path}: not a readable onlineq agent file ({e})") from e
-
-
-def read_run(path: str | os.PathLike[str]) -> dict[str, Any] | None:
-    """The ``run`` record an agent file was saved with (`Agent.save`'s `run`), or None (none
-    given, or a format 1 file). Raises `ValueError` like `Agent.load` for a file that is not an
-    agent file."""
-    with _agent_file(path) as (_, meta):
-        run = meta.get("run")
-    if run is not None and not isinstance(run, dict):
-        raise ValueError(f"{path}: its run record is not a JSON object")
-    return run
-
-
-def _meta(path: str | os.PathLike[str], npz: _Members) -> dict[str, Any]:
-    """The metadata of an agent file of a format this onlineq reads."""
-    meta = npz.meta()
-    if not isinstance(meta, dict) or meta.get("kind") != "onlineq-agent":
-        raise _NotAnAgentError(f"{path}: not an onlineq agent file")
-    if meta.get("format") not in AGENT_FORMATS_READ or isinstance(meta.get("format"), bool):
-        raise _NotAnAgentError(
-            f"{path}: agent file format {str(meta.get('format'))[:20]}, this onlineq reads "
-            f"{' and '.join(map(str, AGENT_FORMATS_READ))}"
-        )
-    return meta
-
-
-_MAGIC: tuple[tuple[bytes, str], ...] = (
-    (b"\x93NUMPY", "a NumPy .npy array"),
-    (b"PAR1", "a Parquet file"),
-    (b"\x80", "pickled data"),
-    (b"\x89PNG", "a PNG image"),
-    (b"\x1f\x8b", "a gzip file"),
-)
-"""Leading bytes of files mistaken for an agent file, and what each is."""
-
-
-def _what_is(path: str | os.PathLike[str]) -> str:
-    """What a file that is not a zip archive holds, for the message (``a text file``)."""
-    try:
-        with open_regular(path, 8 * MAX_PARAMS + 2 * MAX_META_BYTES, follow=True) as fd:
-            head = os.pread(fd, 512, 0)
-    except OSError:
-        return "an unreadable file"
-    if not head:
-        return "an empty file"
-    for magic, what in _MAGIC:
-        if head.startswith(magic):
-            return what
-    try:
-        text = head.decode("utf-8")
-    except UnicodeDecodeError:
-        return "binary data of an unknown kind"
-    if not all(c.isprintable() or c in "\n\r\t" for c in text):
-        return "binary data of an unknown kind"
-    return "a JSON file" if text.lstrip()[:1] in ("{", "[") else "a text file"
 
 
 def _named(field: str, value: object, allowed: tuple[str, ...]) -> str:
@@ -516,80 +441,6 @@ def _policy(temperature: float | None, epsilon: float | None) -> tuple[float | N
     """The (temperature, epsilon) pair of a call, as floats; the core checks ranges and that at
     most one is given."""
     return _number("temperature", temperature), _number("epsilon", epsilon)
-
-
-MAX_META_BYTES = 1 << 20
-"""Largest ``meta.npy`` member of an agent file read (one is about 1 KiB)."""
-_MEMBERS = ["meta.npy", "params.npy"]
-
-
-class _NpzError(ValueError):
-    """An agent file whose members are not the two it must be, or declare too much."""
-
-
-class _NotAnAgentError(ValueError):
-    """A readable file that is not an agent file of this format (its message is final)."""
-
-
-@contextlib.contextmanager
-def _npz(path: str | os.PathLike[str]) -> Iterator[_Members]:
-    """The members of an agent file: a regular file (never a FIFO or a device), a zip of exactly
-    ``meta.npy`` and ``params.npy``."""
-    with (
-        open_regular(path, 8 * MAX_PARAMS + 2 * MAX_META_BYTES, follow=True) as fd,
-        os.fdopen(os.dup(fd), "rb") as f,
-        zipfile.ZipFile(f) as zf,
-    ):
-        names = sorted(zf.namelist())
-        if names != _MEMBERS:
-            raise _NpzError(f"members {names[:5]}, expected {_MEMBERS}")
-        yield _Members(zf)
-
-
-class _Members:
-    """The two members of an agent file (``np.savez`` of ``meta`` and ``params``), each read
-    only after its declared sizes (the zip entry's, then the ``.npy`` header's shape and dtype)
-    are checked: a 1.5 MB zip bomb declaring 1.6 GB is refused before a byte is inflated."""
-
-    def __init__(self, zf: zipfile.ZipFile) -> None:
-        self._zip = zf
-
-    def _array(self, name: str, max_bytes: int, kinds: str) -> np.ndarray:
-        info = self._zip.getinfo(name)
-        if info.file_size > max_bytes + 4096:  # data + the largest .npy header
-            raise _NpzError(f"{name} declares {info.file_size} bytes, at most {max_bytes}")
-        with self._zip.open(info) as f:
-            version = np.lib.format.read_magic(f)
-            if version == (1, 0):
-                shape, fortran, dtype = np.lib.format.read_array_header_1_0(f)
-            elif version == (2, 0):
-                shape, fortran, dtype = np.lib.format.read_array_header_2_0(f)
-            else:
-                raise _NpzError(f"{name}: .npy format {version}")
-            count = int(np.prod(shape, dtype=object)) if shape else 1
-            if dtype.hasobject or dtype.kind not in kinds:
-                raise _NpzError(f"{name}: dtype {dtype} (a pickle is never loaded)")
-            nbytes = count * dtype.itemsize
-            if nbytes > max_bytes:
-                raise _NpzError(f"{name} declares {nbytes} bytes of data, at most {max_bytes}")
-            data = f.read(nbytes)
-        if len(data) != nbytes:
-            raise _NpzError(f"{name}: {len(data)} bytes of data, its header says {nbytes}")
-        return np.frombuffer(data, dtype=dtype).reshape(shape, order="F" if fortran else "C")
-
-    def meta(self) -> Any:
-        """The metadata (JSON in a 0-d unicode array), nesting capped."""
-        return loads_json(str(self._array("meta.npy", MAX_META_BYTES, "U")), "meta")
-
-    def params(self, n: int) -> np.ndarray:
-        """The parameters, which must be `n` numbers (the network the metadata describes)."""
-        arr = self._array("params.npy", 8 * n, "fiu")
-        if arr.size != n or arr.dtype.itemsize > 8:
-            raise ValueError(
-                f"params: {arr.size} values of {arr.dtype}, the network of this config has {n} "
-                "float64 parameters"
-            )
-        return np.array(arr, dtype=np.float64).ravel()
 
 
 def _obs(obs: np.ndarray) -> np.ndarray:
