@@ -13,6 +13,8 @@ import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
+from onlineq import interrupts
+from onlineq.atomic import clean_leftovers
 from onlineq.experiments import select
 from onlineq.experiments.sweeps.runner import run_sweep
 from onlineq.experiments.sweeps.selection import experiment_sweep
@@ -56,7 +58,10 @@ def reproduce(
     path of ``report.md``, or None if nothing was selected. Re-running resumes: complete runs
     are kept; with `extend`, a store of a smaller selection (fewer seeds, fewer experiments) is
     grown to this one (`run_sweep`). `tensorboard`: see `run_sweep`. Ctrl-C during the sweep
-    raises `SweepInterrupted` (its message says how many runs are complete).
+    raises `SweepInterrupted` (its message says how many runs are complete). The report phase
+    stops at its next file after a Ctrl-C or SIGTERM of the command line, even one a weakref
+    callback swallowed (`onlineq.interrupts.checkpoints`); the temporary files of a report
+    killed before are removed first (`onlineq.atomic.clean_leftovers`).
     """
     t0 = time.perf_counter()
     chosen = select(groups, experiments)
@@ -83,5 +88,6 @@ def reproduce(
     for line in report.lines():
         print(line, flush=True)
     names = [e.name for e in chosen]
-    with default_workers(workers):  # --workers holds for the analyses' side runs too
+    clean_leftovers(out)  # a report killed while writing its figures (issue 33)
+    with default_workers(workers), interrupts.checkpoints():  # --workers: side runs too
         return write_report(out / "store", out, wall_time=time.perf_counter() - t0, names=names)

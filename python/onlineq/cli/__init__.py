@@ -12,14 +12,13 @@ with code 2 and one line on stderr, before anything is written.
 
 from __future__ import annotations
 
-import contextlib
-import signal
+import os
 import sys
-import threading
-from collections.abc import Iterator, Sequence
-from typing import Any
+from collections.abc import Sequence
 
 from pydantic import ValidationError
+
+from onlineq import interrupts
 
 from . import bench, experiments, train, watch
 from .options import validation_message
@@ -69,10 +68,9 @@ def _one_line(message: str) -> str:
 
 
 def _fail(command: str, message: str, code: int = 2, prefix: str = "error: ") -> int:
+    name = f"onlineq {command}" if command else "onlineq"
     print(
-        f"\nonlineq {command}: {prefix}{message}"
-        if code == INTERRUPTED
-        else f"onlineq {command}: {prefix}{message}",
+        f"\n{name}: {prefix}{message}" if code == INTERRUPTED else f"{name}: {prefix}{message}",
         file=sys.stderr,
     )
     return code
@@ -97,50 +95,63 @@ def _silence_stdout() -> None:
         pass
 
 
-def _terminate(signum: int, frame: Any) -> None:
-    """SIGTERM handler: stop as Ctrl-C does (the same clean stop, line and exit code)."""
-    raise KeyboardInterrupt
-
-
-@contextlib.contextmanager
-def _sigterm_as_ctrl_c() -> Iterator[None]:
-    """While a command runs, SIGTERM (`kill PID`) stops it as Ctrl-C does. A command started
-    in the background of a non-interactive shell (`onlineq reproduce ... &`) ignores SIGINT (the
-    shell's rule for background jobs, which Python keeps), so `kill` is how such a sweep is
-    stopped cleanly. Only in the main thread; the previous handler comes back afterwards."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.signal(signal.SIGTERM, _terminate)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the `onlineq` command: 0 on success, 2 on bad input, 1 if runs failed,
-    130 after Ctrl-C or SIGTERM (one line on stderr: what was kept, how to resume)."""
+    130 after Ctrl-C or SIGTERM (one line on stderr: what was kept, how to resume).
+
+    While a command runs, SIGINT and SIGTERM are `onlineq.interrupts.handler`: SIGTERM (`kill
+    PID`) stops it as Ctrl-C does (a command started in the background of a non-interactive
+    shell ignores SIGINT, so `kill` is how it is stopped), and a signal whose `KeyboardInterrupt`
+    Python swallowed (in a weakref callback) still ends the command with 130. Called as the
+    `onlineq` program (`argv` None), the handler stays for the rest of the process, so a signal
+    during Python's exit cannot kill it without its line; called with `argv` (tests), the
+    previous handlers come back.
+    """
+    interrupts.reset()
+    previous = interrupts.install()
+    try:
+        code = _run(argv)
+    finally:
+        interrupts.stop_raising()
+        if argv is not None:
+            interrupts.restore(previous)
+    if argv is None and interrupts.abandoned():  # a core call still running in a thread
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    return code
+
+
+def _run(argv: Sequence[str] | None) -> int:
     from onlineq.experiments.sweeps.runner import SweepError, SweepInterrupted
     from onlineq.experiments.sweeps.store import StoreError
 
-    args = parse(build_parser(), argv)
     try:
-        with _sigterm_as_ctrl_c():
-            return int(args.func(args))
-    except SweepInterrupted as e:
-        return _fail(args.command, str(e), INTERRUPTED, prefix="")
+        args = parse(build_parser(), argv)
     except KeyboardInterrupt:
-        return _fail(args.command, "interrupted; re-run to resume", INTERRUPTED, prefix="")
+        interrupts.stop_raising()
+        return _fail("", "interrupted", INTERRUPTED, prefix="")
+    command = args.command
+    try:
+        code = int(args.func(args))
+        if code == 0 and interrupts.pending() is not None:  # swallowed on the way: no success
+            raise KeyboardInterrupt
+        return code
+    except SweepInterrupted as e:
+        interrupts.stop_raising()
+        return _fail(command, str(e), INTERRUPTED, prefix="")
+    except KeyboardInterrupt:
+        interrupts.stop_raising()
+        return _fail(command, "interrupted; re-run to resume", INTERRUPTED, prefix="")
     except SweepError as e:
-        return _fail(args.command, str(e), 1)
+        return _fail(command, str(e), 1)
     except ValidationError as e:
-        return _fail(args.command, validation_message(e))
+        return _fail(command, validation_message(e))
     except (CliError, ValueError, StoreError) as e:
-        return _fail(args.command, _one_line(str(e)))
+        return _fail(command, _one_line(str(e)))
     except BrokenPipeError:  # stdout closed early (`onlineq evaluate ... | head`): quietly
         _silence_stdout()
         return BROKEN_PIPE
-    except OSError as e:  # an unusable path: one line, like any bad input
+    except OSError as e:  # an unusable path, a full disk: one line naming the file
         where = f"{e.filename}: " if e.filename else ""
-        return _fail(args.command, f"{where}{e.strerror or e}")
+        return _fail(command, f"{where}{e.strerror or e}")
