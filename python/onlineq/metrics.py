@@ -26,7 +26,9 @@ docs/experiments.md).
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
+import stat
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import IO, TYPE_CHECKING
@@ -70,19 +72,43 @@ def _rows(
     )
 
 
+def _open_own(path: Path) -> IO[str]:
+    """`path` opened for writing from scratch, never through a link: a symbolic link, a FIFO, a
+    device or a file with another name (a hard link) is refused (`OSError` naming it) before a
+    byte is written, and opening never waits for a FIFO's reader (issue 33)."""
+    flags = os.O_WRONLY | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0)
+    try:
+        fd = os.open(path, flags | getattr(os, "O_CLOEXEC", 0), 0o666)
+    except OSError as e:
+        why = "a symbolic link (not followed)" if os.path.islink(path) else e.strerror
+        raise OSError(e.errno, f"cannot write: {why}", str(path)) from None
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode) or st.st_nlink > 1:
+            what = "has other names (hard links)" if stat.S_ISREG(st.st_mode) else "not a file"
+            raise OSError(errno.EEXIST, f"cannot write: {what}; remove it", str(path))
+        os.ftruncate(fd, 0)
+        if hasattr(os, "set_blocking"):
+            os.set_blocking(fd, True)
+        return open(fd, "w", encoding="utf-8", newline="", closefd=True)
+    except BaseException:
+        os.close(fd)
+        raise
+
+
 class MetricsCsv:
     """A `train` callback writing each trial as a CSV row to `target` (a path, or an open text
     file), flushed after every batch.
 
-    A path is created with a header; with `resume` (the `TrainResult` a run continues from) it
-    is first rewritten with that run's trials, so the file always equals the run's log.
+    A path is created with a header (never written through a link: `_open_own`); with `resume`
+    (the `TrainResult` a run continues from) it is first rewritten with that run's trials, so
+    the file always equals the run's log.
     """
 
     def __init__(self, target: str | os.PathLike[str] | IO[str], resume: TrainResult | None = None):
         self._own = not hasattr(target, "write")
         if self._own:
-            path = Path(target)  # type: ignore[arg-type]
-            self._file: IO[str] = open(path, "w", encoding="utf-8", newline="")  # noqa: SIM115
+            self._file: IO[str] = _open_own(Path(target))  # type: ignore[arg-type]
         else:
             self._file = target  # type: ignore[assignment]
         self._file.write(",".join(CSV_COLUMNS) + "\n")

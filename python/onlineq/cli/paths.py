@@ -12,16 +12,18 @@ removed at once.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import stat
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
 from onlineq.safe_read import kind
 
 from .parser import CliError
 
-__all__ = ["check_out_dir", "check_out_file"]
+__all__ = ["check_out_dir", "check_out_file", "check_text", "removed_if_failed"]
 
 
 def _lstat(path: Path) -> os.stat_result | None:
@@ -69,18 +71,55 @@ def _check_dir(d: Path, label: str, name: str) -> None:
         _probe(d, label)
 
 
+def check_text(path: str | os.PathLike[str], option: str) -> Path:
+    """`path`, if its name is valid UTF-8 text; else `CliError` (one line, naming the option)
+    before anything is created (issue 33: ``--out $'bad\\xff'`` created the directory, then
+    failed writing the name into a summary, a log or a manifest, which are UTF-8)."""
+    p = Path(path)
+    try:
+        str(p).encode("utf-8")
+    except UnicodeEncodeError:
+        shown = os.fsencode(p).decode("utf-8", "backslashreplace")
+        raise CliError(
+            f"{option} {shown}: the path is not valid UTF-8 text; give a name of UTF-8 characters"
+        ) from None
+    return p
+
+
+@contextlib.contextmanager
+def removed_if_failed(path: str | os.PathLike[str]) -> Iterator[None]:
+    """On an exception in the block, removes the directories the block created on the way to
+    `path` (`path` and the ancestors that did not exist) if they are empty: a command that failed
+    (a full disk, Ctrl-C before its first file) leaves no empty directory behind."""
+    missing = []
+    for p in [Path(os.path.abspath(path)), *Path(os.path.abspath(path)).parents]:
+        if os.path.lexists(p):
+            break
+        missing.append(p)
+    try:
+        yield
+    except BaseException:
+        for p in missing:  # deepest first
+            with contextlib.suppress(OSError):
+                os.rmdir(p)
+        raise
+
+
 def check_out_dir(path: str | os.PathLike[str], option: str) -> Path:
     """`path` as a directory to write into, checked (see the module); nothing is created.
     `option` names it in messages (``--out``)."""
-    p = Path(path)
+    p = check_text(path, option)
     _check_dir(p, f"{option} {p}", "")
     return p
 
 
 def check_out_file(path: str | os.PathLike[str], option: str) -> Path:
-    """`path` as a file to write (replaced if it is one), checked; nothing is created."""
-    p = Path(path)
+    """`path` as a file to write (replaced if it is one: never a link, which would be written
+    through or replaced), checked; nothing is created."""
+    p = check_text(path, option)
     label = f"{option} {p}"
+    if os.path.islink(p):
+        raise CliError(f"{label}: is a symbolic link; nothing is written through a link")
     st = _lstat(p)
     if st is not None and not stat.S_ISREG(st.st_mode):
         raise CliError(f"{label}: is {kind(st.st_mode)}, not a file that can be replaced")

@@ -15,21 +15,36 @@ whatever was written after), and checks that they add up to the agent's update c
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
+import stat
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from pydantic import ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from onlineq.config import TrainConfig
+from onlineq.agent_file import validation_line
+from onlineq.atomic import clean_leftovers
+from onlineq.config import MAX_TRIALS, TrainConfig
+from onlineq.experiments.sweeps.store.runfiles import diff
+from onlineq.safe_read import kind
 
 from .parser import CliError
 
 if TYPE_CHECKING:
     from onlineq.training import TrainResult
 
-__all__ = ["RUN_FILES", "existing_run", "read_run", "write_run"]
+__all__ = [
+    "CONFIG_DIGEST",
+    "RUN_FILES",
+    "RunRecord",
+    "check_run_files",
+    "config_digest",
+    "existing_run",
+    "read_run",
+    "write_run",
+]
 
 AGENT = "agent.npz"
 LOG = "log.parquet"
@@ -40,6 +55,60 @@ RUN_FILES = (AGENT, LOG, SUMMARY, METRICS, TENSORBOARD)
 """What a run directory holds (`existing_run` looks for these)."""
 
 
+CONFIG_DIGEST = "config_sha256"
+"""Field of the agent's run record holding the SHA-256 of its config's canonical JSON: a hand
+edit of the record's config (its seed) is refused on ``--resume`` (issue 33)."""
+MAX_RECORD_WALL = 10**9
+"""Largest wall time (seconds) a run record may give."""
+
+
+class RunRecord(BaseModel):
+    """The run record `write_run` saves in ``agent.npz`` (strict: ``"trials": "x"`` or
+    ``2.5`` is refused, not converted; issue 33)."""
+
+    model_config = ConfigDict(strict=True, extra="ignore")
+    trials: int = Field(ge=0, le=MAX_TRIALS)
+    config: dict[str, Any] | None = None
+    wall_time: float = Field(0.0, ge=0, le=MAX_RECORD_WALL, allow_inf_nan=False)
+    config_sha256: str | None = Field(None, pattern=r"^[0-9a-f]{64}$")
+
+
+def config_digest(config: Any) -> str:
+    """SHA-256 of the canonical JSON of a run's config (sorted keys, no spaces)."""
+    text = json.dumps(config, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _not_own(path: Path, what: str, want: str = "a file") -> CliError:
+    return CliError(
+        f"{path}: is {what}, not {want} of the run; nothing of a run directory is read or "
+        "written through a link (or another name of the same file): remove it"
+    )
+
+
+def check_run_files(out: Path) -> None:
+    """Every run file in `out` is absent or a regular file with no other name (never a link, a
+    hard link, a FIFO or a device), and ``tensorboard`` a real directory: `CliError` (one line)
+    otherwise, before anything is read or written (issue 33: a link as metrics.csv was written
+    through, a FIFO hung ``--resume``). The same rule as a results store's (`store.layout`)."""
+    for name in RUN_FILES:
+        path = out / name
+        try:
+            st = os.lstat(path)
+        except FileNotFoundError:
+            continue
+        except OSError as e:
+            raise CliError(f"{path}: cannot be used ({e.strerror or e})") from None
+        if name == TENSORBOARD:
+            if not stat.S_ISDIR(st.st_mode):
+                raise _not_own(path, kind(st.st_mode), "a directory")
+            continue
+        if not stat.S_ISREG(st.st_mode):
+            raise _not_own(path, kind(st.st_mode))
+        if st.st_nlink > 1:
+            raise _not_own(path, f"a file with {st.st_nlink} hard links")
+
+
 def existing_run(out: Path) -> list[str]:
     """The run files already in `out` (none if it is not a directory)."""
     if not out.is_dir():
@@ -48,10 +117,12 @@ def existing_run(out: Path) -> list[str]:
 
 
 def _record(res: TrainResult) -> dict[str, Any]:
+    config = res.config.model_dump(mode="json")
     return {
         "trials": res.trials,
-        "config": res.config.model_dump(mode="json"),
+        "config": config,
         "wall_time": res.wall_time,
+        CONFIG_DIGEST: config_digest(config),
     }
 
 
@@ -84,6 +155,38 @@ def _config(data: Any, where: str) -> TrainConfig:
         raise CliError(f"{where}: not a valid run config ({loc}: {first['msg']})") from None
 
 
+def _checked_record(raw: dict[str, Any] | None, where: str) -> dict[str, Any]:
+    """The agent's run record, checked (`RunRecord`, its config against its checksum)."""
+    if raw is None:
+        return {}
+    try:
+        rec = RunRecord.model_validate(raw)
+    except ValidationError as e:
+        raise CliError(f"{where}: its run record is not valid ({validation_line(e)})") from None
+    if rec.config_sha256 is not None and (
+        rec.config is None or config_digest(rec.config) != rec.config_sha256
+    ):
+        raise CliError(
+            f"{where}: its run record was edited (its config does not match its checksum); "
+            "a run continues only with the config and seed it was trained with"
+        )
+    return {k: v for k, v in rec.model_dump().items() if k in raw}
+
+
+def _cross_check(record: dict[str, Any], summary: Any, label: str) -> None:
+    """The agent's config against summary.json's (both but ``trials``: a kill between the two
+    writes leaves the summary one checkpoint behind): the same run, or `CliError`."""
+    if not isinstance(summary, dict):
+        return
+    mine = {k: v for k, v in record.items() if k != "trials"}
+    theirs = {k: v for k, v in summary.items() if k != "trials"}
+    if mine != theirs:
+        raise CliError(
+            f"{label}: {AGENT} and {SUMMARY} are not of the same run "
+            f"({diff(mine, theirs, 'config.', (AGENT, SUMMARY))}); was one edited?"
+        )
+
+
 def read_run(out: Path) -> TrainResult:
     """The run in directory `out` (written by `write_run`, or by an onlineq before 1.1 whose
     agent file has no run record: then its summary gives the config and the log the trials), as
@@ -99,12 +202,15 @@ def read_run(out: Path) -> TrainResult:
         raise CliError(f"{label}: not a directory")
     if not (out / AGENT).is_file():
         raise CliError(f"{label}: no {AGENT} (not a run directory of onlineq train?)")
+    check_run_files(out)
+    clean_leftovers(out)  # the temporary files of a checkpoint killed while it was written
     try:
         agent = Agent.load(out / AGENT)
-        record = read_run(out / AGENT) or {}
+        raw = read_run(out / AGENT)
         log = read_log(out / LOG)
     except (ValueError, OSError) as e:
         raise CliError(f"{label}: {e}") from None
+    record = _checked_record(raw, f"{label}: {AGENT}")
     summary: dict[str, Any] = {}
     if os.path.lexists(out / SUMMARY):
         try:
@@ -113,6 +219,7 @@ def read_run(out: Path) -> TrainResult:
             if "config" not in record:
                 raise CliError(f"{label}: {SUMMARY} unreadable ({e.reason})") from None
     if "config" in record:
+        _cross_check(record["config"], summary.get("config"), label)
         cfg = _config(record["config"], f"{label}: {AGENT}")
     elif "config" in summary:
         cfg = _config(summary["config"], f"{label}: {SUMMARY}")

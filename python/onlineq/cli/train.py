@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any
 from pydantic import ValidationError
 
 from onlineq.config import TrainConfig, WorldConfig
+from onlineq.training import MAX_EVAL_ROOMS
 
 if TYPE_CHECKING:
     from onlineq.training import TrainResult
@@ -32,8 +33,17 @@ from .options import (
     model_data,
     validation_message,
 )
-from .parser import CliError, add_world_option, check_tensorboard, nonnegative, positive_int
-from .paths import check_out_dir, check_out_file
+from .parser import (
+    MAX_EVERY,
+    CliError,
+    add_world_option,
+    bounded_int,
+    check_tensorboard,
+    nonnegative,
+    positive_int,
+    seed_int,
+)
+from .paths import check_out_dir, check_out_file, check_text, removed_if_failed
 
 __all__ = ["register", "train_config"]
 
@@ -67,9 +77,10 @@ def _rooms(args: argparse.Namespace) -> int:
         raise CliError(f"--n: must be between 1 and {MAX_ROOMS_DRAWN} (got {args.n})")
     world = _world(args.world)
     out = check_out_file(args.out, "--out")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig = rooms_figure(n=args.n, seed=args.seed, world=world)
-    atomic_write(out, lambda path: fig.savefig(path, format="png"), suffix=".png")
+    with removed_if_failed(out.parent):
+        out.parent.mkdir(parents=True, exist_ok=True)
+        fig = rooms_figure(n=args.n, seed=args.seed, world=world)
+        atomic_write(out, lambda path: fig.savefig(path, format="png"), suffix=".png")
     print(f"wrote {out} ({args.n} rooms of the {args.world} world, seed {args.seed})")
     return 0
 
@@ -134,7 +145,7 @@ def _resume_config(args: argparse.Namespace, resume: TrainResult) -> TrainConfig
 
 def _prepare(args: argparse.Namespace) -> tuple[TrainConfig, Path, TrainResult | None]:
     """(config, run directory, run to continue): every check before a trial runs."""
-    from .rundir import existing_run, read_run
+    from .rundir import check_run_files, existing_run, read_run
 
     if args.resume is not None:
         if args.out is not None or args.force:
@@ -144,6 +155,8 @@ def _prepare(args: argparse.Namespace) -> tuple[TrainConfig, Path, TrainResult |
         return _resume_config(args, resume), out, resume
     cfg = train_config(args, args.options)
     out = check_out_dir(args.out if args.out is not None else DEFAULT_OUT, "--out")
+    if not args.force:
+        check_run_files(out)  # with --force they are removed (the entries, never a target)
     found = existing_run(out)
     if found and not args.force:
         raise CliError(
@@ -180,18 +193,27 @@ def _clear(out: Path) -> None:
 
 
 def _train(args: argparse.Namespace) -> int:
+    cfg, out, resume = _prepare(args)
+    check_tensorboard(args.tensorboard)  # installed, or one line before any work
+    with removed_if_failed(out):
+        return _train_in(args, cfg, out, resume)
+
+
+def _train_in(
+    args: argparse.Namespace, cfg: TrainConfig, out: Path, resume: TrainResult | None
+) -> int:
     from tqdm import tqdm
 
+    from onlineq.atomic import clean_leftovers
     from onlineq.metrics import chain, close_all
     from onlineq.training import TrialBatch, train
 
     from .rundir import write_run
 
-    cfg, out, resume = _prepare(args)
-    check_tensorboard(args.tensorboard)  # installed, or one line before any work
     if resume is None and args.force:
         _clear(out)
     out.mkdir(parents=True, exist_ok=True)
+    clean_leftovers(out)  # of a checkpoint killed while it was written (issue 33)
     done = 0 if resume is None else resume.trials
     writers = _writers(args, out, resume)
     every = max(1, min(1000, cfg.trials // 100))
@@ -237,9 +259,12 @@ def _train(args: argparse.Namespace) -> int:
 
 def _evaluate(args: argparse.Namespace) -> int:
     from onlineq.agent import Agent
-    from onlineq.training import evaluate
+    from onlineq.interrupts import call_interruptibly
+    from onlineq.training import MAX_EVAL_ROOMS, evaluate
 
-    agent = Agent.load(args.agent)
+    if args.rooms > MAX_EVAL_ROOMS:  # pragma: no cover - bounded by the option's type
+        raise CliError(f"--rooms: must be from 1 to {MAX_EVAL_ROOMS:,} (got {args.rooms})")
+    agent = Agent.load(check_text(args.agent, "agent"))
     test = {
         "rooms": args.rooms,
         "max_steps": args.max_steps,
@@ -247,7 +272,8 @@ def _evaluate(args: argparse.Namespace) -> int:
         "world": _world(args.world),
         "seed": args.seed,
     }
-    ev = evaluate(agent, **test)
+    # in a worker thread: the core's loop over the rooms checks no signal (issue 33)
+    ev = call_interruptibly(evaluate, agent, **test)
     res = {
         "rooms": ev.rooms,
         "mean_payoff": ev.mean_payoff,
@@ -260,7 +286,7 @@ def _evaluate(args: argparse.Namespace) -> int:
     if args.anatomy:
         from onlineq.anatomy import anatomy, format_anatomy
 
-        a = anatomy(agent, **test)  # the same rooms, tested the same way
+        a = call_interruptibly(anatomy, agent, **test)  # the same rooms, tested the same way
         res["anatomy"] = a.counts
         print(format_anatomy(a), file=sys.stderr)
     print(json.dumps(res, indent=2))
@@ -271,7 +297,9 @@ def register(sub: Any) -> None:
     """Adds `rooms`, `train` and `evaluate` to the subcommands."""
     p = sub.add_parser("rooms", help="draw random rooms with the robot's rays (no training)")
     p.add_argument("--n", type=int, default=6, help=f"number of rooms (1 to {MAX_ROOMS_DRAWN})")
-    p.add_argument("--seed", type=int, default=0, help="seed of the room sequence")
+    p.add_argument(
+        "--seed", type=seed_int, default=0, help="seed of the room sequence (0 to 2**64 - 1)"
+    )
     add_world_option(p)
     p.add_argument("--out", default="out/rooms.png", help="PNG file to write")
     p.set_defaults(func=_rooms)
@@ -309,7 +337,7 @@ def register(sub: Any) -> None:
     )
     p.add_argument(
         "--checkpoint-every",
-        type=positive_int,
+        type=bounded_int(1, MAX_EVERY),
         default=None,
         metavar="N",
         help="write the run (log, agent, summary; atomically) every N trials, so a kill loses "
@@ -337,13 +365,20 @@ def register(sub: Any) -> None:
 
     p = sub.add_parser("evaluate", help="test a saved agent without learning")
     p.add_argument("agent", help="agent file (agent.npz) written by train")
-    p.add_argument("--rooms", type=positive_int, default=1000, help="number of new rooms")
+    p.add_argument(
+        "--rooms",
+        type=bounded_int(1, MAX_EVAL_ROOMS),
+        default=1000,
+        help=f"number of new rooms (1 to {MAX_EVAL_ROOMS:,})",
+    )
     p.add_argument("--max-steps", type=positive_int, default=200, help="maximum trial length")
     p.add_argument(
         "--temperature", type=nonnegative(), default=0.0, help="Boltzmann T (0 = greedy)"
     )
     add_world_option(p)
-    p.add_argument("--seed", type=int, default=0, help="seed of the test rooms")
+    p.add_argument(
+        "--seed", type=seed_int, default=0, help="seed of the test rooms (0 to 2**64 - 1)"
+    )
     p.add_argument(
         "--anatomy",
         action="store_true",

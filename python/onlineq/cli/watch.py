@@ -16,16 +16,26 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 from pathlib import Path
 from typing import Any
 
-from .parser import CliError, add_world_option, positive_int
+from .parser import CliError, add_world_option, bounded_int, positive_int, seed_int
+from .paths import check_out_file, check_text, removed_if_failed
 
-__all__ = ["MAX_WATCH_ROOMS", "register"]
+__all__ = ["MAX_DPI", "MAX_WATCH_ROOMS", "register"]
 
 MAX_WATCH_ROOMS = 50
 """Most rooms one `watch` plays (a GIF of 50 rooms at 200 steps each is already ~10,000 frames)."""
+
+MAX_FIRST = 2**63 - 1
+"""Largest ``--first`` (a room index of the core's u64 stream, with room for ``--rooms``)."""
+MIN_DPI, MAX_DPI = 10, 300
+"""``--dpi`` range: a 5 x 5.3 inch frame is 1,500 x 1,590 pixels at 300 dpi (issue 33: 100,000
+ran out of memory in the C++ of the image writer)."""
+MAX_FPS = 1000
+"""Largest ``--fps``."""
+MAX_FRAMES = 100_000
+"""Largest ``--frames`` per room."""
 
 _NON_INTERACTIVE = {"agg", "cairo", "pdf", "pgf", "ps", "svg", "template"}
 """matplotlib's built-in backends that draw to files only (no window)."""
@@ -46,25 +56,21 @@ def check_save_path(path: Path) -> None:
     directory that exists (or can be made) and is writable."""
     from onlineq.plots import animation_writer
 
-    if path.is_dir():
+    check_text(path, "--save")
+    if path.is_dir() and not path.is_symlink():
         raise CliError(f"--save: {path} is a directory; give a file name (e.g. run.gif)")
     try:
         animation_writer(path)
     except ValueError as e:
         raise CliError(f"--save: {e}") from None
-    parent = path.parent
-    while not parent.exists() and parent != parent.parent:
-        parent = parent.parent
-    if not parent.is_dir():
-        raise CliError(f"--save: {parent} is not a directory")
-    if not os.access(parent, os.W_OK):
-        raise CliError(f"--save: {parent} is not writable")
+    # a link, a FIFO, a device, or a directory that cannot take a file (/proc): tried, one line
+    check_out_file(path, "--save")
 
 
 def _trajectories(args: argparse.Namespace, world: Any) -> list[Any]:
     import onlineq
 
-    agent = onlineq.Agent.load(args.agent)
+    agent = onlineq.Agent.load(check_text(args.agent, "agent"))
     return [
         onlineq.trajectory(
             agent,
@@ -84,10 +90,6 @@ def _watch(args: argparse.Namespace) -> int:
 
     if not 1 <= args.rooms <= MAX_WATCH_ROOMS:
         raise CliError(f"--rooms: must be between 1 and {MAX_WATCH_ROOMS} (got {args.rooms})")
-    if args.first < 0:
-        raise CliError(f"--first: must be >= 0 (got {args.first})")
-    if not 0 <= args.seed < 2**64:
-        raise CliError(f"--seed: must be between 0 and 2**64 - 1 (got {args.seed})")
     if not (math.isfinite(args.temperature) and args.temperature >= 0):
         raise CliError(f"--temperature: must be a finite number >= 0 (got {args.temperature})")
     save = Path(args.save) if args.save is not None else None
@@ -116,8 +118,9 @@ def _watch(args: argparse.Namespace) -> int:
 
     fig = Figure(figsize=(5, 5.3))
     animation = animate_trajectories(fig, [paths], [titles], fps=args.fps, max_frames=args.frames)
-    save.parent.mkdir(parents=True, exist_ok=True)
-    save_animation(animation, save, fps=args.fps, dpi=args.dpi)
+    with removed_if_failed(save.parent):
+        save.parent.mkdir(parents=True, exist_ok=True)
+        save_animation(animation, save, fps=args.fps, dpi=args.dpi)
     print(f"wrote {save} ({animation.frames} frames at {args.fps} per second)")
     return 0
 
@@ -138,8 +141,15 @@ def register(sub: Any) -> None:
         default=3,
         help=f"rooms played one after another (1 to {MAX_WATCH_ROOMS})",
     )
-    p.add_argument("--first", type=int, default=0, help="index of the first test room")
-    p.add_argument("--seed", type=int, default=0, help="seed of the test rooms")
+    p.add_argument(
+        "--first",
+        type=bounded_int(0, MAX_FIRST, "2**63 - 1"),
+        default=0,
+        help="index of the first test room (0 to 2**63 - 1)",
+    )
+    p.add_argument(
+        "--seed", type=seed_int, default=0, help="seed of the test rooms (0 to 2**64 - 1)"
+    )
     add_world_option(p)
     p.add_argument(
         "--max-steps",
@@ -148,14 +158,25 @@ def register(sub: Any) -> None:
         help="maximum trial length (if omitted: the world's)",
     )
     p.add_argument("--temperature", type=float, default=0.0, help="T (0 = greedy)")
-    p.add_argument("--fps", type=positive_int, default=10, help="frames (steps) per second")
+    p.add_argument(
+        "--fps",
+        type=bounded_int(1, MAX_FPS),
+        default=10,
+        help=f"frames (steps) per second (1 to {MAX_FPS})",
+    )
     p.add_argument(
         "--frames",
-        type=positive_int,
+        type=bounded_int(1, MAX_FRAMES),
         default=None,
-        help="at most this many frames per room, evenly spaced (if omitted: every step)",
+        help=f"at most this many frames per room, evenly spaced (1 to {MAX_FRAMES:,}; if "
+        "omitted: every step)",
     )
-    p.add_argument("--dpi", type=positive_int, default=80, help="resolution of a saved animation")
+    p.add_argument(
+        "--dpi",
+        type=bounded_int(MIN_DPI, MAX_DPI),
+        default=80,
+        help=f"resolution of a saved animation ({MIN_DPI} to {MAX_DPI} dots per inch)",
+    )
     p.add_argument(
         "--save",
         default=None,
