@@ -164,8 +164,10 @@ class RobotNavEnv(gym.Env[np.ndarray, np.int64]):
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """One action; see the class docstring for payoffs and episode ends."""
-        if not self.action_space.contains(action):
-            raise ValueError(f"action = {action!r}: must be an integer in 0..{_core.N_ACTIONS}")
+        if isinstance(action, (bool, np.bool_)) or not self.action_space.contains(action):
+            raise ValueError(
+                f"action = {action!r}: must be an integer in 0..{_core.N_ACTIONS - 1} (not a bool)"
+            )
         if self.continuing is not None:
             return self._step_continuing(int(action))
         outcome, payoff = self._core.step(int(action))

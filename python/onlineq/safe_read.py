@@ -24,6 +24,7 @@ import hashlib
 import json
 import os
 import stat
+import sys
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -166,7 +167,17 @@ def loads_json(data: bytes | str, what: str, max_depth: int = MAX_JSON_DEPTH) ->
         raise FileReadError(what, f"nested more than {max_depth} levels deep") from None
     except (UnicodeDecodeError, json.JSONDecodeError) as e:
         raise FileReadError(what, f"not valid JSON ({e})") from None
+    except ValueError as e:  # an integer of more than sys.get_int_max_str_digits() digits
+        raise FileReadError(what, f"not valid JSON ({_int_limit(e)})") from None
     return check_depth(obj, what, max_depth)
+
+
+def _int_limit(e: ValueError) -> str:
+    """Python's message for a huge integer literal, without its advice to raise the limit."""
+    text = str(e)
+    if "digits" in text:
+        return f"an integer of more than {sys.get_int_max_str_digits():,} digits"
+    return " ".join(text.split())[:200]
 
 
 def read_json(path: str | os.PathLike[str], limit: int, follow: bool = False) -> Any:

@@ -30,7 +30,7 @@ import numpy as np
 
 from . import _core
 from .agent import Agent
-from .config import Exploration, TrainConfig, WorldConfig, world_from
+from .config import MAX_TRIALS, Exploration, TrainConfig, WorldConfig, world_from
 from .outcome import Outcome
 from .rooms import Room
 from .summary import RunSummary, summarise_run
@@ -41,6 +41,8 @@ if TYPE_CHECKING:
     from .tasks import Encoder
 
 __all__ = [
+    "MAX_EVAL_ROOMS",
+    "MAX_EVERY",
     "Callback",
     "EvalResult",
     "TrainResult",
@@ -104,6 +106,14 @@ def __getattr__(name: str) -> object:
         _deprecated("onlineq.training.OUTCOMES", "use onlineq.Outcome (Outcome(code).label)")
         return {o.value: o.label for o in Outcome}
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+MAX_EVERY = MAX_TRIALS
+"""Largest `every` and `checkpoint_every` of `train` (`onlineq.config.MAX_TRIALS`: no run is
+longer)."""
+MAX_EVAL_ROOMS = 10_000_000
+"""Most rooms one `evaluate` tests (its arrays: 13 bytes a room, 130 MB at most; issue 33:
+``rooms=10**12`` was accepted and grew by 0.5 MB/s)."""
 
 
 # --- training ------------------------------------------------------------------------------------
@@ -282,8 +292,8 @@ def train(
     if config is None and resume is not None:
         config = resume.config
     cfg = _config(config)
-    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
-        raise ValueError(f"every = {every!r}: must be an integer >= 1")
+    if isinstance(every, bool) or not isinstance(every, int) or not 1 <= every <= MAX_EVERY:
+        raise ValueError(f"every = {_short(every)}: must be an integer from 1 to {MAX_EVERY:,}")
     if progress is not None:
         _deprecated("train(progress=...)", "use callback=, which receives a TrialBatch", 4)
         if callback is not None:
@@ -305,8 +315,10 @@ def _checkpoint_every(checkpoint: Checkpoint | None, n: int | None) -> int | Non
         if checkpoint is not None:
             raise ValueError("checkpoint_every: give it with checkpoint= (trials between two)")
         return None
-    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        raise ValueError(f"checkpoint_every = {n!r}: must be an integer >= 1")
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_EVERY:
+        raise ValueError(
+            f"checkpoint_every = {_short(n)}: must be an integer from 1 to {MAX_EVERY:,}"
+        )
     if checkpoint is None:
         raise ValueError("checkpoint: give the function to call every checkpoint_every trials")
     return n
@@ -463,9 +475,17 @@ def _eval_policy(
     return (0.0 if temperature is None else float(temperature)), None
 
 
-def _check_seed(seed: int) -> None:
+def _check_seed(seed: int, name: str = "seed") -> None:
     if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= seed < 2**64:
-        raise ValueError(f"seed = {seed!r}: must be an integer in [0, 2**64)")
+        raise ValueError(f"{name} = {_short(seed)}: must be an integer in [0, 2**64)")
+
+
+def _short(value: object) -> str:
+    """A value for a message, at most 40 characters (an integer of 10**5 digits is not shown)."""
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**30:
+        return f"an integer of {len(str(abs(value)))} digits"
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 @dataclass
@@ -551,8 +571,8 @@ def evaluate(
     if episodes is not None or encoder is not None:
         raise ValueError("episodes, encoder: apply with env=; the built-in world takes rooms=")
     n = 1000 if rooms is None else rooms
-    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        raise ValueError(f"rooms = {n!r}: must be an integer >= 1")
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_EVAL_ROOMS:
+        raise ValueError(f"rooms = {_short(n)}: must be an integer from 1 to {MAX_EVAL_ROOMS:,}")
     w = world_from(world, max_steps)
     out = _core.evaluate(agent._core, w.to_core_json(), n, int(seed), t, e)
     return EvalResult(
@@ -645,6 +665,7 @@ def trajectory(
     at `temperature` or `epsilon` (at most one), with time-out `max_steps` (None: the world's)."""
     t, e = _eval_policy(temperature, epsilon)
     _check_seed(seed)
+    _check_seed(index, "index")
     w = world_from(world, max_steps)
     room_json, poses, outcome, payoff = _core.trajectory(
         agent._core, w.to_core_json(), int(seed), int(index), t, e

@@ -11,11 +11,15 @@ Rummery & Niranjan (1994), §5.3-§6, Figs. 4-8, Tables 1-3.
 from __future__ import annotations
 
 import argparse
+import contextlib
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 from pydantic import ValidationError
 
+from onlineq import interrupts
+from onlineq.atomic import clean_leftovers
 from onlineq.experiments import REGISTRY
 from onlineq.experiments.sweeps.registry import GROUPS
 
@@ -25,11 +29,12 @@ from .parser import (
     add_backend_options,
     add_world_option,
     check_tensorboard,
+    check_workers,
     name_seeds,
     nonnegative,
     positive_int,
 )
-from .paths import check_out_dir
+from .paths import check_out_dir, check_text, removed_if_failed
 
 __all__ = ["register"]
 
@@ -107,18 +112,20 @@ def _sweep(args: argparse.Namespace) -> int:
 
     config = _sweep_config(args)
     out = check_out_dir(args.out, "--out")
+    check_workers(args)
     check_tensorboard(args.tensorboard)
-    report = run_sweep(
-        config,
-        out,
-        backend=args.backend,
-        workers=args.workers,
-        address=args.address,
-        progress=not args.no_progress,
-        lock_timeout=args.lock_timeout,
-        extend=args.extend,
-        tensorboard=args.tensorboard,
-    )
+    with removed_if_failed(out):
+        report = run_sweep(
+            config,
+            out,
+            backend=args.backend,
+            workers=args.workers,
+            address=args.address,
+            progress=not args.no_progress,
+            lock_timeout=args.lock_timeout,
+            extend=args.extend,
+            tensorboard=args.tensorboard,
+        )
     print("\n".join(report.lines()))
     return 0
 
@@ -132,9 +139,19 @@ def _store_and_out(args: argparse.Namespace) -> tuple[Any, Path]:
     beside the store, where another store's report would be overwritten)."""
     from onlineq.experiments.sweeps.store import Store
 
-    store = Store.open(args.store)
+    store = Store.open(check_text(args.store, "store"))
     out = Path(args.out) if args.out is not None else Path(args.store) / REPORT_DIR
     return store, check_out_dir(out, "--out")
+
+
+@contextlib.contextmanager
+def _report_phase(out: Path) -> Iterator[None]:
+    """Writing figures and reports into `out`: the temporary files of a report killed before
+    are removed first, a Ctrl-C stops it at its next file (`onlineq.interrupts.checkpoints`),
+    and a failure leaves no empty directory it created."""
+    clean_leftovers(out)
+    with removed_if_failed(out), interrupts.checkpoints():
+        yield
 
 
 def _plot(args: argparse.Namespace) -> int:
@@ -146,7 +163,8 @@ def _plot(args: argparse.Namespace) -> int:
             f"{args.store}: a sweep of a grid or cells, no registered experiment to plot; "
             f"onlineq report {args.store} writes the table of its runs"
         )
-    results = run_experiments(store, out, args.only)
+    with _report_phase(out):
+        results = run_experiments(store, out, args.only)
     for r in results:
         print(f"{r.name}: {', '.join(r.files)}\n  {r.verdict}")
     if not results:
@@ -158,7 +176,8 @@ def _report(args: argparse.Namespace) -> int:
     from onlineq.report import write_report
 
     store, out = _store_and_out(args)
-    path = write_report(store.path, out)
+    with _report_phase(out):
+        path = write_report(store.path, out)
     print(f"wrote {path} and {path.with_suffix('.html')}")
     return 0
 
@@ -174,13 +193,30 @@ def _selection(args: argparse.Namespace) -> tuple[list[str], list[str], list[str
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from onlineq.reproduce import default_out, reproduce
+    from onlineq.reproduce import default_out
 
     groups, named, extra = _selection(args)
+    known = [*GROUPS, *sorted({e.group for e in REGISTRY.values()} - set(GROUPS))]
+    for g in args.group or ():
+        if g not in known:
+            raise CliError(f"--group: unknown group {g!r}; known: {', '.join(known)}")
     out = args.out if args.out is not None else default_out(args.quick, args.world, extra)
     out = check_out_dir(out, "--out")
+    check_workers(args)
     check_tensorboard(args.tensorboard)
-    path = reproduce(
+    with removed_if_failed(out):
+        path = _reproduce_in(args, out, groups, named)
+    if path is not None:
+        print(f"wrote {path} and {path.with_suffix('.html')}")
+    return 0
+
+
+def _reproduce_in(
+    args: argparse.Namespace, out: Path, groups: list[str], named: list[str]
+) -> Path | None:
+    from onlineq.reproduce import reproduce
+
+    return reproduce(
         out,
         quick=args.quick,
         seeds=args.seeds,
@@ -195,9 +231,6 @@ def _reproduce(args: argparse.Namespace) -> int:
         extend=args.extend,
         tensorboard=args.tensorboard,
     )
-    if path is not None:
-        print(f"wrote {path} and {path.with_suffix('.html')}")
-    return 0
 
 
 def register(sub: Any) -> None:

@@ -259,6 +259,11 @@ def _toml(path: Path, raw: bytes) -> Any:
         raise CliError(f"{path}: not valid TOML ({e})") from None
     except RecursionError:
         raise CliError(f"{path}: nested more than {MAX_JSON_DEPTH} levels deep") from None
+    except ValueError:  # an integer of more than sys.get_int_max_str_digits() digits
+        raise CliError(
+            f"{path}: not valid TOML (an integer of more than {sys.get_int_max_str_digits():,} "
+            "digits)"
+        ) from None
 
 
 _MESSAGES = {

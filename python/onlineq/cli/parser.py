@@ -13,16 +13,21 @@ import sys
 from collections.abc import Callable, Sequence
 from typing import Any, NoReturn
 
+from onlineq.config import MAX_TRIALS
+
 __all__ = [
     "CliError",
     "Formatter",
     "Parser",
     "add_backend_options",
     "add_world_option",
+    "bounded_int",
     "check_tensorboard",
+    "check_workers",
     "nonnegative",
     "parse",
     "positive_int",
+    "seed_int",
     "suggest",
 ]
 
@@ -63,6 +68,39 @@ def positive_int(text: str) -> int:
     return value
 
 
+MAX_SEED = 2**64 - 1
+"""Largest seed of a named random stream (the core's seeds are u64: `onlineq.training`)."""
+MAX_EVERY = MAX_TRIALS
+"""Largest ``--checkpoint-every`` (`onlineq.config.MAX_TRIALS`: no run is longer)."""
+MAX_WORKERS = 1024
+"""Most worker processes / Ray CPUs even with ``--force-workers``."""
+
+
+def bounded_int(low: int, high: int, high_text: str | None = None) -> Callable[[str], int]:
+    """An argparse ``type``: an integer in [`low`, `high`] (`high_text` names `high` in the
+    message, e.g. ``"2**64 - 1"``); anything else is a one-line error naming the range."""
+    top = high_text if high_text is not None else f"{high:,}"
+
+    def convert(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"expected an integer from {low:,} to {top} (got {text[:40]!r})"
+            ) from None
+        if not low <= value <= high:
+            shown = text if len(text) <= 30 else f"{text[:12]}...({len(text)} digits)"
+            raise argparse.ArgumentTypeError(f"must be from {low:,} to {top} (got {shown})")
+        return value
+
+    convert.__name__ = "integer"
+    return convert
+
+
+seed_int = bounded_int(0, MAX_SEED, "2**64 - 1")
+"""An argparse ``type``: a seed, an integer in [0, 2**64 - 1]."""
+
+
 def name_seeds(text: str) -> tuple[str, int]:
     """``NAME=N``: an experiment's robots per cell (an argparse ``type``; the name is checked
     by the sweep's config)."""
@@ -99,9 +137,15 @@ def add_backend_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--workers",
-        type=positive_int,
+        type=bounded_int(1, MAX_WORKERS),
         default=None,
-        help="worker processes / Ray CPUs (if omitted: all cores, os.cpu_count())",
+        help="worker processes / Ray CPUs (if omitted: all cores, os.cpu_count()); at most the "
+        "cores unless --force-workers (or with --address, a cluster's)",
+    )
+    p.add_argument(
+        "--force-workers",
+        action="store_true",
+        help=f"allow --workers above the cores (up to {MAX_WORKERS:,})",
     )
     p.add_argument(
         "--address",
@@ -110,6 +154,22 @@ def add_backend_options(p: argparse.ArgumentParser) -> None:
         "127.0.0.1 without dashboard); the store must be on a shared filesystem",
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def check_workers(args: argparse.Namespace) -> None:
+    """``--workers`` above the machine's cores is refused (one line, before any work) unless
+    ``--force-workers`` or a Ray cluster (``--address``) is given (issue 33: ``--workers
+    100000`` started a process per run, 1.8 GB for 12 runs)."""
+    import os
+
+    cores = os.cpu_count() or 1
+    n = getattr(args, "workers", None)
+    if n is None or n <= cores or args.force_workers or getattr(args, "address", None):
+        return
+    raise CliError(
+        f"--workers: must be from 1 to {cores} (the cores of this machine; got {n}); give "
+        "--force-workers to start more"
+    )
 
 
 def add_world_option(p: argparse.ArgumentParser, default: str | None = "paper") -> None:

@@ -29,7 +29,14 @@ import math
 import re
 from typing import Annotated, Any, get_args
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from onlineq.config import TrainConfig, WorldConfig, world_from
 from onlineq.experiments.sweeps.registry import REGISTRY
@@ -37,6 +44,7 @@ from onlineq.experiments.sweeps.registry import REGISTRY
 __all__ = [
     "FULL_TRIALS",
     "MAX_RUNS",
+    "NAME_PATTERN",
     "QUICK_TRIALS",
     "WORLD_KEY",
     "RunSpec",
@@ -75,6 +83,11 @@ starts from that preset, and the cell's ``world.<field>`` keys change it from th
 study to a named world (e.g. ``"v0.1"``) whatever the sweep's or the package's default world is."""
 _FORBIDDEN_AXES = {"seed": "use `seeds` (replicates); run seeds are derived from the base seed"}
 _ID_RE = re.compile(r"[^A-Za-z0-9._+-]")
+
+
+NAME_PATTERN = r"^[A-Za-z0-9._,+=()/-][A-Za-z0-9 ._,+=()/-]*$"
+"""A sweep's `name`: one line of safe characters (it is printed in the report's Markdown and
+HTML; issue 33: a newline in it injected a heading)."""
 
 
 class SweepConfigError(ValueError):
@@ -242,8 +255,13 @@ class SweepConfig(BaseModel):
       every run's world; then `base` keeps the default world.
     """
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
-    name: str = Field("sweep", min_length=1, max_length=200, description="a label")
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+    name: str = Field(
+        "sweep",
+        min_length=1,
+        max_length=200,
+        description="a label: one line of letters, digits, spaces and . , _ + - = ( ) /",
+    )
     base: TrainConfig = Field(default_factory=TrainConfig, description="settings of every run")
     grid: dict[str, list[Any]] | None = Field(None, description="field -> values to sweep")
     cells: list[dict[str, Any]] | None = Field(None, description="explicit cells to run")
@@ -254,6 +272,17 @@ class SweepConfig(BaseModel):
         default_factory=dict, description="experiment -> robots per cell, instead of seeds"
     )
     world: str | None = Field(None, min_length=1, description="named world preset of every run")
+
+    @field_validator("name")
+    @classmethod
+    def _safe_name(cls, name: str) -> str:
+        if not re.fullmatch(NAME_PATTERN, name):
+            bad = next((c for c in name if not re.fullmatch(r"[A-Za-z0-9 ._,+=()/-]", c)), name[:1])
+            raise ValueError(
+                f"{bad!r} not allowed: a sweep name is one line of letters, digits, spaces and "
+                ". , _ + - = ( ) /, not starting with a space"
+            )
+        return name
 
     @model_validator(mode="after")
     def _check(self) -> SweepConfig:

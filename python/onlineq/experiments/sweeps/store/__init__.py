@@ -45,6 +45,7 @@ import functools
 import json
 import os
 import re
+import stat
 import sys
 import time
 from collections.abc import Iterator
@@ -245,6 +246,23 @@ class Store:
             self._by_id[r.run_id] = r
         self._checks: dict[str, RunCheck] = {}
 
+    def _check_runs(self) -> None:
+        """Refuses a manifest whose run list is not its sweep's (issue 33: an edited ``"runs":
+        []`` gave an empty report beside complete runs), as `create_or_open` does: empty, or not
+        the runs of its sweep's expansion (cells, replicates, seeds and configs; compared as a
+        set, since the manifest's canonical JSON sorts the grid's keys).
+        """
+        if not self.runs:
+            raise StoreError("it lists no runs; a sweep has at least one")
+        expected = {_run_key(r): r for r in self.config.expand()}
+        if len(expected) != len(self.runs):
+            raise StoreError(
+                f"it lists {len(self.runs)} runs, its sweep has {len(expected)} (edited?)"
+            )
+        for r in self.runs:
+            if _run_key(r) not in expected:
+                raise StoreError(f"run {r.run_id} is not a run of its sweep (edited?)")
+
     # -- opening -------------------------------------------------------------------------------
 
     @staticmethod
@@ -278,7 +296,9 @@ class Store:
         path = Path(path)
         manifest = cls._read_manifest(path)
         try:
-            return cls(path, manifest)
+            store = cls(path, manifest)
+            store._check_runs()
+            return store
         except StoreError as e:
             raise NotAStoreError(f"{path / MANIFEST}: invalid manifest ({e})") from None
         except Exception as e:
@@ -534,7 +554,59 @@ class Store:
                 raise StoreError(
                     f"{self.path}: another sweep is running on this store (held by {e.holder})"
                 ) from None
+            held.enter_context(_temporary_dir(self.path))
             yield
+
+
+TEMP_PREFIX = "onlineq-"
+"""Python's temporary files during a sweep go to ``<system temp>/onlineq-<pid>`` (`Store.lock`)."""
+
+
+@contextlib.contextmanager
+def _temporary_dir(root: Path) -> Iterator[None]:
+    """While a sweep holds the store's lock, Python's temporary files (`tempfile`, so the
+    ``pymp-*`` directory of `multiprocessing`'s pool) go to ``<system temp>/onlineq-<pid>``, and
+    those of processes no longer alive are removed first: a SIGKILLed sweep cannot remove its own
+    (issue 33: every one left a ``pymp-*/listener-*`` behind, never cleaned). A process that made
+    its `multiprocessing` directory already keeps it (Python caches it for the process)."""
+    import tempfile
+
+    from onlineq.atomic import _alive
+
+    system = Path(tempfile.gettempdir())
+    with contextlib.suppress(OSError), os.scandir(system) as entries:
+        for e in list(entries):
+            pid = e.name[len(TEMP_PREFIX) :]
+            if not (e.name.startswith(TEMP_PREFIX) and pid.isdigit()) or _alive(int(pid)):
+                continue
+            with contextlib.suppress(OSError):
+                if e.is_dir(follow_symlinks=False) and e.stat(follow_symlinks=False).st_uid == (
+                    os.getuid()
+                ):
+                    remove_entry(Path(e.path))
+    mine = system / f"{TEMP_PREFIX}{os.getpid()}"
+    try:
+        mine.mkdir(mode=0o700, exist_ok=True)
+        st = os.lstat(mine)
+        usable = stat.S_ISDIR(st.st_mode) and st.st_uid == os.getuid()
+    except OSError:  # pragma: no cover - an unusable system temp dir
+        usable = False
+    if not usable:  # planted by someone else: leave tempfile alone
+        yield
+        return
+    previous = tempfile.tempdir
+    tempfile.tempdir = str(mine)
+    try:
+        yield
+    finally:
+        tempfile.tempdir = previous
+        with contextlib.suppress(OSError):
+            mine.rmdir()  # empty unless this process's pool is still there
+
+
+def _run_key(run: RunSpec) -> str:
+    """A run as its sweep defines it (all but the id, whose parts follow the grid's order)."""
+    return json.dumps(run.model_dump(mode="json", exclude={"run_id"}), sort_keys=True)
 
 
 def _short(value: Any, quote: bool = True) -> str:

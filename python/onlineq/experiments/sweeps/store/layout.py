@@ -22,6 +22,7 @@ from .errors import LayoutError
 
 __all__ = [
     "AGENT",
+    "CHECKED_DIRS",
     "LOCKS",
     "LOG",
     "MANIFEST",
@@ -57,6 +58,9 @@ SESSIONS = "sessions"
 STORE_LOCK = ".lock"
 OWN_DIRS = (RUNS, LOCKS, SESSIONS)
 """The store's own directories (each a real directory when it exists)."""
+CHECKED_DIRS = (*OWN_DIRS, TENSORBOARD)
+"""Every directory of the store's root that must be a real one when it exists (``tensorboard/``
+too: issue 33, a link there made ``--tensorboard`` write nothing, silently)."""
 
 MAX_MANIFEST_BYTES = 64 << 20
 """Largest ``manifest.json`` read (a sweep of `onlineq.experiments.sweeps.spec.MAX_RUNS` runs writes
@@ -89,7 +93,7 @@ def _not_own(path: Path, st: os.stat_result, want: str) -> LayoutError:
 
 def check_layout(root: Path) -> None:
     """Refuses a store whose own directories or lock file are not real ones (see the module)."""
-    for name in OWN_DIRS:
+    for name in CHECKED_DIRS:
         st = _lstat(root / name)
         if st is not None and not stat.S_ISDIR(st.st_mode):
             raise _not_own(root / name, st, "a directory")
