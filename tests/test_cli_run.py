@@ -232,7 +232,7 @@ def test_evaluate_with_anatomy_classifies_the_same_rooms(tmp_path, capsys):
 @pytest.mark.parametrize(
     ("args", "line"),
     [
-        (["--rooms", "0"], "--rooms: must be >= 1 (got 0)"),
+        (["--rooms", "0"], "--rooms: must be from 1 to 10,000,000 (got 0)"),
         (["--max-steps", "0"], "--max-steps: must be >= 1 (got 0)"),
         (["--temperature", "-1"], "--temperature: must be a finite number >= 0 (got -1)"),
     ],

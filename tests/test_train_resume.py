@@ -74,5 +74,5 @@ def test_checkpoint_arguments_come_together():
         onlineq.train(_cfg(5), checkpoint=lambda r: None)
     with pytest.raises(ValueError, match="checkpoint: give the function"):
         onlineq.train(_cfg(5), checkpoint_every=2)
-    with pytest.raises(ValueError, match="must be an integer >= 1"):
+    with pytest.raises(ValueError, match="must be an integer from 1 to 100,000,000"):
         onlineq.train(_cfg(5), checkpoint=lambda r: None, checkpoint_every=0)

@@ -49,8 +49,8 @@ def test_watch_saves_a_gif_of_the_robot_in_its_rooms(agent_file, tmp_path, capsy
 @pytest.mark.parametrize(
     ("save", "message"),
     [
-        ("/dev/null/run.gif", "--save: /dev/null is not a directory"),
-        ("{tmp}/file.txt/run.gif", "file.txt is not a directory"),
+        ("/dev/null/run.gif", "/dev/null is a character device, not a directory"),
+        ("{tmp}/file.txt/run.gif", "file.txt is a regular file, not a directory"),
         ("{tmp}/run.png", "expected a file ending in .gif, .mp4 (got '.png')"),
         ("{tmp}", "is a directory; give a file name"),
     ],
@@ -84,10 +84,16 @@ def test_out_of_range_options_are_one_line(agent_file, capsys):
     for option, value, message in [
         ("--temperature", "-1", "--temperature: must be a finite number >= 0 (got -1.0)"),
         ("--temperature", "nan", "--temperature: must be a finite number >= 0 (got nan)"),
-        ("--seed", "-1", "--seed: must be between 0 and 2**64 - 1 (got -1)"),
-        ("--first", "-2", "--first: must be >= 0 (got -2)"),
     ]:
         assert main(["watch", str(agent_file), option, value, "--save", "x.gif"]) == 2
+        assert capsys.readouterr().err.strip() == f"onlineq watch: error: {message}"
+    for option, value, message in [
+        ("--seed", "-1", "--seed: must be from 0 to 2**64 - 1 (got -1)"),
+        ("--first", "-2", "--first: must be from 0 to 2**63 - 1 (got -2)"),
+    ]:
+        with pytest.raises(SystemExit) as e:
+            main(["watch", str(agent_file), option, value, "--save", "x.gif"])
+        assert e.value.code == 2
         assert capsys.readouterr().err.strip() == f"onlineq watch: error: {message}"
     with pytest.raises(SystemExit) as e:
         main(["watch", str(agent_file), "--fps", "0"])

@@ -223,33 +223,49 @@ def _edit_manifest(store: Path, edit: str) -> list[str]:
     return changed
 
 
-@pytest.mark.parametrize("edit", ["eta", "swap configs", "seed", "cell"])
-def test_an_edited_manifest_never_presents_runs_under_the_wrong_config(
-    store: Path, tmp_path: Path, cfg_file: Path, edit: str
+@pytest.mark.parametrize("edit", ["eta", "swap configs", "seed", "cell", "no runs"])
+def test_an_edited_manifest_is_refused_by_load_report_and_sweep_alike(
+    store: Path, tmp_path: Path, cfg_file: Path, edit: str, capsys: pytest.CaptureFixture[str]
 ) -> None:
+    """Issue 33, point 9: a run list that is not the sweep's (``"runs": []`` gave "runs: 0"
+    beside complete runs; an edited entry) is refused by `results.load` and `report` as by
+    `sweep`, in one line, and nothing is written."""
     from onlineq.cli import main
 
-    changed = _edit_manifest(store, edit)
-    df = onlineq.results.load(store).set_index("run_id")
-    for rid in RUNS:
-        want = "corrupt" if rid in changed else "complete"
-        assert df.loc[rid, "state"] == want, (rid, df.loc[rid, "reason"])
-    for rid in changed:
-        assert "manifest" in df.loc[rid, "reason"], df.loc[rid, "reason"]
-        with pytest.raises(StoreError, match="corrupt"):
-            Store.open(store).summary(rid)
-    # the report shows them as corrupt, never with results
-    assert main(["report", str(store), "--out", str(tmp_path / "rep")]) == 0
-    rows = {
-        line.split("|")[1].strip(): line.split("|")[2].strip()
-        for line in (tmp_path / "rep" / "report.md").read_text().splitlines()
-        if line.startswith("| ") and line.split("|")[1].strip() in RUNS
-    }
-    assert rows == {rid: "corrupt" if rid in changed else "ok" for rid in RUNS}
-    # a resume refuses the edited manifest and changes nothing
+    if edit == "no runs":
+        m = json.loads((store / "manifest.json").read_text())
+        m["runs"] = []
+        (store / "manifest.json").write_text(json.dumps(m))
+    else:
+        _edit_manifest(store, edit)
     before = _snapshot(store)
+    with pytest.raises(NotAStoreError, match="invalid manifest .*(edited|no runs)"):
+        onlineq.results.load(store)
+    capsys.readouterr()
+    assert main(["report", str(store), "--out", str(tmp_path / "rep")]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "manifest.json" in err, err
+    assert not (tmp_path / "rep").exists()
     assert main(["sweep", str(cfg_file), "--out", str(store), "--no-progress"]) == 2
     assert _snapshot(store) == before
+
+
+def test_a_summary_of_another_run_is_never_presented_under_the_manifests_config(
+    store: Path,
+) -> None:
+    """A consistent manifest, but a run directory holding another run's files: that run is
+    corrupt (the summary is cross-checked against the manifest's run), the others complete."""
+    a, b = store / "runs" / RUNS[0], store / "runs" / RUNS[1]
+    tmp = store / "runs" / "swap"
+    a.rename(tmp)
+    b.rename(a)
+    tmp.rename(b)
+    df = onlineq.results.load(store).set_index("run_id")
+    for rid in RUNS:
+        want = "corrupt" if rid in RUNS[:2] else "complete"
+        assert df.loc[rid, "state"] == want, (rid, df.loc[rid, "reason"])
+    with pytest.raises(StoreError, match="corrupt"):
+        Store.open(store).summary(RUNS[0])
 
 
 def test_a_manifest_listing_a_run_twice_is_refused(store: Path) -> None:
