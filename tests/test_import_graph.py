@@ -25,6 +25,7 @@ LAYERS: dict[str, int] = {
     # the library: the learners, the world, the environments and their run loops
     "onlineq.config": 0,
     "onlineq.atomic": 0,
+    "onlineq.interrupts": 0,
     "onlineq.paper_data": 0,
     "onlineq.safe_read": 0,
     "onlineq.reference": 0,

@@ -239,7 +239,7 @@ def test_an_edited_manifest_is_refused_by_load_report_and_sweep_alike(
     else:
         _edit_manifest(store, edit)
     before = _snapshot(store)
-    with pytest.raises(NotAStoreError, match="invalid manifest .*(edited|no runs)"):
+    with pytest.raises(NotAStoreError, match=r"invalid manifest .*(edited|no runs)"):
         onlineq.results.load(store)
     capsys.readouterr()
     assert main(["report", str(store), "--out", str(tmp_path / "rep")]) == 2

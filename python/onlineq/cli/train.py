@@ -196,7 +196,12 @@ def _train(args: argparse.Namespace) -> int:
     cfg, out, resume = _prepare(args)
     check_tensorboard(args.tensorboard)  # installed, or one line before any work
     with removed_if_failed(out):
-        return _train_in(args, cfg, out, resume)
+        try:
+            return _train_in(args, cfg, out, resume)
+        except OSError:  # a full disk: a new run leaves no part of itself (the store's rule)
+            if resume is None:
+                _clear(out)
+            raise
 
 
 def _train_in(

@@ -585,6 +585,9 @@ def _temporary_dir(root: Path) -> Iterator[None]:
                 ):
                     remove_entry(Path(e.path))
     mine = system / f"{TEMP_PREFIX}{os.getpid()}"
+    if len(os.fsencode(mine)) + len("/pymp-xxxxxxxx/listener-xxxxxxxx") >= 104:
+        yield  # a socket path that long cannot be bound (AF_UNIX): leave tempfile alone
+        return
     try:
         mine.mkdir(mode=0o700, exist_ok=True)
         st = os.lstat(mine)
