@@ -111,6 +111,8 @@ def mutate_agent(case: Case, edit: str) -> bool:
         meta, params = read_members(path)
     except Exception:  # already damaged by another mutation
         return False
+    if not isinstance(meta, dict) or not isinstance(meta.get("updates"), int):
+        return False  # edited already ("meta list", an update count)
     rng = case.rng
     text = json.dumps(meta)
     extra = False
@@ -146,7 +148,7 @@ def mutate_agent(case: Case, edit: str) -> bool:
         params = params.replace(b"'shape': (", b"'shape': (4611686018427387904, ", 1)
     elif edit == "extra member":
         extra = True
-    elif isinstance(run, dict):
+    elif isinstance(run, dict) and isinstance(run.get("config"), dict):
         if edit == "run trials text":
             run["trials"] = "x"
         elif edit == "run trials negative":
@@ -185,9 +187,9 @@ def _outside_copy(case: Case, p: Path) -> Path:
     target = case.canary / f"{p.name}.{case.rng.randrange(10**6)}"
     if p.is_dir() and not p.is_symlink():
         shutil.copytree(p, target)
-    elif p.is_file() and not p.is_symlink():
+    elif p.is_file() and not p.is_symlink() and p.stat().st_size <= 1 << 24:
         shutil.copyfile(p, target)
-    else:
+    else:  # never copy a sparse oversized file: it would fill the disk (or memory, in /dev/shm)
         target.write_bytes(b"canary")
     return target
 
@@ -205,6 +207,8 @@ def mutate_file(case: Case, name: str, op: str) -> bool:
     p = case.run / name
     if not p.is_file() or p.is_symlink():
         return False
+    if op in ("truncate", "flip") and p.stat().st_size > 1 << 24:
+        return False  # made oversized (sparse) by an earlier mutation
     rng, eff = case.rng, case.effect
     if op in ("symlink outside", "hard link outside"):
         target = _outside_copy(case, p)

@@ -203,10 +203,10 @@ def test_an_action_outside_0_to_5_is_refused_and_changes_nothing(bad: Any) -> No
     env.reset(seed=4)
     env.step(3)
     world = env._core.state_json()
-    if not isinstance(bad, bool):  # bool is an int to Gymnasium's Discrete space
-        with pytest.raises(ValueError, match="action"):
-            env.step(bad)
-        assert env._core.state_json() == world
+    # a bool too, though Gymnasium's Discrete space takes it for an int (issue 33)
+    with pytest.raises(ValueError, match=r"action = .*: must be an integer in 0\.\.5"):
+        env.step(bad)
+    assert env._core.state_json() == world
     ag = onlineq.Agent(seed=1)
     with pytest.raises((ValueError, OverflowError), match="action"):
         ag.begin(_obs(), action=bad)

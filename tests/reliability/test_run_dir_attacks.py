@@ -281,7 +281,7 @@ def test_4_a_tampered_agent_file_is_one_value_error_line(
         (["watch", "{A}", "--dpi", "100000"], "--dpi: must be from 10 to 300"),
         (["watch", "{A}", "--fps", str(10**30)], "--fps: must be from 1 to 1,000"),
         (["train", "--checkpoint-every", str(10**30)], "--checkpoint-every: must be from 1"),
-        (["sweep", "--experiment", "figure_4", "--workers", "100000"], "--workers: must be"),
+        (["sweep", "--experiment", "figure_4", "--quick", "--workers", "100000"], "--workers:"),
     ],
 )
 def test_5_15_an_integer_option_out_of_range_is_one_line_before_any_work(

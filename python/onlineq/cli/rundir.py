@@ -11,6 +11,12 @@ killed at any moment (between two checkpoints, or while one is written) leaves a
 and a log that holds at least the agent's trials: `read_run` takes the log's first
 ``trials`` rows, the ones the agent was trained on (the log is a prefix of the run's log,
 whatever was written after), and checks that they add up to the agent's update count.
+
+The run directory has a results store's guarantees (issue 33): nothing in it is read or written
+through a link, a hard link, a FIFO or a device (`check_run_files`, before any work), and a
+resume cross-checks the run: the agent's run record is strict (`RunRecord`), its config matches
+its own SHA-256 (`CONFIG_DIGEST`) and ``summary.json``'s config (but ``trials``), so a hand edit
+of the seed is refused in one line.
 """
 
 from __future__ import annotations

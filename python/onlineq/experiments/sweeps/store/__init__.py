@@ -554,21 +554,25 @@ class Store:
                 raise StoreError(
                     f"{self.path}: another sweep is running on this store (held by {e.holder})"
                 ) from None
-            held.enter_context(_temporary_dir(self.path))
+            _multiprocessing_dir()
             yield
 
 
 TEMP_PREFIX = "onlineq-"
-"""Python's temporary files during a sweep go to ``<system temp>/onlineq-<pid>`` (`Store.lock`)."""
+"""A sweep's `multiprocessing` directory is made in ``<system temp>/onlineq-<pid>``
+(`Store.lock`)."""
 
 
-@contextlib.contextmanager
-def _temporary_dir(root: Path) -> Iterator[None]:
-    """While a sweep holds the store's lock, Python's temporary files (`tempfile`, so the
-    ``pymp-*`` directory of `multiprocessing`'s pool) go to ``<system temp>/onlineq-<pid>``, and
-    those of processes no longer alive are removed first: a SIGKILLed sweep cannot remove its own
-    (issue 33: every one left a ``pymp-*/listener-*`` behind, never cleaned). A process that made
-    its `multiprocessing` directory already keeps it (Python caches it for the process)."""
+def _multiprocessing_dir() -> None:
+    """`multiprocessing`'s temporary directory (its ``pymp-*``, which holds the fork server's
+    socket) made in ``<system temp>/onlineq-<pid>`` if this process has none yet, and the ones
+    of processes no longer alive removed first: a SIGKILLed sweep cannot remove its own (issue
+    33: every one left a ``pymp-*/listener-*`` behind, never cleaned). Nothing else's temporary
+    files move (Ray's, tensorboardX's stay where they were). Python caches the directory for the
+    process, and removes it at exit as it does its own."""
+    import multiprocessing.process
+    import multiprocessing.util
+    import shutil
     import tempfile
 
     from onlineq.atomic import _alive
@@ -580,31 +584,27 @@ def _temporary_dir(root: Path) -> Iterator[None]:
             if not (e.name.startswith(TEMP_PREFIX) and pid.isdigit()) or _alive(int(pid)):
                 continue
             with contextlib.suppress(OSError):
-                if e.is_dir(follow_symlinks=False) and e.stat(follow_symlinks=False).st_uid == (
-                    os.getuid()
-                ):
+                st = e.stat(follow_symlinks=False)
+                if stat.S_ISDIR(st.st_mode) and st.st_uid == os.getuid():
                     remove_entry(Path(e.path))
+    config = multiprocessing.process.current_process()._config  # type: ignore[attr-defined]
+    if config.get("tempdir") is not None:
+        return
     mine = system / f"{TEMP_PREFIX}{os.getpid()}"
     if len(os.fsencode(mine)) + len("/pymp-xxxxxxxx/listener-xxxxxxxx") >= 104:
-        yield  # a socket path that long cannot be bound (AF_UNIX): leave tempfile alone
-        return
+        return  # a socket path that long cannot be bound (AF_UNIX): Python's own place
     try:
         mine.mkdir(mode=0o700, exist_ok=True)
         st = os.lstat(mine)
-        usable = stat.S_ISDIR(st.st_mode) and st.st_uid == os.getuid()
+        if not stat.S_ISDIR(st.st_mode) or st.st_uid != os.getuid():
+            return  # planted by someone else
+        made = tempfile.mkdtemp(prefix="pymp-", dir=mine)
     except OSError:  # pragma: no cover - an unusable system temp dir
-        usable = False
-    if not usable:  # planted by someone else: leave tempfile alone
-        yield
         return
-    previous = tempfile.tempdir
-    tempfile.tempdir = str(mine)
-    try:
-        yield
-    finally:
-        tempfile.tempdir = previous
-        with contextlib.suppress(OSError):
-            mine.rmdir()  # empty unless this process's pool is still there
+    remove = getattr(multiprocessing.util, "_remove_temp_dir", None)
+    if remove is not None:
+        multiprocessing.util.Finalize(None, remove, args=(shutil.rmtree, made), exitpriority=-100)
+    config["tempdir"] = made
 
 
 def _run_key(run: RunSpec) -> str:
