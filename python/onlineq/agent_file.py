@@ -118,7 +118,7 @@ def _meta(path: str | os.PathLike[str], npz: _Members) -> AgentMeta:
     meta = npz.meta()
     if not isinstance(meta, dict) or meta.get("kind") != "onlineq-agent":
         raise _NotAnAgentError(f"{path}: not an onlineq agent file")
-    if meta.get("format") not in AGENT_FORMATS_READ or isinstance(meta.get("format"), bool):
+    if type(meta.get("format")) is not int or meta.get("format") not in AGENT_FORMATS_READ:
         raise _NotAnAgentError(
             f"{path}: agent file format {str(meta.get('format'))[:20]}, this onlineq reads "
             f"{' and '.join(map(str, AGENT_FORMATS_READ))}"

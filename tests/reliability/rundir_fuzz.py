@@ -42,6 +42,8 @@ class Effect:
     """The resume must be refused (exit 2, one line) and write nothing."""
     agent_bad: bool = False
     """`Agent.load` must refuse the agent file (one ValueError line)."""
+    agent_edited: bool = False
+    """The agent file's members were rewritten (once per case)."""
     links: int = 0
     """Symbolic and hard links planted."""
     kinds: list[str] = field(default_factory=list)
@@ -105,8 +107,8 @@ AGENT_LOAD_OK = {
 def mutate_agent(case: Case, edit: str) -> bool:
     """Rewrites ``agent.npz`` with one malformed member or an edited run record."""
     path = case.run / "agent.npz"
-    if path.is_symlink() or not path.is_file():
-        return False
+    if path.is_symlink() or not path.is_file() or case.effect.agent_edited:
+        return False  # one edit of the members per case: a rewrite would undo the one before
     try:
         meta, params = read_members(path)
     except Exception:  # already damaged by another mutation
@@ -172,6 +174,7 @@ def mutate_agent(case: Case, edit: str) -> bool:
     else:
         return False
     write_members(path, text, params, extra)
+    case.effect.agent_edited = True
     case.effect.must_refuse = True
     case.effect.agent_bad |= edit not in AGENT_LOAD_OK
     case.effect.kinds.append(f"agent: {edit}")
@@ -252,7 +255,12 @@ def mutate_file(case: Case, name: str, op: str) -> bool:
         raise AssertionError(op)
     # a damaged metrics.csv or summary.json, or a deleted summary, may be resumed (rewritten);
     # a damaged agent or log may not (their data is gone)
-    if op in REFUSED_OPS or (name in ("agent.npz", "log.parquet") and op not in ("leftover",)):
+    # a flipped bit in the log may fall on bytes no value depends on (statistics, padding):
+    # then the resume may go on, and invariant 5 checks that its log is the run's, bit for bit
+    flip_in_log = name == "log.parquet" and op == "flip"
+    if op in REFUSED_OPS or (
+        name in ("agent.npz", "log.parquet") and op != "leftover" and not flip_in_log
+    ):
         eff.must_refuse = True
     if name == "agent.npz" and op in ("truncate", "flip", "oversize", "fifo", "directory",
                                       "dev zero", "dangling", "delete"):  # fmt: skip

@@ -622,3 +622,27 @@ def _npy(text: str) -> bytes:
     b = io.BytesIO()
     np.save(b, np.array(text))
     return b.getvalue()
+
+
+def test_16_a_changed_value_in_the_log_is_refused_not_continued(run: Path) -> None:
+    """Found by the run directory fuzzer: a flipped bit in a payoff of log.parquet was resumed
+    into a run whose log is not the run's. The agent's record holds a checksum of the rows it
+    was trained on."""
+    from onlineq.experiments.sweeps.store import read_log, write_log
+
+    log = {k: v.copy() for k, v in read_log(run / "log.parquet").items()}
+    log["payoff"][17] = np.nextafter(log["payoff"][17], 2.0)
+    write_log(run / "log.parquet", log, run_id="run")
+    before = snapshot(run)
+    _one_line(_resume(run), "train", "log.parquet does not hold the trials agent.npz")
+    assert snapshot(run) == before
+
+
+def test_4_an_agent_file_format_of_another_type_is_refused(run: Path, tmp_path: Path) -> None:
+    """Found by the fuzzer: ``"format": 2.0`` was read as format 2."""
+    meta, params = read_members(run / "agent.npz")
+    for bad in (2.0, "2", True):
+        meta["format"] = bad
+        write_members(tmp_path / "a.npz", json.dumps(meta), params)
+        with pytest.raises(ValueError, match="agent file format"):
+            onlineq.Agent.load(tmp_path / "a.npz")

@@ -28,6 +28,7 @@ import stat
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from onlineq.agent_file import validation_line
@@ -43,11 +44,13 @@ if TYPE_CHECKING:
 
 __all__ = [
     "CONFIG_DIGEST",
+    "LOG_DIGEST",
     "RUN_FILES",
     "RunRecord",
     "check_run_files",
     "config_digest",
     "existing_run",
+    "log_digest",
     "read_run",
     "write_run",
 ]
@@ -58,6 +61,7 @@ SUMMARY = "summary.json"
 METRICS = "metrics.csv"
 TENSORBOARD = "tensorboard"
 RUN_FILES = (AGENT, LOG, SUMMARY, METRICS, TENSORBOARD)
+_LOG_NAMES = ("payoff", "outcome", "steps", "updates", "temperature")
 """What a run directory holds (`existing_run` looks for these)."""
 
 
@@ -77,12 +81,32 @@ class RunRecord(BaseModel):
     config: dict[str, Any] | None = None
     wall_time: float = Field(0.0, ge=0, le=MAX_RECORD_WALL, allow_inf_nan=False)
     config_sha256: str | None = Field(None, pattern=r"^[0-9a-f]{64}$")
+    log_sha256: str | None = Field(None, pattern=r"^[0-9a-f]{64}$")
 
 
 def config_digest(config: Any) -> str:
     """SHA-256 of the canonical JSON of a run's config (sorted keys, no spaces)."""
     text = json.dumps(config, sort_keys=True, separators=(",", ":"), allow_nan=False)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+LOG_DIGEST = "log_sha256"
+"""Field of the agent's run record holding `log_digest` of its config and the trials it was
+trained on: a changed value in the log (a flipped bit in a payoff) is refused on ``--resume``,
+not continued (found by the run directory fuzzer), and so is an edited config whose own checksum
+was removed with ``summary.json``."""
+
+
+def log_digest(config: Any, arrays: dict[str, Any], trials: int) -> str:
+    """SHA-256 of a run's config (`config_digest`) and the first `trials` rows of its per-trial
+    log's columns (`LOG_COLUMNS`, in their dtypes): the same for the log written with the agent
+    and any longer log of the same run."""
+    from onlineq.experiments.sweeps.store import LOG_COLUMNS
+
+    h = hashlib.sha256(config_digest(config).encode("ascii"))
+    for name, dtype in LOG_COLUMNS.items():
+        h.update(np.ascontiguousarray(arrays[name][:trials], dtype=dtype).tobytes())
+    return h.hexdigest()
 
 
 def _not_own(path: Path, what: str, want: str = "a file") -> CliError:
@@ -129,6 +153,7 @@ def _record(res: TrainResult) -> dict[str, Any]:
         "config": config,
         "wall_time": res.wall_time,
         CONFIG_DIGEST: config_digest(config),
+        LOG_DIGEST: log_digest(config, {k: getattr(res, k) for k in _LOG_NAMES}, res.trials),
     }
 
 
@@ -236,6 +261,13 @@ def read_run(out: Path) -> TrainResult:
     if trials > n:
         raise CliError(f"{label}: {LOG} holds {n} trials, the agent was trained on {trials}")
     arrays = {k: v[:trials] for k, v in log.items()}
+    if LOG_DIGEST in record and (
+        log_digest(record.get("config"), arrays, trials) != record[LOG_DIGEST]
+    ):
+        raise CliError(
+            f"{label}: {LOG} does not hold the trials {AGENT} was trained on with its config "
+            f"(the log's first {trials:,} rows or the run record were changed): damaged or edited"
+        )
     updates = int(arrays["updates"].sum(dtype="int64"))
     if updates != agent.updates:
         raise CliError(
