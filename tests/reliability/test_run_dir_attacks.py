@@ -536,18 +536,17 @@ def test_14_a_full_disk_is_one_line_naming_the_file_and_leaves_nothing(
 def test_14_a_full_disk_during_a_sweep_leaves_no_empty_store(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import onlineq.experiments.sweeps.store as store_mod
+    import errno
 
-    def full(path: Any, data: bytes) -> None:
-        raise store_mod.atomic_write.__globals__["AtomicWriteError"](
-            28, "cannot write (No space left on device)", str(path)
-        )
+    def full(src: Any, dst: Any) -> None:  # every atomic write fails as on a full disk
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
-    monkeypatch.setattr(store_mod, "atomic_write_bytes", full)
     cfg = tmp_path / "sweep.json"
     cfg.write_text(json.dumps(SweepConfig(base=tiny(trials=5), grid={"lam": [0.5]}).canonical()))
     st = tmp_path / "a" / "st"
+    monkeypatch.setattr(os, "replace", full)
     res = run_cli(["sweep", str(cfg), "--out", str(st), "--no-progress"], TIMEOUT)
+    monkeypatch.undo()
     _one_line(res, "sweep", "manifest.json: cannot write (No space left on device)")
     assert sorted(os.listdir(tmp_path)) == ["sweep.json"]
 
