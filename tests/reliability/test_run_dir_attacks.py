@@ -292,7 +292,10 @@ def test_5_15_an_integer_option_out_of_range_is_one_line_before_any_work(
     argv += ["--out", str(tmp_path / "o")] if argv[0] in ("rooms", "sweep", "train") else []
     argv += ["--save", str(tmp_path / "x.gif")] if argv[0] == "watch" else []
     p = _child(argv, cwd=tmp_path)
-    out, err = p.communicate(timeout=120)
+    try:
+        out, err = p.communicate(timeout=120)
+    finally:
+        _kill(p)  # the old code ran evaluate --rooms 10**12 for ever
     assert p.returncode == 2, (p.returncode, err[-500:])
     lines = err.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0], err[-500:]
@@ -387,7 +390,10 @@ def test_6_a_sigkilled_sweep_leaves_no_multiprocessing_directory_after_the_next(
     small.write_text(json.dumps(SweepConfig(base=tiny(trials=5), grid={"lam": [0.5]}).canonical()))
     args2 = ["sweep", str(small), "--out", str(tmp_path / "st2"), "--no-progress"]
     q = _child([*args2, "--workers", "2"], env={"TMPDIR": str(system)})
-    _, err = q.communicate(timeout=120)
+    try:
+        _, err = q.communicate(timeout=120)
+    finally:
+        _kill(q)
     assert q.returncode == 0, err
     assert list(system.rglob("pymp-*")) == []
 
