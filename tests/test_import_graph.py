@@ -26,6 +26,7 @@ LAYERS: dict[str, int] = {
     "onlineq._core": 0,
     "onlineq.config": 0,
     "onlineq.atomic": 0,
+    "onlineq.interrupts": 0,
     "onlineq.paper_data": 0,
     "onlineq.safe_read": 0,
     "onlineq.reference": 0,

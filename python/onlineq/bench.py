@@ -130,8 +130,8 @@ def _sweep_seconds(workers: int, runs: int, trials: int) -> float:
 def _sweep_backend_seconds(backend: str, runs: int, trials: int) -> float:
     import tempfile
 
-    from .experiments.runner import run_sweep
-    from .experiments.sweep import SweepConfig
+    from .experiments.sweeps.runner import run_sweep
+    from .experiments.sweeps.spec import SweepConfig
 
     base = TrainConfig(trials=trials, t_trials=trials // 2)
     sweep = SweepConfig(name="bench", base=base, grid={"eta": [0.5 + k for k in range(runs)]})

@@ -45,6 +45,7 @@ import functools
 import json
 import os
 import re
+import stat
 import sys
 import time
 from collections.abc import Iterator
@@ -245,6 +246,23 @@ class Store:
             self._by_id[r.run_id] = r
         self._checks: dict[str, RunCheck] = {}
 
+    def _check_runs(self) -> None:
+        """Refuses a manifest whose run list is not its sweep's (issue 33: an edited ``"runs":
+        []`` gave an empty report beside complete runs), as `create_or_open` does: empty, or not
+        the runs of its sweep's expansion (cells, replicates, seeds and configs; compared as a
+        set, since the manifest's canonical JSON sorts the grid's keys).
+        """
+        if not self.runs:
+            raise StoreError("it lists no runs; a sweep has at least one")
+        expected = {_run_key(r): r for r in self.config.expand()}
+        if len(expected) != len(self.runs):
+            raise StoreError(
+                f"it lists {len(self.runs)} runs, its sweep has {len(expected)} (edited?)"
+            )
+        for r in self.runs:
+            if _run_key(r) not in expected:
+                raise StoreError(f"run {r.run_id} is not a run of its sweep (edited?)")
+
     # -- opening -------------------------------------------------------------------------------
 
     @staticmethod
@@ -278,7 +296,9 @@ class Store:
         path = Path(path)
         manifest = cls._read_manifest(path)
         try:
-            return cls(path, manifest)
+            store = cls(path, manifest)
+            store._check_runs()
+            return store
         except StoreError as e:
             raise NotAStoreError(f"{path / MANIFEST}: invalid manifest ({e})") from None
         except Exception as e:
@@ -534,7 +554,62 @@ class Store:
                 raise StoreError(
                     f"{self.path}: another sweep is running on this store (held by {e.holder})"
                 ) from None
+            _multiprocessing_dir()
             yield
+
+
+TEMP_PREFIX = "onlineq-"
+"""A sweep's `multiprocessing` directory is made in ``<system temp>/onlineq-<pid>``
+(`Store.lock`)."""
+
+
+def _multiprocessing_dir() -> None:
+    """`multiprocessing`'s temporary directory (its ``pymp-*``, which holds the fork server's
+    socket) made in ``<system temp>/onlineq-<pid>`` if this process has none yet, and the ones
+    of processes no longer alive removed first: a SIGKILLed sweep cannot remove its own (issue
+    33: every one left a ``pymp-*/listener-*`` behind, never cleaned). Nothing else's temporary
+    files move (Ray's, tensorboardX's stay where they were). Python caches the directory for the
+    process, and removes it at exit as it does its own."""
+    import multiprocessing.process
+    import multiprocessing.util
+    import shutil
+    import tempfile
+
+    from onlineq.atomic import _alive
+
+    system = Path(tempfile.gettempdir())
+    with contextlib.suppress(OSError), os.scandir(system) as entries:
+        for e in list(entries):
+            pid = e.name[len(TEMP_PREFIX) :]
+            if not (e.name.startswith(TEMP_PREFIX) and pid.isdigit()) or _alive(int(pid)):
+                continue
+            with contextlib.suppress(OSError):
+                st = e.stat(follow_symlinks=False)
+                if stat.S_ISDIR(st.st_mode) and st.st_uid == os.getuid():
+                    remove_entry(Path(e.path))
+    config = multiprocessing.process.current_process()._config  # type: ignore[attr-defined]
+    if config.get("tempdir") is not None:
+        return
+    mine = system / f"{TEMP_PREFIX}{os.getpid()}"
+    if len(os.fsencode(mine)) + len("/pymp-xxxxxxxx/listener-xxxxxxxx") >= 104:
+        return  # a socket path that long cannot be bound (AF_UNIX): Python's own place
+    try:
+        mine.mkdir(mode=0o700, exist_ok=True)
+        st = os.lstat(mine)
+        if not stat.S_ISDIR(st.st_mode) or st.st_uid != os.getuid():
+            return  # planted by someone else
+        made = tempfile.mkdtemp(prefix="pymp-", dir=mine)
+    except OSError:  # pragma: no cover - an unusable system temp dir
+        return
+    remove = getattr(multiprocessing.util, "_remove_temp_dir", None)
+    if remove is not None:
+        multiprocessing.util.Finalize(None, remove, args=(shutil.rmtree, made), exitpriority=-100)
+    config["tempdir"] = made
+
+
+def _run_key(run: RunSpec) -> str:
+    """A run as its sweep defines it (all but the id, whose parts follow the grid's order)."""
+    return json.dumps(run.model_dump(mode="json", exclude={"run_id"}), sort_keys=True)
 
 
 def _short(value: Any, quote: bool = True) -> str:
