@@ -128,3 +128,41 @@ def test_with_a_display_it_plays_in_a_window(agent_file, monkeypatch, capsys):
     assert fig.axes and fig.axes[0].get_title().startswith("room 0: ")
     assert capsys.readouterr().out.startswith("room 0: ")
     plt.close(fig)
+
+
+def _robot_centre(frame: np.ndarray) -> np.ndarray | None:
+    """(row, col) centre of the robot's orange marker (`onlineq.render.ROBOT_STYLE`, tab:orange
+    = 255, 127, 14) in an RGB frame, or None if no pixel is that colour."""
+    near = np.abs(frame - np.array([255, 127, 14])).max(axis=-1) <= 40
+    rows, cols = np.nonzero(near)
+    return np.array([rows.mean(), cols.mean()]) if len(rows) >= 4 else None
+
+
+def test_the_gif_shows_the_robot_moving_and_counts_its_own_frames(agent_file, tmp_path, capsys):
+    """The robot's marker is in every frame of the GIF and moves the way its path does (x to the
+    right, y up); the printed frame count is the file's (Pillow merges identical frames, such as
+    the held end of each room, so the file has fewer frames than the animation drew)."""
+    from PIL import Image, ImageSequence
+
+    out = tmp_path / "run.gif"
+    args = ["watch", str(agent_file), "--rooms", "1", "--max-steps", "12", "--dpi", "60"]
+    assert main([*args, "--temperature", "0.05", "--save", str(out)]) == 0
+    printed = capsys.readouterr().out.splitlines()[-1]
+    path = onlineq.trajectory(
+        onlineq.Agent.load(agent_file), index=0, temperature=0.05, max_steps=12
+    ).poses
+    with Image.open(out) as gif:
+        frames = [np.asarray(f.convert("RGB")).astype(int) for f in ImageSequence.Iterator(gif)]
+    assert printed == f"wrote {out} ({len(frames)} frames, 10 steps per second)"
+    assert len(frames) < len(path) + 10  # the animation drew every pose + 1 s held at the end
+    centres = [_robot_centre(f) for f in frames]
+    assert all(c is not None for c in centres)
+    (r0, c0), (r1, c1) = centres[0], centres[-1]
+    dx, dy = path[-1, 0] - path[0, 0], path[-1, 1] - path[0, 1]
+    assert np.hypot(dx, dy) > 0.5 and np.hypot(r1 - r0, c1 - c0) > 3
+    if abs(dx) > 0.3:
+        assert np.sign(c1 - c0) == np.sign(dx)  # x grows to the right
+    if abs(dy) > 0.3:
+        assert np.sign(r0 - r1) == np.sign(dy)  # y grows upwards (rows downwards)
+    # the rays (tab:red = 214, 39, 40) are drawn from the robot in every frame
+    assert all((np.abs(f - np.array([214, 39, 40])).max(axis=-1) <= 50).sum() > 3 for f in frames)

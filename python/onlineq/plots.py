@@ -33,6 +33,7 @@ from .render import (
     draw_room,
     place_robot,
     ray_endpoints,
+    rays_along,
     render_rgb,
     robot_artists,
     rooms_figure,
@@ -68,11 +69,13 @@ __all__ = [
     "new_figure",
     "place_robot",
     "ray_endpoints",
+    "rays_along",
     "render_rgb",
     "robot_artists",
     "rooms_figure",
     "save",
     "save_animation",
+    "saved_frames",
     "smoothing_window",
     "tint",
     "trajectory_frames",
@@ -471,6 +474,8 @@ class _Panel:
     shown: int = -1
     trail: Any = None
     robot: Any = None
+    rays: Any = None
+    ends: Any = None
 
 
 def _schedule(trajectories: list[Any], max_frames: int | None, hold: int) -> list[tuple[int, int]]:
@@ -490,14 +495,21 @@ def _draw_frame(p: _Panel, frame: int) -> None:
     k, i = p.schedule[min(frame, len(p.schedule) - 1)]
     tr = p.trajectories[k]
     w = tr.world
+    poses = np.asarray(tr.poses)
     if k != p.shown:
+        from matplotlib.collections import LineCollection
+
         p.ax.clear()
         draw_room(p.ax, tr.room, robot_radius=w.robot_radius, goal_radius=w.goal_radius, start=True)
         (p.trail,) = p.ax.plot([], [], "-", color="tab:blue", lw=1.2, alpha=0.8)
+        p.rays = p.ax.add_collection(LineCollection([], colors="tab:red", lw=1.0))
+        p.ends = {}
         p.robot = robot_artists(p.ax, w.robot_radius)
         p.shown = k
-    poses = np.asarray(tr.poses)
+    if i not in p.ends:
+        p.ends[i] = rays_along(w, tr.room, poses[i : i + 1])[0]
     p.trail.set_data(poses[: i + 1, 0], poses[: i + 1, 1])
+    p.rays.set_segments([[poses[i, :2], end] for end in p.ends[i]])
     place_robot(p.robot, tuple(poses[i]), w.robot_radius)
     last = len(poses) - 1
     state = _outcome_text(tr, last) if i == last else f"step {i} of {last}"
@@ -527,8 +539,9 @@ def animate_trajectories(
     axes, side by side; a panel plays its trajectories one after another, all panels at once
     (a finished panel holds its last frame). Each path shows at most `max_frames` poses (all if
     None, `trajectory_frames`), then holds its end for `hold` seconds. The room, its start
-    (hollow circle) and goal are drawn as in `draw_room`; the title counts the steps, then
-    says how the trial ended.
+    (hollow circle) and goal are drawn as in `draw_room`, and at each frame the robot (its
+    marker, `ROBOT_STYLE`, and heading line), its trail and its range-finder rays as it senses
+    them (`rays_along`); the title counts the steps, then says how the trial ended.
     """
     from matplotlib.animation import FuncAnimation
 
@@ -579,3 +592,15 @@ def save_animation(animation: Animation, path: Path, fps: int = 10, dpi: int = 8
 
     atomic_write(path, write, suffix=path.suffix.lower())
     return path
+
+
+def saved_frames(path: Path, animation: Animation) -> int:
+    """The frames in the file `save_animation` wrote: a GIF's as Pillow reads them (its writer
+    merges consecutive identical frames, such as a held end or a robot that stays, into one
+    longer frame), else the animation's."""
+    if Path(path).suffix.lower() != ".gif":
+        return animation.frames
+    from PIL import Image
+
+    with Image.open(path) as gif:
+        return int(gif.n_frames)

@@ -15,10 +15,13 @@ from typing import Any
 import numpy as np
 
 __all__ = [
+    "HEADING_FRACTION",
+    "ROBOT_STYLE",
     "START_STYLE",
     "draw_room",
     "place_robot",
     "ray_endpoints",
+    "rays_along",
     "render_rgb",
     "robot_artists",
     "rooms_figure",
@@ -37,6 +40,18 @@ def ray_endpoints(
 
 START_STYLE: dict[str, Any] = {"marker": "o", "mfc": "none", "mec": "black", "ms": 9, "mew": 1.5}
 """The robot's start position in a room picture (Fig. 7): a hollow black circle."""
+
+
+ROBOT_STYLE: dict[str, Any] = {
+    "marker": "o",
+    "mfc": "tab:orange",
+    "mec": "black",
+    "ms": 8,
+    "mew": 1.0,
+}
+"""The robot's marker: a filled orange circle of a fixed size on screen, so a point robot
+(``robot_radius = 0``, the paper's) or a small one shows at any scale; its true disc is drawn
+under it."""
 
 
 def draw_room(
@@ -75,9 +90,10 @@ def draw_room(
             for ex, ey in rays:
                 ax.plot([x, ex], [y, ey], "-", color="tab:red", lw=0.8, alpha=0.8)
                 ax.plot([ex], [ey], ".", color="tab:red", ms=4)
-        place_robot(robot_artists(ax, robot_radius), pose, robot_radius)
     ax.set_xlim(-0.05 * size, 1.05 * size)
     ax.set_ylim(-0.05 * size, 1.05 * size)
+    if pose is not None:
+        place_robot(robot_artists(ax, robot_radius), pose, robot_radius)
     ax.set_aspect("equal")
     ax.set_xticks([])
     ax.set_yticks([])
@@ -85,28 +101,49 @@ def draw_room(
         ax.set_title(title, fontsize=9)
 
 
-def robot_artists(ax: Any, robot_radius: float) -> tuple[Any, Any]:
-    """The robot's disc and heading line on `ax` (placed by `place_robot`)."""
+HEADING_FRACTION = 0.06
+"""Length of the heading line as a fraction of the room's width (at least 2.2 robot radii)."""
+
+
+def robot_artists(ax: Any, robot_radius: float) -> tuple[Any, Any, Any]:
+    """The robot on `ax` (placed by `place_robot`): its disc at its true radius, its marker
+    (`ROBOT_STYLE`, labelled "robot") and its heading line."""
     from matplotlib.patches import Circle
 
-    body = ax.add_patch(Circle((0.0, 0.0), robot_radius, color="tab:blue", zorder=4, label="robot"))
-    (heading,) = ax.plot([], [], "-", lw=1.5, zorder=5, color=_heading_color(robot_radius))
-    return body, heading
+    disc = ax.add_patch(Circle((0.0, 0.0), robot_radius, color="tab:orange", alpha=0.5, zorder=4))
+    (marker,) = ax.plot([], [], ls="", zorder=6, label="robot", **ROBOT_STYLE)
+    (heading,) = ax.plot([], [], "-", lw=2.0, zorder=5, color="black", solid_capstyle="round")
+    return disc, marker, heading
 
 
 def place_robot(
-    artists: tuple[Any, Any], pose: tuple[float, float, float], robot_radius: float
+    artists: tuple[Any, Any, Any], pose: tuple[float, float, float], robot_radius: float
 ) -> None:
-    """Moves the robot's disc and heading line (`robot_artists`) to `pose` (x, y, heading)."""
-    body, heading = artists
+    """Moves the robot (`robot_artists`) to `pose` (x, y, heading): the heading line is
+    `HEADING_FRACTION` of the axes' width long, at least 2.2 robot radii."""
+    disc, marker, heading = artists
     x, y, th = (float(v) for v in pose)
-    body.set_center((x, y))
-    reach = 2.2 * robot_radius
+    disc.set_center((x, y))
+    marker.set_data([x], [y])
+    lo, hi = heading.axes.get_xlim()
+    reach = max(2.2 * robot_radius, HEADING_FRACTION * abs(hi - lo))
     heading.set_data([x, x + reach * math.cos(th)], [y, y + reach * math.sin(th)])
 
 
-def _heading_color(robot_radius: float) -> str:
-    return "white" if robot_radius > 0.3 else "black"
+def rays_along(world: Any, room: dict[str, Any], poses: np.ndarray) -> np.ndarray:
+    """The range-finder rays' end points (n, rays, 2) at each of `poses` (n, 3) in `room`, as the
+    robot senses them (the core's `World.sense` at each pose of `world`, a `WorldConfig`)."""
+    import json
+
+    from . import _core
+
+    core = _core.World(world.to_core_json(), 0)
+    core.set_room(json.dumps(room))
+    ends = []
+    for x, y, th in np.asarray(poses, dtype=float):
+        core.set_pose(float(x), float(y), float(th))
+        ends.append(ray_endpoints((x, y, th), core.sense(), world.ray_angles_deg))
+    return np.asarray(ends).reshape(len(ends), len(world.ray_angles_deg), 2)
 
 
 def render_rgb(fig: Any) -> np.ndarray:

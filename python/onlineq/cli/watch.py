@@ -80,7 +80,7 @@ def _trajectories(args: argparse.Namespace, world: Any) -> list[Any]:
 
 def _watch(args: argparse.Namespace) -> int:
     from onlineq.config import world_from
-    from onlineq.plots import animate_trajectories, save_animation
+    from onlineq.plots import animate_trajectories, save_animation, saved_frames
 
     if not 1 <= args.rooms <= MAX_WATCH_ROOMS:
         raise CliError(f"--rooms: must be between 1 and {MAX_WATCH_ROOMS} (got {args.rooms})")
@@ -118,7 +118,7 @@ def _watch(args: argparse.Namespace) -> int:
     animation = animate_trajectories(fig, [paths], [titles], fps=args.fps, max_frames=args.frames)
     save.parent.mkdir(parents=True, exist_ok=True)
     save_animation(animation, save, fps=args.fps, dpi=args.dpi)
-    print(f"wrote {save} ({animation.frames} frames at {args.fps} per second)")
+    print(f"wrote {save} ({saved_frames(save, animation)} frames, {args.fps} steps per second)")
     return 0
 
 
