@@ -91,6 +91,26 @@ def test_each_cell_value_is_printed_where_it_fits():
     assert plots.contour(Figure().add_subplot(), ETAS, LAMS, z, values=False).values == []
 
 
+def test_cell_values_take_the_largest_size_that_fits():
+    """Legible labels where there is room (`VALUE_FONTSIZE`, about 10 px in the report's HTML);
+    a tighter axes gets smaller ones, down to the smallest of `VALUE_FONTSIZES`, before none."""
+    z = _grid()
+    roomy = plots.contour(Figure(figsize=(6, 5)).add_subplot(), ETAS, LAMS, z)
+    assert {t.get_fontsize() for t in roomy.values} == {plots.VALUE_FONTSIZE}
+    sizes = []
+    for width in np.arange(1.5, 6.01, 0.25):
+        plot = plots.contour(Figure(figsize=(width, width)).add_subplot(), ETAS, LAMS, z)
+        sizes.append(max((t.get_fontsize() for t in plot.values), default=0.0))
+    assert sizes == sorted(sizes)  # never smaller on a larger axes
+    assert set(sizes) - {0.0} == set(plots.VALUE_FONTSIZES)  # every size is used somewhere
+    assert (
+        plots.contour(Figure(figsize=(6, 5)).add_subplot(), ETAS, LAMS, z, fontsize=6.0)
+        .values[0]
+        .get_fontsize()
+        == 6.0
+    )
+
+
 def test_a_grid_that_never_crosses_the_threshold_has_no_threshold_line():
     ax = Figure(figsize=(5, 4)).add_subplot()
     plot = plots.contour(ax, ETAS, LAMS, _grid(0.2, 0.6))

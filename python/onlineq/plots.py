@@ -43,6 +43,7 @@ __all__ = [
     "ANIMATION_FORMATS",
     "CONTOUR_LEVELS",
     "DIVERGED_STYLE",
+    "NOT_JUDGED_STYLE",
     "PAYOFF_COLOR",
     "PAYOFF_STYLE",
     "SAMPLE_STYLE",
@@ -51,6 +52,8 @@ __all__ = [
     "STEPS_STYLE",
     "THRESHOLD_STYLE",
     "VALUE_DIGITS",
+    "VALUE_FONTSIZE",
+    "VALUE_FONTSIZES",
     "Animation",
     "ContourPlot",
     "animate_trajectories",
@@ -182,6 +185,15 @@ def _label_offset(j: int, i: int, n_cols: int, n_rows: int) -> tuple[float, floa
     return (-4.0 if j == n_cols - 1 else 4.0, -3.0 if i == n_rows - 1 else 3.0)
 
 
+VALUE_FONTSIZE = 8.5
+"""Points of a contour's threshold label and, where they fit, its cell values: 13 px in the
+110-dpi PNG (`save`), about 10 px where the report's HTML shrinks an 11-inch figure to its 60-em
+column."""
+VALUE_FONTSIZES: tuple[float, ...] = (VALUE_FONTSIZE, 7.5, 6.5, 6.0)
+"""The cell values' sizes a contour tries, largest first (`_fits`): a denser grid gets smaller
+labels rather than none."""
+
+
 def _fits(ax: Any, xs: list[float], ys: list[float], fontsize: float) -> bool:
     """True if every cell's value label (`VALUE_DIGITS` decimals at `fontsize` points, placed by
     `_label_offset`) keeps clear of its neighbours'. The axes size is an estimate, from its
@@ -203,11 +215,14 @@ def _fits(ax: Any, xs: list[float], ys: list[float], fontsize: float) -> bool:
 
 
 def _print_values(
-    ax: Any, etas: list[float], lams: list[float], z: np.ndarray, fontsize: float
+    ax: Any, etas: list[float], lams: list[float], z: np.ndarray, fontsize: float | None
 ) -> list[Any]:
     """Each finite cell's value (`VALUE_DIGITS` decimals) beside its grid point
-    (`_label_offset`), when `_fits`; returns the text artists."""
-    if not _fits(ax, etas, lams, fontsize):
+    (`_label_offset`), at `fontsize` (None: the largest of `VALUE_FONTSIZES`) when `_fits`;
+    returns the text artists."""
+    sizes = VALUE_FONTSIZES if fontsize is None else (fontsize,)
+    fontsize = next((f for f in sizes if _fits(ax, etas, lams, f)), None)
+    if fontsize is None:
         return []
     texts = []
     for i, lam in enumerate(lams):
@@ -243,13 +258,14 @@ def contour(
     title: str = "",
     failed: np.ndarray | None = None,
     values: bool = True,
-    fontsize: float = 6.0,
+    fontsize: float | None = None,
 ) -> ContourPlot:
     """Filled contour of `z[lam_index, eta_index]` over η (x) and λ (y), grid points marked.
 
     Bands are `CONTOUR_LEVELS` in `contour_colors`; the `SUCCESS_THRESHOLD` line is drawn and
     labelled. Every grid point is a dot with its value printed beside it (`values`, where it
-    fits); `marked` (η, λ) is a ``+`` (the sample curve's cell); cells where `failed` is true
+    fits: at `fontsize` points, or if None the largest of `VALUE_FONTSIZES` that fits);
+    `marked` (η, λ) is a ``+`` (the sample curve's cell); cells where `failed` is true
     (diverged runs, no value) are a red ``×``. The legend entries are in the result's `handles`
     (the caller places the legend, off the data).
     """
@@ -270,7 +286,7 @@ def contour(
                 colors=THRESHOLD_STYLE["color"],
                 linewidths=THRESHOLD_STYLE["lw"],
             )
-            ax.clabel(line, fmt=f"{SUCCESS_THRESHOLD:g}", fontsize=7, inline=True)
+            ax.clabel(line, fmt=f"{SUCCESS_THRESHOLD:g}", fontsize=VALUE_FONTSIZE, inline=True)
             label = f"payoff {SUCCESS_THRESHOLD:g} (success)"
             handles.append(Line2D([], [], **THRESHOLD_STYLE, label=label))
     ee, ll = np.meshgrid(etas, lams)
@@ -374,6 +390,11 @@ def legend_beside(ax: Any, handles: list[Any] | None = None, fontsize: float = 7
     )
 
 
+NOT_JUDGED_STYLE: dict[str, Any] = {"color": "0.55", "ls": (0, (2, 2)), "mfc": "white"}
+"""A forest row that was not judged (too few seeds): grey, a dotted bar, a hollow dot, its name
+in grey italics, so it reads as neither a success nor a failure."""
+
+
 def forest(
     ax: Any,
     names: list[str],
@@ -383,20 +404,28 @@ def forest(
     tolerance: float | None = None,
     highlight: list[bool] | None = None,
     labels: bool = True,
+    not_judged: list[bool] | None = None,
 ) -> None:
     """A forest plot: one row per name (top to bottom), the estimate as a dot with its interval
     as a bar (`estimates` have ``value``, ``lo``, ``hi``, times `scale`), a target line with a
-    green band of ± `tolerance`, highlighted rows in bold red. With `labels` False the row names
-    are left off (for a panel beside another that shows them)."""
+    green band of ± `tolerance`, highlighted rows in bold red, rows flagged in `not_judged` in
+    `NOT_JUDGED_STYLE`. With `labels` False the row names are left off (for a panel beside
+    another that shows them)."""
     y = np.arange(len(names))[::-1]
     marks = highlight or [False] * len(names)
+    muted = not_judged or [False] * len(names)
     if target is not None:
         if tolerance:
             ax.axvspan(target - tolerance, target + tolerance, color="tab:green", alpha=0.15)
         ax.axvline(target, color="tab:green", lw=1.0)
-    for yi, e, hot in zip(y, estimates, marks, strict=True):
+    for yi, e, hot, grey in zip(y, estimates, marks, muted, strict=True):
         v, lo, hi = (scale * x for x in (e.value, e.lo, e.hi))
         if not np.isfinite(v):
+            continue
+        if grey:
+            st = NOT_JUDGED_STYLE
+            ax.plot([lo, hi], [yi, yi], color=st["color"], ls=st["ls"], lw=1.2)
+            ax.plot([v], [yi], "o", color=st["color"], mfc=st["mfc"], ms=5, mew=1.2)
             continue
         color = "tab:red" if hot else "tab:blue"
         ax.plot([lo, hi], [yi, yi], "-", color=color, lw=1.6 if hot else 1.0)
@@ -404,8 +433,11 @@ def forest(
     ax.set_yticks(y)
     if labels:
         texts = ax.set_yticklabels(names, fontsize=7)
-        for lab, hot in zip(texts, marks, strict=True):
-            if hot:
+        for lab, hot, grey in zip(texts, marks, muted, strict=True):
+            if grey:
+                lab.set_color(NOT_JUDGED_STYLE["color"])
+                lab.set_fontstyle("italic")
+            elif hot:
                 lab.set_fontweight("bold")
                 lab.set_color("tab:red")
     else:

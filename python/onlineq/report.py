@@ -17,6 +17,7 @@ A store of a plain grid sweep (not experiments) gets a table of its runs instead
 from __future__ import annotations
 
 import base64
+import dataclasses
 import html
 import json
 import os
@@ -101,12 +102,41 @@ def _header(st: Store, wall_time: float | None) -> str:
     return "\n".join(lines)
 
 
-def _summary_table(results: list[ExperimentResult]) -> str:
+QUICK_VERDICT = (
+    "Not judged (quick run: the robots get far too few trials to learn the task). As measured: "
+)
+"""What a quick store's report puts before each experiment's verdict: a smoke test judges
+nothing about the paper."""
+
+
+def _mark(r: ExperimentResult, quick: bool, seeds: int) -> str:
+    """The summary's answer for `r`: yes / no, or *not judged* where nothing was judged (a quick
+    run; a finding-by-finding result, holds None, with fewer than `MIN_SEEDS` seeds)."""
+    from onlineq.experiments.analysis.paper_findings import MIN_SEEDS
+
+    measured = {True: "yes", False: "no", None: None}[r.holds]
+    if quick:
+        return "not judged (quick run" + (f"; as measured: {measured})" if measured else ")")
+    if measured is not None:
+        return measured
+    if seeds < MIN_SEEDS:
+        return f"not judged ({seeds} seed(s); {MIN_SEEDS} needed)"
+    return "per finding (see its table)"
+
+
+def _summary_table(results: list[ExperimentResult], quick: bool, seeds: int) -> str:
     rows = ["| experiment | finding holds here? |", "|---|---|"]
     for r in results:
-        mark = {True: "yes", False: "no", None: "n/a"}[r.holds]
-        rows.append(f"| {r.title} | {mark} |")
+        rows.append(f"| {r.title} | {_mark(r, quick, seeds)} |")
     return "\n".join(rows)
+
+
+def _quick_section(r: ExperimentResult) -> str:
+    """`r`'s section, its verdict marked as not judged (`QUICK_VERDICT`)."""
+    verdict = (
+        r.verdict if r.holds is None else QUICK_VERDICT + r.verdict[:1].lower() + r.verdict[1:]
+    )
+    return section(dataclasses.replace(r, verdict=verdict))
 
 
 def _grid_runs(st: Store) -> str:
@@ -148,8 +178,9 @@ def write_report(
     total = None if wall_time is None else wall_time + time.perf_counter() - t0
     parts = [_header(st, total)]
     if results:
-        parts += ["## Summary", "", _summary_table(results), ""]
-        parts += [section(r) for r in results]
+        quick, seeds = bool(st.config.quick), int(st.config.canonical()["seeds"])
+        parts += ["## Summary", "", _summary_table(results, quick, seeds), ""]
+        parts += [_quick_section(r) if quick else section(r) for r in results]
     else:
         parts.append(_grid_runs(st))
     md = "\n".join(parts)

@@ -150,8 +150,9 @@ _COLORS = {"standard": "tab:red", "qlambda": "tab:orange", "mcql": "tab:blue"}
 def draw(m: dict[str, Any], out: Path) -> str:
     """The contour of MCQ-L's payoff after the updates beside the sample curves against them."""
     threshold = m["threshold"]
-    fig = new_figure(12, 5)
-    ax_c, ax_u = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1, 1.5]})
+    # the contour wide enough for the 6 x 6 grid's values at 8.5 pt (`plots.VALUE_FONTSIZE`)
+    fig = new_figure(12, 5.5)
+    ax_c, ax_u = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.3, 1.2]})
     plot = contour(
         ax_c,
         m["etas"],

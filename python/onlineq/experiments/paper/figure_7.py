@@ -48,8 +48,13 @@ ANIMATION_FPS = 10
 """Frames per second of `figure_7.gif` (the environment's ``render_fps``)."""
 
 
+FIRST_GOAL_TRIES = 50
+"""Test rooms searched for the first one in which the robot reaches the goal (room 0 is shown
+if it reaches the goal in none of them)."""
+
+
 def _first_goal(
-    agent: Any, world: Any, seed: int, max_steps: int, tries: int = 50
+    agent: Any, world: Any, seed: int, max_steps: int, tries: int = FIRST_GOAL_TRIES
 ) -> tuple[int, Trajectory]:
     """(index, path) of the first test room whose path reaches the goal (else room 0)."""
     import onlineq
@@ -160,10 +165,28 @@ def judge(m: dict[str, Any]) -> tuple[str, bool]:
         f"{'Holds' if holds else 'Does not hold'} here: the robot reaches the goal in "
         f"{rate_train:.0%} of {rooms} training-like rooms and {rate:.0%} of {rooms} circle-world "
         f"rooms (greedy, {CIRCLE_STEPS} steps there; 'holds' = at least 90 % in training rooms "
-        "and at least 0.8 times that rate in circle rooms); the figure shows the first test "
-        "room of each where it reaches the goal (index in the titles)."
+        f"and at least 0.8 times that rate in circle rooms). {_shown_text(m['shown'])}"
     )
     return verdict, holds
+
+
+def _shown_text(shown: dict[str, dict[str, Any]]) -> str:
+    """What the figure shows of each world: the first test room where the robot reaches the
+    goal, or, where it reaches it in none of the first `FIRST_GOAL_TRIES`, room 0 and how the
+    robot failed there."""
+    parts = []
+    for label, v in shown.items():
+        how = f"{_OUTCOME_NAMES.get(v['outcome'])} after {v['steps']} steps"
+        if v["outcome"] == 1:
+            parts.append(
+                f"in the {label}, test room {v['index']}, the first reaching the goal ({how})"
+            )
+        else:
+            parts.append(
+                f"in the {label}, test room {v['index']} ({how}; the robot reaches the goal in "
+                f"none of the first {FIRST_GOAL_TRIES} test rooms)"
+            )
+    return "Shown: " + "; ".join(parts) + "."
 
 
 def ours(m: dict[str, Any]) -> str:

@@ -49,7 +49,11 @@ def _robot_rows(label: str, robots: list[dict[str, Any]]) -> list[list[str]]:
 def _figure(results: list[dict[str, Any]], out: Path) -> str:
     from onlineq.plots import forest, new_figure, save
 
-    names = [f"{r['finding'].key}. {r['finding'].claim}" for r in results]
+    skipped = [r["verdict"] == "not judged" for r in results]
+    names = [
+        f"{r['finding'].key}. {r['finding'].claim}" + (" (not judged)" if grey else "")
+        for r, grey in zip(results, skipped, strict=True)
+    ]
     scaled = []
     for r in results:
         f, e = r["finding"], r["estimate"]
@@ -64,12 +68,15 @@ def _figure(results: list[dict[str, Any]], out: Path) -> str:
         target=0.0,
         tolerance=1.0,
         highlight=[r["verdict"] == "holds" for r in results],
+        not_judged=skipped,
     )
     ax.set_xlabel(
         "Δ in units of the finding's margin m; right of 0 = the paper's direction; band: ±m"
     )
     ax.set_title(
-        "The paper's findings: measured Δ with 95 % bootstrap intervals over seeds (red: holds)",
+        "The paper's findings: measured Δ with 95 % bootstrap intervals over seeds\n"
+        "(red: holds; blue: does not hold or inconclusive; grey, hollow: not judged, "
+        f"< {MIN_SEEDS} seeds)",
         fontsize=10,
     )
     save(fig, out / "findings.png")

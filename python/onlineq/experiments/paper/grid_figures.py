@@ -61,8 +61,10 @@ def draw(store: Store, grid: Grid, out: Path, name: str, mode: str) -> str:
     """Contour of the final payoff per rule beside its sample curve; returns the PNG's name."""
     trials = store.config.run_base().trials
     window = smoothing_window(trials)
-    fig = new_figure(11, 10.5)
-    axes = fig.subplots(len(RULES), 2, gridspec_kw={"width_ratios": [1, 1.4]})
+    # the contours wide and tall enough for the paper's 6 x 6 grid's values at 8.5 pt
+    # (`plots.VALUE_FONTSIZE`, legible in the report's HTML)
+    fig = new_figure(11, 12)
+    axes = fig.subplots(len(RULES), 2, gridspec_kw={"width_ratios": [1.2, 1]})
     plots, handles = [], []
     for row, rule in enumerate(RULES):
         r = grid["rules"][rule]
