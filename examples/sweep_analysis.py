@@ -17,12 +17,14 @@ complete run is never recomputed). Then:
     python examples/sweep_analysis.py --out out/eta-lam              # 2 x 2 cells, 3 seeds
     python examples/sweep_analysis.py --out out/eta-lam --trials 20000 --seeds 5
 
-Needs polars (``pip install 'onlineq[examples]'``); pandas comes with onlineq.
+Needs polars (``pip install 'onlineq[examples]'``); pandas comes with onlineq. Without polars it
+says so in one line (exit code 2) before any sweep is run.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -90,6 +92,15 @@ def with_polars(store: Path, blocks: int = 10) -> Any:
     )
 
 
+def polars_missing() -> str | None:
+    """Why the polars half cannot run here (None if it can)."""
+    try:
+        import polars  # noqa: F401
+    except ImportError as e:
+        return f"polars is not installed ({e}); install it: pip install 'onlineq[examples]'"
+    return None
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("--out", type=Path, required=True, help="the results store (made or resumed)")
@@ -97,6 +108,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seeds", type=int, default=3)
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: all)")
     args = p.parse_args(argv)
+    missing = polars_missing()  # checked before the sweep: minutes of work are not thrown away
+    if missing is not None:
+        print(f"sweep_analysis.py: {missing}", file=sys.stderr)
+        return 2
     report = run_sweep(sweep_config(args.trials, args.seeds), args.out, workers=args.workers)
     print("\n".join(report.lines()))
     print("\npandas: final payoff per cell")

@@ -166,6 +166,19 @@ def test_custom_world_run_tests_each_robot_in_each_world(capsys, tmp_path):
     ]
 
 
+def test_sweep_example_without_polars_says_so_before_sweeping(monkeypatch, capsys, tmp_path):
+    """Without polars the example stops in one line naming the extra, and nothing is swept."""
+    sweep = example("sweep_analysis")
+    monkeypatch.setitem(sys.modules, "polars", None)  # as if not installed
+    out = tmp_path / "store"
+    assert sweep.main(["--out", str(out), "--trials", "20", "--seeds", "1"]) == 2
+    err = capsys.readouterr()
+    (line,) = err.err.strip().splitlines()
+    assert err.out == "" and line.startswith("sweep_analysis.py: polars is not installed")
+    assert line.endswith("pip install 'onlineq[examples]'")
+    assert not out.exists()
+
+
 # -- Stable-Baselines3 (optional extra) ------------------------------------------------------
 
 
