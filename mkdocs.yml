@@ -21,7 +21,13 @@ markdown_extensions:
   - tables
   - toc:
       permalink: true
-  - pymdownx.superfences
+  # ```mermaid blocks become diagrams: Material's own mermaid fence (its JavaScript loads
+  # mermaid.js when the page is viewed; docs/installing.md, "The docs site", says from where)
+  - pymdownx.superfences:
+      custom_fences:
+        - name: mermaid
+          class: mermaid
+          format: !!python/name:pymdownx.superfences.fence_code_format
   - pymdownx.snippets:
       base_path: ["."]
       check_paths: true
@@ -43,6 +49,11 @@ plugins:
             separate_signature: true
             filters: ["!^_"]
             heading_level: 2
+            # pydantic models (TrainConfig, WorldConfig, ...): every field with its type, default
+            # and description, read statically from the Field(...) calls
+            extensions:
+              - griffe_pydantic:
+                  schema: false
 
 validation:
   omitted_files: warn
@@ -51,6 +62,7 @@ validation:
 
 nav:
   - Home: index.md
+  - Installing: installing.md
   - User guide:
       - The Python API: api.md
       - The command line: cli.md

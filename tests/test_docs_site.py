@@ -19,8 +19,29 @@ pytest.importorskip("mkdocstrings_handlers.python", reason="the docs extra: pip 
 ROOT = Path(__file__).resolve().parents[1]
 
 
+class _PyName(str):
+    """A ``!!python/name:`` value of mkdocs.yml (the mermaid fence's format function), kept as
+    its dotted name and written back with its tag."""
+
+
+class _Loader(yaml.SafeLoader):
+    pass
+
+
+class _Dumper(yaml.SafeDumper):
+    pass
+
+
+_Loader.add_multi_constructor(
+    "tag:yaml.org,2002:python/name:", lambda _l, suffix, _n: _PyName(suffix)
+)
+_Dumper.add_representer(
+    _PyName, lambda d, v: d.represent_scalar(f"tag:yaml.org,2002:python/name:{v}", "")
+)
+
+
 def config() -> dict:
-    return yaml.safe_load((ROOT / "mkdocs.yml").read_text())
+    return yaml.load((ROOT / "mkdocs.yml").read_text(), Loader=_Loader)
 
 
 def build(tmp_path: Path, index: str) -> subprocess.CompletedProcess[str]:
@@ -34,7 +55,7 @@ def build(tmp_path: Path, index: str) -> subprocess.CompletedProcess[str]:
     cfg["nav"] = [{"Home": "index.md"}, {"Other": "other.md"}]
     handler = cfg["plugins"][1]["mkdocstrings"]["handlers"]["python"]
     handler["paths"] = [str(ROOT / "python")]
-    (tmp_path / "mkdocs.yml").write_text(yaml.safe_dump(cfg))
+    (tmp_path / "mkdocs.yml").write_text(yaml.dump(cfg, Dumper=_Dumper))
     env = {**os.environ, "NO_MKDOCS_2_WARNING": "1"}
     return subprocess.run(
         [sys.executable, "-m", "mkdocs", "build", "--strict", "-f", str(tmp_path / "mkdocs.yml")],
@@ -61,6 +82,23 @@ def test_a_valid_reference_and_link_build(tmp_path):
     assert r.returncode == 0, r.stderr
     html = (tmp_path / "site" / "index.html").read_text()
     assert 'id="onlineq.world_from"' in html and "A WorldConfig from a name" in html
+
+
+def test_mermaid_doctests_and_pydantic_fields_render(tmp_path):
+    """A ```mermaid block becomes Material's diagram element (not code), a module's doctest an
+    example code block (not a triple blockquote), and a pydantic model lists its fields."""
+    page = (
+        "# Home\n\n```mermaid\nflowchart LR\n  A --> B\n```\n\n::: onlineq\n"
+        "    options:\n      members: false\n\n::: onlineq.config.TrainConfig\n"
+    )
+    r = build(tmp_path, page)
+    assert r.returncode == 0, r.stderr
+    html = (tmp_path / "site" / "index.html").read_text()
+    assert '<pre class="mermaid"><code>flowchart LR' in html
+    assert "<blockquote>" not in html and "&gt;&gt;&gt;" in html  # the doctest, as code
+    for field in ("eta", "lam", "gamma", "trials", "n_hidden"):
+        assert f'id="onlineq.config.TrainConfig.{field}"' in html, field
+    assert "learning rate eta" in html  # a field's description
 
 
 def test_an_api_reference_to_a_missing_name_fails(tmp_path):

@@ -8,10 +8,11 @@ codes, the failure `anatomy`, the continuing world (`onlineq.continuing`), the s
 a store's results in pandas (`onlineq.results`, imported on first use), plots, experiments and
 the CLI. See docs/api.md.
 
->>> import onlineq
->>> res = onlineq.train(onlineq.TrainConfig(trials=20, seed=1))
->>> len(res.payoff)
-20
+Examples:
+    >>> import onlineq
+    >>> res = onlineq.train(onlineq.TrainConfig(trials=20, seed=1))
+    >>> len(res.payoff)
+    20
 """
 
 from __future__ import annotations

@@ -93,8 +93,11 @@ __all__ = [
 ]
 
 __version__: str
+"""The extension's version (the package's: one number, set in the workspace's Cargo.toml)."""
 N_ACTIONS: int
+"""Actions of the robot: {left, straight, right} × {move forward, stay} (§5.2), 6."""
 OUTCOMES: list[tuple[str, int]]
+"""The trial outcomes as (name, code) pairs, as `onlineq.Outcome` numbers them."""
 
 class GenerationError(ValueError): ...
 class InternalError(RuntimeError): ...

@@ -1,15 +1,16 @@
 """Loading a results store into pandas: `load(dir)` and, on request, the per-trial logs.
 
->>> import onlineq
->>> df = onlineq.results.load("out/reproduce/store")                    # doctest: +SKIP
->>> df, logs = onlineq.results.load("out/reproduce/store", logs=True)   # doctest: +SKIP
->>> logs["online-mcql-eta2-lam0.25-s0"].payoff.rolling(500).mean()      # doctest: +SKIP
+Examples:
+    >>> import onlineq
+    >>> df = onlineq.results.load("out/reproduce/store")                    # doctest: +SKIP
+    >>> df, logs = onlineq.results.load("out/reproduce/store", logs=True)   # doctest: +SKIP
+    >>> logs["online-mcql-eta2-lam0.25-s0"].payoff.rolling(500).mean()      # doctest: +SKIP
 
-Every run's log in one frame, joined with its summary on ``run_id``:
+    Every run's log in one frame, joined with its summary on ``run_id``:
 
->>> files = onlineq.results.log_files("out/reproduce/store")           # doctest: +SKIP
->>> trials = pd.read_parquet(files)                # or pl.read_parquet(files)  # doctest: +SKIP
->>> trials.merge(df, on="run_id")                                      # doctest: +SKIP
+    >>> files = onlineq.results.log_files("out/reproduce/store")           # doctest: +SKIP
+    >>> trials = pd.read_parquet(files)                # or pl.read_parquet(files)  # doctest: +SKIP
+    >>> trials.merge(df, on="run_id")                                      # doctest: +SKIP
 
 `logs(dir)` gives that frame for a store of either format (a format 1 store's logs lack the
 ``run_id`` and ``trial`` columns on disk; `logs` adds them).

@@ -6,15 +6,16 @@ turns a Gymnasium observation space into such vectors: `Discrete(n)` observation
 codes its sensors (`CoarseCoding`, §5.2). `run_episodes` drives the agent through
 `begin`/`step`/`end` for a number of episodes and returns each episode's return and length.
 
->>> import gymnasium as gym, onlineq
->>> from onlineq.tasks import encoder_for, run_episodes
->>> env = gym.make("CliffWalking-v1")
->>> enc = encoder_for(env.observation_space)
->>> agent = onlineq.Agent(rule="mcql", eta=0.5, lam=0.0, gamma=1.0, n_inputs=enc.size,
-...     n_actions=4, architecture="linear", output="linear", bias=False, init_range=0.0)
->>> log = run_episodes(env, agent, episodes=3, epsilon=0.1, encoder=enc, seed=0)
->>> log.returns.shape, bool(log.lengths.min() >= 13)
-((3,), True)
+Examples:
+    >>> import gymnasium as gym, onlineq
+    >>> from onlineq.tasks import encoder_for, run_episodes
+    >>> env = gym.make("CliffWalking-v1")
+    >>> enc = encoder_for(env.observation_space)
+    >>> agent = onlineq.Agent(rule="mcql", eta=0.5, lam=0.0, gamma=1.0, n_inputs=enc.size,
+    ...     n_actions=4, architecture="linear", output="linear", bias=False, init_range=0.0)
+    >>> log = run_episodes(env, agent, episodes=3, epsilon=0.1, encoder=enc, seed=0)
+    >>> log.returns.shape, bool(log.lengths.min() >= 13)
+    ((3,), True)
 
 Episode ends: `terminated` is a terminal state (the trial ends with Q = 0 beyond it, Fig. 1 step 4
 with the terminal value); `truncated` (a time limit) ends the trial with the payoff alone, or, with
