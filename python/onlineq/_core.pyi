@@ -101,11 +101,17 @@ __all__ = [
 ]
 
 __version__: str
+"""The extension's version (the package's: one number, set in the workspace's Cargo.toml)."""
 N_ACTIONS: int
+"""Actions of the robot: {left, straight, right} × {move forward, stay} (§5.2), 6."""
 OUTCOMES: list[tuple[str, int]]
+"""The trial outcomes as (name, code) pairs, as `onlineq.Outcome` numbers them."""
 TRIAL_LOG_COLUMNS: list[tuple[str, str]]
+"""The trial log's columns as (name, type) pairs, in the log's order."""
 EVAL_LOG_COLUMNS: list[tuple[str, str]]
+"""The evaluation log's columns as (name, type) pairs, in the log's order."""
 WINDOW_LOG_COLUMNS: list[tuple[str, str]]
+"""The continuing run's window log's columns as (name, type) pairs, in the log's order."""
 
 class GenerationError(ValueError): ...
 class InternalError(RuntimeError): ...
