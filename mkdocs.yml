@@ -54,6 +54,10 @@ plugins:
             extensions:
               - griffe_pydantic:
                   schema: false
+              # LearnerConfig/TrainConfig's learner fields come from the core's table
+              # (create_model): added from the class itself (docs/hooks/griffe_inspect.py)
+              - docs/hooks/griffe_inspect.py:InspectSpecificObjects:
+                  objects: [onlineq.config.TrainConfig]
 
 validation:
   omitted_files: warn

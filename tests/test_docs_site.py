@@ -55,6 +55,11 @@ def build(tmp_path: Path, index: str) -> subprocess.CompletedProcess[str]:
     cfg["nav"] = [{"Home": "index.md"}, {"Other": "other.md"}]
     handler = cfg["plugins"][1]["mkdocstrings"]["handlers"]["python"]
     handler["paths"] = [str(ROOT / "python")]
+    # an extension given as a file is found relative to mkdocs.yml: point it at the project's
+    handler["options"]["extensions"] = [
+        {str(ROOT / k) if ".py:" in k else k: v for k, v in e.items()} if isinstance(e, dict) else e
+        for e in handler["options"]["extensions"]
+    ]
     (tmp_path / "mkdocs.yml").write_text(yaml.dump(cfg, Dumper=_Dumper))
     env = {**os.environ, "NO_MKDOCS_2_WARNING": "1"}
     return subprocess.run(

@@ -77,12 +77,10 @@ def test_groups_select_from_the_registry(
     # --beyond adds the toy to the paper's experiments: one sweep with both their runs
     cfg = SweepConfig(experiments=["all", "robot_size"], quick=True)
     assert "robot_size" in cfg.experiment_names and len(cfg.expand()) == 57 + 4
-    # a group with nothing registered selects nothing, says so, exits 0
-    out = tmp_path / "none"
-    args = ["reproduce", "--quick", "--group", "nothing", "--experiment", "robot_size"]
+    # the CLI runs the toy alone (an unknown --group is exit 2 there: issue 33, point 10)
+    out = tmp_path / "toy"
+    args = ["reproduce", "--quick", "--experiment", "robot_size"]
     assert main([*args, "--out", str(out), "--workers", "1", "--no-progress"]) == 0
-    printed = capsys.readouterr().out
-    assert "no experiment registered in group 'nothing'" in printed
     assert "Beyond the paper: robot size" in (out / "report.md").read_text()
 
 
@@ -90,8 +88,9 @@ def test_a_group_with_nothing_registered_selects_nothing(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out = tmp_path / "none"
+    # the CLI refuses a group it does not know (issue 33, point 10); Python selects nothing
     assert main(["reproduce", "--quick", "--group", "nothing_here", "--experiment", "x"]) == 2
-    assert "unknown experiment(s) x" in capsys.readouterr().err
+    assert "--group: unknown group 'nothing_here'" in capsys.readouterr().err
     from onlineq.reproduce import reproduce
 
     assert reproduce(out, quick=True, groups=["nothing_here"], progress=False) is None

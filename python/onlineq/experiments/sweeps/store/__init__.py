@@ -248,20 +248,22 @@ class Store:
 
     def _check_runs(self) -> None:
         """Refuses a manifest whose run list is not its sweep's (issue 33: an edited ``"runs":
-        []`` gave an empty report beside complete runs), as `create_or_open` does: empty, or not
-        the runs of its sweep's expansion (cells, replicates, seeds and configs; compared as a
-        set, since the manifest's canonical JSON sorts the grid's keys).
+        []`` gave an empty report beside complete runs): empty where its sweep has runs, or a run
+        that is not one of its sweep's expansion (cell, replicate, seed and config; compared as a
+        set, since the manifest's canonical JSON sorts the grid's keys). Fewer runs than the
+        expansion is a store that `--extend` grows (its experiments declare more runs in this
+        onlineq), so it opens; `create_or_open` then refuses it without `extend`. A sweep whose
+        experiments declare only side runs has no runs of its own (issue 27).
         """
-        if not self.runs:
-            raise StoreError("it lists no runs; a sweep has at least one")
         expected = {_run_key(r): r for r in self.config.expand()}
-        if len(expected) != len(self.runs):
-            raise StoreError(
-                f"it lists {len(self.runs)} runs, its sweep has {len(expected)} (edited?)"
-            )
+        if not self.runs and expected:
+            raise StoreError(f"it lists no runs; its sweep has {len(expected)} (edited?)")
         for r in self.runs:
             if _run_key(r) not in expected:
-                raise StoreError(f"run {r.run_id} is not a run of its sweep (edited?)")
+                raise StoreError(
+                    f"run {r.run_id} is not a run of its sweep (edited, or its experiments "
+                    "declare other runs in this onlineq?)"
+                )
 
     # -- opening -------------------------------------------------------------------------------
 
