@@ -30,6 +30,7 @@ import numpy as np
 from . import _core, config
 from .agent_file import AGENT_FORMATS_READ, agent_file, read_run
 from .atomic import atomic_write
+from .config_errors import suggest_choice
 
 __all__ = ["AGENT_FORMAT", "AGENT_FORMATS_READ", "RULES", "Agent", "AgentConfigDict", "read_run"]
 
@@ -392,7 +393,8 @@ def _named(field: str, value: object, allowed: tuple[str, ...]) -> str:
     """A name field, lower-cased, or a ValueError listing the allowed names."""
     v = value.lower() if isinstance(value, str) else value
     if v not in allowed:
-        raise ValueError(f"{field} = {value!r}: expected one of {', '.join(allowed)}")
+        hint = suggest_choice(field, value, allowed)
+        raise ValueError(f"{field} = {value!r}: expected one of {', '.join(allowed)}{hint}")
     return str(v)
 
 

@@ -30,10 +30,11 @@ import math
 from collections.abc import Mapping
 from typing import Annotated, Any, ClassVar, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, create_model, model_validator
+from pydantic import ConfigDict, Field, create_model, field_validator, model_validator
 from pydantic.fields import FieldInfo
 
 from . import _core
+from .config_errors import ConfigError, OneLineErrors, suggest_choice
 
 __all__ = [
     "LEARNER_FIELDS",
@@ -43,6 +44,7 @@ __all__ = [
     "WORLD_PRESETS",
     "CirclesConfig",
     "CodingConfig",
+    "ConfigError",
     "LearnerConfig",
     "PolygonsConfig",
     "TrainConfig",
@@ -129,8 +131,9 @@ calibrated world."""
 _PAPER = _PRESETS["paper"]
 
 
-def _known_worlds() -> str:
-    return ", ".join(repr(n) for n in WORLD_PRESETS)
+def _known_worlds(name: object = None) -> str:
+    """The preset names, and a "did you mean" for `name` if one is close."""
+    return ", ".join(repr(n) for n in WORLD_PRESETS) + suggest_choice("world", name, WORLD_PRESETS)
 
 
 _POLYGONS = next(
@@ -141,7 +144,7 @@ _CIRCLES = _PRESETS["circle"]["obstacles"]
 PosFloat = Annotated[float, Field(gt=0)]
 
 
-class PolygonsConfig(BaseModel):
+class PolygonsConfig(OneLineErrors):
     """Random convex obstacles: hulls of `points` points uniform in a disc of radius U[min, max]."""
 
     model_config = _STRICT
@@ -179,7 +182,7 @@ class PolygonsConfig(BaseModel):
         return self
 
 
-class CirclesConfig(BaseModel):
+class CirclesConfig(OneLineErrors):
     """Circular obstacles (the circle world of Fig. 7, right)."""
 
     model_config = _STRICT
@@ -226,7 +229,7 @@ def _check_ordered(name: str, lo: float, hi: float) -> None:
 _CODING = _PAPER["coding"]
 
 
-class CodingConfig(BaseModel):
+class CodingConfig(OneLineErrors):
     """Coarse coding of the 7 sensor values into 26 inputs in [0, 1] (§5.2).
 
     Ranges and goal distance: sigma((c - v) / (c * ratio)); goal angle: sigma((theta - c) / s).
@@ -246,7 +249,7 @@ def _default_obstacles() -> PolygonsConfig | CirclesConfig:
     return PolygonsConfig(**o) if o["kind"] == "polygons" else CirclesConfig(**o)
 
 
-class WorldConfig(BaseModel):
+class WorldConfig(OneLineErrors):
     """The robot world of §5.1-5.2. Defaults: the named world "paper" (see docs/world.md)."""
 
     model_config = _STRICT
@@ -359,7 +362,7 @@ class WorldConfig(BaseModel):
     def preset(cls, name: str) -> WorldConfig:
         """The named world `name`, one of `WORLD_PRESETS`."""
         if name not in _PRESETS:
-            raise ValueError(f"world = {name!r}: expected {_known_worlds()}")
+            raise ValueError(f"world = {name!r}: expected {_known_worlds(name)}")
         return cls.model_validate(_PRESETS[name])
 
     @classmethod
@@ -415,6 +418,7 @@ def _world_base(world: str | WorldConfig | Mapping[str, object] | None) -> World
         if world not in _PRESETS:
             raise ValueError(
                 f"world = {world!r}: expected {_known_worlds()}, a dict or a WorldConfig"
+                + suggest_choice("world", world, WORLD_PRESETS)
             )
         return WorldConfig.preset(world)
     if isinstance(world, WorldConfig):
@@ -505,7 +509,7 @@ def check_learner_options(
     check_learner(options, _SPECS["n_inputs"]["default"], _SPECS["n_actions"]["default"])
 
 
-class _Names(BaseModel):
+class _Names(OneLineErrors):
     """Names (of the choice fields) are case-insensitive: ``"MCQL"`` is ``"mcql"``."""
 
     model_config = _STRICT
@@ -600,7 +604,19 @@ class TrainConfig(LearnerConfig):  # type: ignore[valid-type,misc]
     bootstrap_timeout: bool = Field(
         _RUN_DEFAULTS["bootstrap_timeout"], description="bootstrap from the last state on timeout"
     )
-    world: WorldConfig = Field(default_factory=WorldConfig)
+    world: WorldConfig = Field(
+        default_factory=WorldConfig,
+        description='the world: a preset name (one of WORLD_PRESETS, e.g. "circle"), a table '
+        "of WorldConfig's fields, or a WorldConfig",
+    )
+
+    @field_validator("world", mode="before")
+    @classmethod
+    def _preset(cls, value: Any) -> Any:
+        """A preset name is its world (``world="circle"``, as in TOML and ``--world``)."""
+        if isinstance(value, str):
+            return WorldConfig.preset(value)
+        return value
 
     def _shape(self) -> tuple[int, int]:
         return self.world.n_inputs, _core.N_ACTIONS

@@ -27,10 +27,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal, Union
 
-import annotated_types
 from pydantic import BaseModel, ValidationError
 
-from .parser import CliError
+from onlineq.config_errors import error_text, field_limits, suggest_choice
+
+from .parser import RENAMED, CliError
 
 __all__ = [
     "RENAMES",
@@ -42,7 +43,7 @@ __all__ = [
     "validation_message",
 ]
 
-RENAMES: dict[str, str] = {"lam": "lambda", "n_hidden": "hidden"}
+RENAMES: dict[str, str] = RENAMED
 """Field -> option name where the field's own name is not the user-facing one."""
 
 _PREFIX = "opt:"
@@ -110,26 +111,8 @@ def _converter(kind: Any, nullable: bool) -> Any:
     return convert
 
 
-def _num(value: Any) -> str:
-    return f"{value:,}" if isinstance(value, int) else f"{value:g}"
-
-
 def _limits(field: Any) -> str:
-    words = []
-    for m in field.metadata:
-        for attr, op in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
-            if isinstance(m, getattr(annotated_types, attr.capitalize())):
-                words.append(f"{op} {_num(getattr(m, attr))}")
-    annotation = _strip(field.annotation)
-    if typing.get_origin(annotation) in (Union, types.UnionType):
-        for arg in typing.get_args(annotation):
-            if typing.get_origin(arg) is typing.Annotated:
-                for m in typing.get_args(arg)[1:]:
-                    for sub in getattr(m, "metadata", ()):
-                        for attr, op in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
-                            if hasattr(sub, attr):
-                                words.append(f"{op} {_num(getattr(sub, attr))}")
-    return ", ".join(words)
+    return field_limits(field)
 
 
 def _default_text(value: Any) -> str:
@@ -142,7 +125,23 @@ def _default_text(value: Any) -> str:
     return "none" if value is None else str(value)
 
 
-def _argument(field: Any) -> dict[str, Any] | None:
+def _choice(name: str, choices: list[Any]) -> Any:
+    """A choice option's converter: a name (case-insensitive) of `choices`, or an error with a
+    "did you mean" (``--rule sarsa``: mcql, SARSA's name in the paper)."""
+
+    def convert(text: str) -> Any:
+        low = text.lower()
+        if low in choices:
+            return low
+        known = ", ".join(str(c) for c in choices)
+        hint = suggest_choice(name, text, [str(c) for c in choices])
+        raise argparse.ArgumentTypeError(f"invalid choice {text!r} (choose from {known}){hint}")
+
+    convert.__name__ = "choice"
+    return convert
+
+
+def _argument(name: str, field: Any) -> dict[str, Any] | None:
     """argparse keyword arguments for a field, or None for one set only in a config file."""
     kind, nullable = _optional(field.annotation)
     origin = typing.get_origin(kind)
@@ -150,7 +149,7 @@ def _argument(field: Any) -> dict[str, Any] | None:
         return None
     if origin is Literal:
         choices = list(typing.get_args(kind))
-        return {"type": _converter(type(choices[0]), nullable), "choices": choices}
+        return {"type": _choice(name, choices), "choices": choices}
     if origin is list:
         (item,) = typing.get_args(kind) or (str,)
         item = _strip(item)
@@ -172,7 +171,7 @@ def field_options(
     used = set(taken)
     out = []
     for name, field in model.model_fields.items():
-        kwargs = _argument(field)
+        kwargs = _argument(name, field)
         if kwargs is None:
             continue
         base = RENAMES.get(name, name).replace("_", "-")
@@ -266,25 +265,6 @@ def _toml(path: Path, raw: bytes) -> Any:
         ) from None
 
 
-_MESSAGES = {
-    "greater_than": "must be > {gt}",
-    "greater_than_equal": "must be >= {ge}",
-    "less_than": "must be < {lt}",
-    "less_than_equal": "must be <= {le}",
-    "extra_forbidden": "unknown setting",
-    "missing": "required",
-    "too_short": "must have at least {min_length} item(s)",
-    "literal_error": "must be one of {expected}",
-    "finite_number": "must be a finite number",
-}
-
-
-def _got(value: Any) -> str:
-    if isinstance(value, str | int | float | bool) or value is None:
-        return f" (got {value!r})" if isinstance(value, str) else f" (got {value})"
-    return ""
-
-
 def _rename_fields(text: str, names: dict[tuple[str, ...], str]) -> str:
     """Field names in a validator's message as their options (``n_hidden =`` -> ``--hidden =``)."""
     for path, option in names.items():
@@ -307,6 +287,7 @@ def validation_message(
     maps the fields that validators' messages name to their options.
     """
     names = names or {}
+    model = getattr(error, "_model", None)  # a ConfigError knows its model (limits, names)
     parts = []
     for err in error.errors(include_url=False):
         loc = tuple(str(p) for p in err["loc"])
@@ -316,16 +297,7 @@ def validation_message(
             label = f"{where}{'.'.join(loc)}"
         else:
             label = where.rstrip(": .")
-        ctx = {k: (f"{v:g}" if isinstance(v, float) else v) for k, v in err.get("ctx", {}).items()}
-        template = _MESSAGES.get(err["type"])
-        if template is not None:
-            msg = template.format(**ctx)
-            msg += _got(err.get("input")) if err["type"] != "extra_forbidden" else ""
-        else:
-            msg = str(err["msg"])
-            msg = msg.removeprefix("Value error, ").removeprefix("Assertion failed, ")
-            if err["type"] not in ("value_error", "assertion_error"):
-                msg = msg[:1].lower() + msg[1:] + _got(err.get("input"))
+        msg = error_text(err, model)
         msg = _rename_fields(msg, names if rename is None else rename)
         parts.append(f"{label}: {msg}" if label else msg)
     return "; ".join(parts)

@@ -195,14 +195,29 @@ def check_tensorboard(enabled: bool) -> None:
             raise CliError(f"--tensorboard: {e}") from None
 
 
+RENAMED = {"lam": "lambda", "n_hidden": "hidden"}
+"""Fields whose option has another name (`onlineq.cli.options.RENAMES`, which reads this)."""
+
+
 def _options(parser: argparse.ArgumentParser) -> list[str]:
     return [s for a in parser._actions for s in a.option_strings if s.startswith("--")]
 
 
 def suggest(unknown: str, parser: argparse.ArgumentParser) -> str:
-    """``unknown option --tri (did you mean --trials?)``, or without the suggestion."""
+    """``unknown option --tri (did you mean --trials?)``, or without the suggestion: a known
+    alias first (``--lr`` is ``--eta``, `onlineq.config_errors.FIELD_ALIASES`), else the closest
+    option, else an option it is a prefix of."""
+    from onlineq.config_errors import FIELD_ALIASES
+
     name = unknown.split("=", 1)[0]
-    close = difflib.get_close_matches(name, _options(parser), n=1, cutoff=0.6)
+    known = _options(parser)
+    alias = FIELD_ALIASES.get(name.lstrip("-").replace("-", "_"))
+    if alias is not None:
+        flags = [o for o in known if o.lstrip("-").replace("-", "_") == alias]
+        flags += [o for o in known if o == "--" + RENAMED.get(alias, alias).replace("_", "-")]
+        if flags:
+            return f"unknown option {name} (did you mean {flags[-1]}?)"
+    close = difflib.get_close_matches(name, known, n=1, cutoff=0.6)
     if not close:  # a prefix is not accepted, but it is a good hint
         close = [o for o in _options(parser) if o.startswith(name)][:1]
     hint = f" (did you mean {close[0]}?)" if close else ""

@@ -52,7 +52,7 @@ DEFAULT_OUT = Path("runs/train")
 MAX_ROOMS_DRAWN = 100
 """Most rooms `rooms` draws in one picture (3 columns of 320 px each: a 3,400-px high image)."""
 
-_FIXED = ("config", "world", "out", "quiet", "force", "resume", "checkpoint-every", "tensorboard")
+_FIXED = ("config", "world", "out", "no-progress", "quiet", "force", "resume", "checkpoint-every", "tensorboard")
 """`train` options that are not config fields."""
 
 
@@ -66,7 +66,10 @@ def _world(name: str | None) -> WorldConfig:
         known = re.search(r"expected (.+?), a dict", str(e))
         if known is None:
             raise CliError(f"--world: {e}") from None
-        raise CliError(f"--world: unknown world preset {name!r}; known: {known[1]}") from None
+        hint = re.search(r"; did you mean .+$", str(e))
+        raise CliError(
+            f"--world: unknown world preset {name!r}; known: {known[1]}{hint[0] if hint else ''}"
+        ) from None
 
 
 def _rooms(args: argparse.Namespace) -> int:
@@ -328,7 +331,13 @@ def register(sub: Any) -> None:
         help=f"directory for agent, log, summary and metrics.csv (if omitted: {DEFAULT_OUT}); "
         "one holding a run is refused unless --force",
     )
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--no-progress",
+        "--quiet",
+        dest="quiet",
+        action="store_true",
+        help="no progress bar (as sweep and reproduce)",
+    )
     p.add_argument(
         "--force", action="store_true", help="replace the run in --out (its run files only)"
     )
