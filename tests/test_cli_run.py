@@ -190,10 +190,14 @@ def test_tensorboard_event_files_hold_the_training_curves(tmp_path):
     assert {"steps/mean", "updates/mean", "exploration/temperature"} <= set(scalars)
     payoff = scalars["payoff/mean"]
     steps = [s for s, _ in payoff]
-    assert steps == sorted(steps) and steps[-1] == 300 and len(steps) > 1
     log = _log(out)
-    # each point is its batch's mean: the last batch ends at trial 300
-    first = steps[0]
+    # the x-axis is environment steps (issue 32): the last point is at the run's every step
+    assert steps == sorted(steps) and steps[-1] == int(log["steps"].sum()) and len(steps) > 1
+    trials = [int(v) for _, v in scalars["time/trials"]]
+    assert trials[-1] == 300
+    # each point is its batch's mean, at the steps of the trials so far
+    first = trials[0]
+    assert steps[0] == int(log["steps"][:first].sum())
     assert payoff[0][1] == pytest.approx(log["payoff"][:first].mean(), rel=1e-6)
     shares = [scalars[f"outcome/{o}"][-1][1] for o in ("goal", "crash", "timeout")]
     assert sum(shares) == pytest.approx(1.0)
@@ -289,7 +293,9 @@ def test_a_sweep_with_tensorboard_writes_each_runs_curves_and_keeps_runs_clean(t
     df = onlineq.results.load(out)
     for run_id in df["run_id"]:
         scalars = _scalars(out / "tensorboard" / run_id)
-        assert scalars["payoff/mean"][-1][0] == 150, run_id
+        assert scalars["time/trials"][-1][1] == 150, run_id
+        log = pd.read_parquet(out / "runs" / run_id / "log.parquet")
+        assert scalars["payoff/mean"][-1][0] == int(log["steps"].sum()), run_id  # env steps
         # the live stream is gone once the run is committed: its log holds the same rows
         assert sorted(p.name for p in (out / "runs" / run_id).iterdir()) == [
             "agent.npz",

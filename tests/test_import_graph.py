@@ -25,6 +25,7 @@ LAYERS: dict[str, int] = {
     # the library: the learners, the world, the environments and their run loops
     "onlineq._core": 0,
     "onlineq.config": 0,
+    "onlineq.config_errors": 0,
     "onlineq.atomic": 0,
     "onlineq.interrupts": 0,
     "onlineq.paper_data": 0,
@@ -46,7 +47,8 @@ LAYERS: dict[str, int] = {
     "onlineq.__main__": 10,
 }
 """Layer of each module (the longest matching prefix decides). The library: 0 the compiled core
-(it imports nothing of onlineq), config (its models built from the core's tables) and the NumPy
+(it imports nothing of onlineq), config (its models built from the core's tables; its one-line
+errors, `config_errors`, import nothing of onlineq) and the NumPy
 reference, 2 the package and every module of the library (`agent`,
 `training`, `env`, `tasks`, `render`, ...). The lab above it: 3 plots, 4 the sweep engine (and
 `results`, which reads its store), 5 the analysis, 6 the studies (paper, beyond), 7 the

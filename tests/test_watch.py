@@ -36,6 +36,7 @@ def test_watch_saves_a_gif_of_the_robot_in_its_rooms(agent_file, tmp_path, capsy
     ]
     for k, tr in enumerate(paths):
         assert printed[k].startswith(f"room {k}: {tr.outcome.name.lower()} after ")
+    assert printed[-2] == "world: paper (no world recorded)"  # the agent file has no record
     assert printed[-1].startswith(f"wrote {out} (")
     with Image.open(out) as gif:
         assert gif.format == "GIF" and gif.n_frames > 1

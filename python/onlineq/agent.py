@@ -171,18 +171,31 @@ class Agent:
         input count, one output per action, and its seed (same initial weights, same
         exploration stream)."""
         c = train_config
-        return cls(
+        agent = cls(
             **c.learner_options(),
             n_inputs=c.world.n_inputs,
             n_actions=_core.N_ACTIONS,
             seed=c.seed,
         )
+        agent._world = c.world
+        return agent
 
     @classmethod
-    def _wrap(cls, core: _core.Agent) -> Agent:
+    def _wrap(cls, core: _core.Agent, world: config.WorldConfig | None = None) -> Agent:
         self = cls.__new__(cls)
         self._core = core
+        self._world = world
         return self
+
+    _world: config.WorldConfig | None = None
+
+    @property
+    def world(self) -> config.WorldConfig | None:
+        """The world this agent was trained in, where it is known: the agent of a training
+        result (`TrainResult.agent`), or one loaded from an agent file whose run record gives
+        its config (`onlineq train`'s); else None. `onlineq.evaluate` and `onlineq.trajectory`
+        test in it unless given another `world`."""
+        return self._world
 
     # --- configuration -----------------------------------------------------------------------
     @property
@@ -373,7 +386,7 @@ class Agent:
             core.set_params(params)  # checks the length against the architecture
             core.set_rng_json(json.dumps(meta.rng))
             core.set_updates(meta.updates)
-        return cls._wrap(core)
+        return cls._wrap(core, _recorded_world(meta.run))
 
     def __repr__(self) -> str:
         c = self.config
@@ -387,6 +400,19 @@ class Agent:
 
 if Agent.__doc__:  # the Args of the learner's fields, listed from the core's table
     Agent.__doc__ = Agent.__doc__.rstrip() + "\n" + _options_doc() + "\n    "
+
+
+def _recorded_world(run: Mapping[str, object] | None) -> config.WorldConfig | None:
+    """The world of an agent file's run record (its config's ``world``), or None where the
+    record gives none that is valid (then the agent's world is not known)."""
+    cfg = run.get("config") if run is not None else None
+    world = cfg.get("world") if isinstance(cfg, dict) else None
+    if not isinstance(world, dict):
+        return None
+    try:
+        return config.WorldConfig.model_validate(world)
+    except ValueError:
+        return None
 
 
 def _named(field: str, value: object, allowed: tuple[str, ...]) -> str:

@@ -30,11 +30,11 @@ import math
 from collections.abc import Mapping
 from typing import Annotated, Any, ClassVar, Literal
 
-from pydantic import ConfigDict, Field, create_model, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, create_model, field_validator, model_validator
 from pydantic.fields import FieldInfo
 
 from . import _core
-from .config_errors import ConfigError, OneLineErrors, suggest_choice
+from .config_errors import ConfigError, OneLineErrors, models_of, suggest_choice
 
 __all__ = [
     "LEARNER_FIELDS",
@@ -400,6 +400,15 @@ class WorldConfig(OneLineErrors):
         return json.dumps(self.model_dump(mode="json"))
 
 
+def preset_name(world: WorldConfig) -> str | None:
+    """The name of the preset `world` is (the first of `WORLD_PRESETS` with the same fields:
+    ``"paper"`` before the frozen ``"v0.2"`` it equals today), or None for another world."""
+    mine = world.model_dump(mode="json")
+    return next(
+        (n for n in WORLD_PRESETS if WorldConfig.preset(n).model_dump(mode="json") == mine), None
+    )
+
+
 def world_from(
     world: str | WorldConfig | Mapping[str, object] | None, max_steps: int | None = None
 ) -> WorldConfig:
@@ -644,3 +653,57 @@ class TrainConfig(LearnerConfig):  # type: ignore[valid-type,misc]
         """The JSON the Rust core parses (`onlineq_core::train::TrainConfig`)."""
         d = self.model_dump(mode="json")
         return json.dumps(d)
+
+
+# --- the run's config as TOML --------------------------------------------------------------------
+def _toml_value(value: Any) -> str:
+    """One TOML value: `repr` for floats (round-trip exact), JSON's escapes for strings (they are
+    TOML's basic-string escapes)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int | float):
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise TypeError(f"no TOML value for {value!r}")  # pragma: no cover - configs hold none
+
+
+def _toml_table(model: type[BaseModel], data: dict[str, Any], name: str, out: list[str]) -> None:
+    """`data` (`model` dumped as JSON values) as TOML: its values under ``[name]``, then its
+    sub-tables. A None is left out (TOML has no null): that is only exact where the field's
+    default is None, so any other None is an error here, never a silently changed config."""
+    tables = []
+    lines = [f"[{name}]"] if name else []
+    for key, value in data.items():
+        field = model.model_fields[key]
+        if isinstance(value, dict):
+            tables.append((key, value, field))
+        elif value is None:
+            if field.get_default(call_default_factory=True) is not None:
+                raise ValueError(f"{name or 'config'}.{key} = None: not expressible in TOML")
+        else:
+            lines.append(f"{key} = {_toml_value(value)}")
+    out += [*lines, ""] if lines else []
+    for key, value, field in tables:
+        sub = _sub_model(field.annotation, value)
+        _toml_table(sub, value, f"{name}.{key}" if name else key, out)
+
+
+def _sub_model(annotation: Any, value: dict[str, Any]) -> type[BaseModel]:
+    """The model of a nested table (of a union, the member its ``kind`` names)."""
+    models = models_of(annotation)
+    kinds = [m for m in models if "kind" in m.model_fields]
+    chosen = [m for m in kinds if m.model_fields["kind"].default == value.get("kind")]
+    return (chosen or models)[0]
+
+
+def config_toml(config: TrainConfig, header: str = "") -> str:
+    """`config` as a TOML document that ``onlineq train --config FILE`` (and
+    ``TrainConfig.model_validate(tomllib.loads(text))``) reads back as `config`, exactly: every
+    field written out, floats round-trip exact. `header` (comment lines) goes first."""
+    out = [f"# {line}" if line else "#" for line in header.splitlines()]
+    out += [""] if out else []
+    _toml_table(TrainConfig, config.model_dump(mode="json"), "", out)
+    return "\n".join(out).rstrip("\n") + "\n"

@@ -34,6 +34,7 @@ __all__ = [
     "error_text",
     "field_at",
     "field_limits",
+    "models_of",
     "suggest_choice",
     "suggest_field",
 ]
@@ -128,7 +129,7 @@ def _strip(annotation: Any) -> Any:
     return annotation
 
 
-def _models(annotation: Any) -> list[type[BaseModel]]:
+def models_of(annotation: Any) -> list[type[BaseModel]]:
     """The models an annotation allows (``A | B | None`` -> [A, B])."""
     annotation = _strip(annotation)
     args = typing.get_args(annotation) if typing.get_origin(annotation) else (annotation,)
@@ -153,7 +154,7 @@ def field_at(model: type[BaseModel] | None, loc: Iterable[str | int]) -> FieldIn
             current = tagged
             continue
         field = chosen[0].model_fields[str(part)]
-        current = _models(field.annotation)
+        current = models_of(field.annotation)
     return field
 
 
@@ -245,7 +246,7 @@ def _meant(err: Mapping[str, Any], model: type[BaseModel] | None) -> str:
         parents: list[type[BaseModel]] = [model]
     else:
         parent = field_at(model, loc[:-1])
-        parents = _models(parent.annotation) if parent is not None else []
+        parents = models_of(parent.annotation) if parent is not None else []
     fields = [f for m in parents for f in m.model_fields]
     meant = suggest_field(str(loc[-1]), fields)
     return f" (did you mean {meant!r}?)" if meant else ""

@@ -4,10 +4,12 @@
   per-trial log's columns, ``outcome`` by label, ``temperature`` the exploration parameter, T or
   ε), flushed after every batch, so ``tail -f metrics.csv`` follows a run. Floats are written
   with ``repr`` (round-trip exact): the file read back equals the run's log.
-- `TensorBoard`: TensorBoard event files (through tensorboardX, ``pip install
-  'onlineq[tensorboard]'``), one point per batch: the batch's mean payoff, its goal / crash /
-  timeout fractions, mean steps and updates per trial, and T or ε; ``tensorboard --logdir DIR``
-  shows the curves while the run goes on.
+- `TensorBoard`: one TensorBoard event file (through tensorboardX, ``pip install
+  'onlineq[tensorboard]'``), one point per batch at step = environment steps done: the
+  batch's mean payoff, its goal / crash / timeout fractions, mean steps and updates per trial,
+  T or ε and the trials done; the run's config as hparams and text. On a resume it rewrites
+  the run so far into one new file (the stream continues, one file). ``tensorboard --logdir
+  DIR`` shows the curves while the run goes on.
 
 `onlineq train` writes ``metrics.csv`` beside its log (and, with ``--tensorboard``, event files
 in ``tensorboard/``); a sweep writes each run's stream into its run directory (see
@@ -41,7 +43,15 @@ from .outcome import Outcome
 if TYPE_CHECKING:
     from .training import TrainResult, TrialBatch
 
-__all__ = ["CSV_COLUMNS", "MetricsCsv", "TensorBoard", "TensorBoardMissingError", "chain"]
+__all__ = [
+    "CSV_COLUMNS",
+    "MetricsCsv",
+    "TensorBoard",
+    "TensorBoardMissingError",
+    "chain",
+    "event_files",
+    "flat_config",
+]
 
 CSV_COLUMNS: tuple[str, ...] = ("trial", *(name for name, _ in _core.TRIAL_LOG_COLUMNS))
 """The columns of `MetricsCsv`: ``trial``, then the per-trial log's (the core's
@@ -162,19 +172,111 @@ def tensorboard_writer_class() -> type:
     return SummaryWriter  # type: ignore[no-any-return]
 
 
-class TensorBoard:
-    """A `train` callback writing one point per batch to TensorBoard event files in `logdir`
-    (created): ``payoff/mean``, ``outcome/goal``, ``outcome/crash``, ``outcome/timeout``
-    (fractions of the batch), ``steps/mean``, ``updates/mean`` and ``exploration/temperature``
-    (or ``exploration/epsilon``), at step = trials done. Flushed after every batch."""
+EVENTS_MARK = ".out.tfevents."
+"""What every TensorBoard event file's name holds (``events.out.tfevents.<time>.<host>...``)."""
 
-    def __init__(self, logdir: str | os.PathLike[str]) -> None:
-        self._writer = tensorboard_writer_class()(logdir=str(logdir), flush_secs=1)
+
+def event_files(logdir: str | os.PathLike[str]) -> list[Path]:
+    """The TensorBoard event files in `logdir` (regular files only), oldest name first."""
+    d = Path(logdir)
+    if not d.is_dir():
+        return []
+    return sorted(p for p in d.iterdir() if EVENTS_MARK in p.name and not p.is_symlink())
+
+
+def _hparam(value: object) -> int | float | str | bool:
+    return value if isinstance(value, bool | int | float | str) else str(value)
+
+
+def flat_config(config: dict[str, object], prefix: str = "") -> dict[str, int | float | str | bool]:
+    """A config's fields as TensorBoard hparams: ``world.obstacles.count_max`` for nested fields,
+    a list or None as its text."""
+    out: dict[str, int | float | str | bool] = {}
+    for key, value in config.items():
+        if isinstance(value, dict):
+            out.update(flat_config(value, f"{prefix}{key}."))
+        else:
+            out[f"{prefix}{key}"] = _hparam(value)
+    return out
+
+
+class TensorBoard:
+    """A `train` callback writing one point per batch to one TensorBoard event file in `logdir`
+    (created): ``payoff/mean``, ``outcome/goal``, ``outcome/crash``, ``outcome/timeout``
+    (fractions of the batch), ``steps/mean``, ``updates/mean``, ``exploration/temperature``
+    (or ``exploration/epsilon``) and ``time/trials`` (trials done), at step = **environment
+    steps** done (every action of every trial so far: Stable-Baselines3's ``num_timesteps``).
+    Flushed after every batch.
+
+    `config` (the run's config as JSON values) is written first, as the hparams of the run
+    (its scalar fields, nested ones dotted: ``world.max_steps``) and as the text ``config``
+    (`config_text`, e.g. the run's config.toml). With `resume` (the run a training continues),
+    the run's trials so far are written first, in batches of `every` trials, into the new file,
+    and the event files already in `logdir` are removed once that is done: one event file holds
+    the whole run, as an uninterrupted run's would (the step of every point is the same; only
+    the wall times differ).
+    """
+
+    def __init__(
+        self,
+        logdir: str | os.PathLike[str],
+        *,
+        config: dict[str, object] | None = None,
+        config_text: str | None = None,
+        resume: TrainResult | None = None,
+        every: int = 1000,
+    ) -> None:
+        import time
+
+        old = event_files(logdir)
+        self._writer = tensorboard_writer_class()(
+            logdir=str(logdir), flush_secs=1, filename_suffix=f".{time.time_ns()}"
+        )
+        self._env_steps = 0
+        if config is not None:
+            self._write_config(config, config_text)
+        if resume is not None:
+            self._replay(resume, every)
+        self._writer.flush()
+        for p in old:  # superseded by the new file, which now holds their points
+            with contextlib.suppress(FileNotFoundError):
+                p.unlink()
+
+    def _write_config(self, config: dict[str, object], text: str | None) -> None:
+        from tensorboardX.summary import hparams
+
+        metrics = {"payoff/mean": 0.0, "outcome/goal": 0.0}  # tags shown beside the hparams
+        exp, ssi, sei = hparams(flat_config(config), metrics)
+        fw = self._writer._get_file_writer()
+        for summary in (exp, ssi, sei):
+            fw.add_summary(summary)
+        shown = text if text is not None else repr(config)
+        self._writer.add_text("config", "\n".join("    " + line for line in shown.splitlines()), 0)
+
+    def _replay(self, run: TrainResult, every: int) -> None:
+        from .training import TrialBatch
+
+        exploration = run.config.exploration
+        for start in range(0, run.trials, max(1, every)):
+            end = min(run.trials, start + max(1, every))
+            self(
+                TrialBatch(
+                    start=start,
+                    payoff=run.payoff[start:end],
+                    outcome=run.outcome[start:end],
+                    steps=run.steps[start:end],
+                    updates=run.updates[start:end],
+                    temperature=run.temperature[start:end],
+                    exploration=exploration,
+                    total=run.config.trials,
+                )
+            )
 
     def __call__(self, batch: TrialBatch) -> None:
         if not len(batch):
             return
-        w, step = self._writer, batch.done
+        self._env_steps += int(np.sum(batch.steps, dtype=np.int64))
+        w, step = self._writer, self._env_steps
         w.add_scalar("payoff/mean", float(np.mean(batch.payoff)), step)
         for o in (Outcome.GOAL, Outcome.CRASH, Outcome.TIMEOUT):
             w.add_scalar(f"outcome/{o.label}", float(np.mean(batch.outcome == o)), step)
@@ -182,6 +284,7 @@ class TensorBoard:
         w.add_scalar("updates/mean", float(np.mean(batch.updates)), step)
         name = "epsilon" if batch.exploration == "epsilon" else "temperature"
         w.add_scalar(f"exploration/{name}", float(batch.temperature[-1]), step)
+        w.add_scalar("time/trials", float(batch.done), step)
         w.flush()
 
     def close(self) -> None:

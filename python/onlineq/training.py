@@ -20,17 +20,19 @@ import functools
 import json
 import math
 import numbers
+import os
 import time
 import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING, Literal, TypeVar
 
 import numpy as np
 
 from . import _core
 from .agent import Agent
-from .config import MAX_TRIALS, Exploration, TrainConfig, WorldConfig, world_from
+from .config import MAX_TRIALS, Exploration, TrainConfig, WorldConfig, preset_name, world_from
 from .outcome import Outcome
 from .rooms import Room
 from .summary import RunSummary, summarise_run
@@ -419,7 +421,7 @@ class _Run:
         return TrainResult(
             config=self.cfg,
             **{k: np.concatenate([p[k] for p in parts]) for k in _EMPTY_LOG},
-            agent=Agent._wrap(agent),
+            agent=Agent._wrap(agent, self.cfg.world),
             wall_time=previous + time.perf_counter() - self.t0,
             diverged_at=diverged,
             completed=completed,
@@ -501,6 +503,19 @@ class EvalResult:
     """T of the evaluation (0.0 is greedy, "none" in Table 3); None under ε-greedy."""
     epsilon: float | None = None
     """ε of an ε-greedy evaluation, else None."""
+    world: WorldConfig | None = None
+    """The world tested in (None in a Gymnasium env)."""
+    world_source: str = ""
+    """Why that world: ``"given"`` (the `world` argument), ``"agent"`` (the agent's own, the
+    world it was trained in: `Agent.world`) or ``"default"`` (the paper's: neither was known);
+    ``"env"`` in a Gymnasium env."""
+
+    @property
+    def world_name(self) -> str:
+        """The world's preset name (``"circle"``), ``"custom"`` for another world, or ``"env"``."""
+        if self.world is None:
+            return "env"
+        return preset_name(self.world) or "custom"
 
     @property
     def rooms(self) -> int:
@@ -528,9 +543,53 @@ class EvalResult:
         return int(np.sum(self.outcome == Outcome.TIMEOUT))
 
 
+def as_agent(agent: Agent | str | os.PathLike[str]) -> Agent:
+    """`agent`, or the agent in the file at that path (`Agent.load`; the world it was trained in
+    from its run record, or from the ``summary.json`` beside it, as a sweep's run directory and
+    an older `onlineq train` write it)."""
+    if isinstance(agent, Agent):
+        return agent
+    if not isinstance(agent, str | os.PathLike):
+        raise TypeError(
+            f"agent: expected an Agent or the path of an agent file, got {type(agent).__name__}"
+        )
+    loaded = Agent.load(agent)
+    if loaded.world is None:
+        loaded._world = _summary_world(Path(agent).with_name("summary.json"))
+    return loaded
+
+
+def _summary_world(path: Path) -> WorldConfig | None:
+    """The world of the run config in a run's summary.json, or None (none there, or not valid)."""
+    from .safe_read import FileReadError, read_json
+
+    if not path.is_file():
+        return None
+    try:
+        summary = read_json(path, 1 << 20)
+    except FileReadError:
+        return None
+    cfg = summary.get("config") if isinstance(summary, dict) else None
+    world = cfg.get("world") if isinstance(cfg, dict) else None
+    try:
+        return WorldConfig.model_validate(world) if isinstance(world, dict) else None
+    except ValueError:
+        return None
+
+
+def _test_world(agent: Agent, world: WorldArg, max_steps: int | None) -> tuple[WorldConfig, str]:
+    """(the world to test `agent` in, why): `world` if given, else the agent's own, else the
+    paper's; `max_steps` replaces its time-out."""
+    if world is not None:
+        return world_from(world, max_steps), "given"
+    if agent.world is not None:
+        return world_from(agent.world, max_steps), "agent"
+    return world_from(None, max_steps), "default"
+
+
 @_positional_deprecated("rooms", "max_steps", "temperature", "world", "seed")
 def evaluate(
-    agent: Agent,
+    agent: Agent | str | os.PathLike[str],
     *,
     rooms: int | None = None,
     max_steps: int | None = None,
@@ -545,9 +604,12 @@ def evaluate(
     """Tests `agent` without learning: greedy, or at `temperature` (Boltzmann) or `epsilon`
     (ε-greedy), at most one of the two.
 
+    `agent` is an `Agent` or the path of an agent file (`as_agent`).
+
     In the built-in world (no `env`): `rooms` new rooms (1000) of the stream "test-rooms" of
-    `seed`, in `world` (None is "paper"; ``"circle"`` is Fig. 7, right) with its time-out or
-    `max_steps`; one crossing into Rust.
+    `seed`, in `world` (``"circle"`` is Fig. 7, right; None: the agent's own, the world it was
+    trained in, `Agent.world`, else "paper") with its time-out or `max_steps`; one crossing into
+    Rust. The result names the world (`EvalResult.world`, `world_name`, `world_source`).
 
     In a Gymnasium env (``env=gym.make(...)``, any env with `Discrete` actions): `episodes`
     episodes, the first reset with `seed`, actions from `Agent.act` on a copy of the agent
@@ -557,6 +619,7 @@ def evaluate(
     `Outcome.TIMEOUT` for a truncated episode and `Outcome.RUNNING` (0: not reported) for one
     that terminated.
     """
+    agent = as_agent(agent)
     t, e = _eval_policy(temperature, epsilon)
     _check_seed(seed)
     if env is not None:
@@ -570,13 +633,15 @@ def evaluate(
     n = 1000 if rooms is None else rooms
     if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_EVAL_ROOMS:
         raise ValueError(f"rooms = {_short(n)}: must be an integer from 1 to {MAX_EVAL_ROOMS:,}")
-    w = world_from(world, max_steps)
+    w, source = _test_world(agent, world, max_steps)
     out = _core.evaluate(agent._core, w.to_core_json(), n, int(seed), t, e)
     return EvalResult(
         **{name: out[name] for name, _ in _core.EVAL_LOG_COLUMNS},
         max_steps=w.max_steps,
         temperature=t,
         epsilon=e,
+        world=w,
+        world_source=source,
     )
 
 
@@ -623,6 +688,7 @@ def _evaluate_env(
         max_steps=limit,
         temperature=temperature,
         epsilon=epsilon,
+        world_source="env",
     )
 
 
@@ -647,7 +713,7 @@ class Trajectory:
 
 @_positional_deprecated("world", "seed", "index", "temperature", "max_steps")
 def trajectory(
-    agent: Agent,
+    agent: Agent | str | os.PathLike[str],
     *,
     world: WorldArg = None,
     seed: int = 0,
@@ -657,11 +723,14 @@ def trajectory(
     max_steps: int | None = 500,
 ) -> Trajectory:
     """The robot's path in room `index` of the "test-rooms" stream of `seed` (Fig. 7), greedy or
-    at `temperature` or `epsilon` (at most one), with time-out `max_steps` (None: the world's)."""
+    at `temperature` or `epsilon` (at most one), with time-out `max_steps` (None: the world's),
+    in `world` (None: the agent's own, `Agent.world`, else "paper"). `agent` is an `Agent` or
+    the path of an agent file."""
+    agent = as_agent(agent)
     t, e = _eval_policy(temperature, epsilon)
     _check_seed(seed)
     _check_seed(index, "index")
-    w = world_from(world, max_steps)
+    w, _ = _test_world(agent, world, max_steps)
     room_json, poses, outcome, payoff = _core.trajectory(
         agent._core, w.to_core_json(), int(seed), int(index), t, e
     )

@@ -183,6 +183,17 @@ def add_world_option(p: argparse.ArgumentParser, default: str | None = "paper") 
     )
 
 
+def add_agent_world_option(p: argparse.ArgumentParser) -> None:
+    """``--world NAME`` of `evaluate` and `watch`: if omitted, the agent's own world."""
+    p.add_argument(
+        "--world",
+        default=None,
+        metavar="NAME",
+        help="a named world preset of onlineq.config.world_from (e.g. paper, circle); if "
+        "omitted: the world the agent was trained in (its run record), else paper",
+    )
+
+
 def check_tensorboard(enabled: bool) -> None:
     """``--tensorboard`` given without tensorboardX installed: `CliError` saying how to install
     it, before any work."""

@@ -3,10 +3,13 @@ read back to be continued (`read_run`, for ``--resume``).
 
 Files: ``log.parquet`` (the per-trial log, in the store's layout), ``agent.npz`` (the agent, with
 the run's record: trials done, config, wall time), ``summary.json`` (the run's `RunSummary`, its
-``config``, ``completed`` and ``stopped_by``), ``metrics.csv`` (the live metrics stream,
+``config``, ``completed``, ``stopped_by`` and, at the end of a complete run, its
+``frozen_test``), ``config.toml`` (the run's config: ``onlineq train --config
+DIR/config.toml`` runs it again, bit for bit), ``metrics.csv`` (the live metrics stream,
 `onlineq.metrics`) and, with ``--tensorboard``, ``tensorboard/``.
 
-Each file is written atomically, the log first, then the agent, then the summary. So a run
+Each file is written atomically, the log first, then the agent, then the summary, then the
+config. So a run
 killed at any moment (between two checkpoints, or while one is written) leaves an agent file
 and a log that holds at least the agent's trials: `read_run` takes the log's first
 ``trials`` rows, the ones the agent was trained on (the log is a prefix of the run's log,
@@ -43,16 +46,19 @@ if TYPE_CHECKING:
     from onlineq.training import TrainResult
 
 __all__ = [
+    "CONFIG",
     "CONFIG_DIGEST",
     "LOG_DIGEST",
     "RUN_FILES",
     "RunRecord",
     "check_run_files",
     "config_digest",
+    "config_text",
     "existing_run",
     "log_digest",
     "read_run",
     "write_run",
+    "write_summary",
 ]
 
 AGENT = "agent.npz"
@@ -60,7 +66,8 @@ LOG = "log.parquet"
 SUMMARY = "summary.json"
 METRICS = "metrics.csv"
 TENSORBOARD = "tensorboard"
-RUN_FILES = (AGENT, LOG, SUMMARY, METRICS, TENSORBOARD)
+CONFIG = "config.toml"
+RUN_FILES = (AGENT, LOG, SUMMARY, METRICS, TENSORBOARD, CONFIG)
 _LOG_NAMES = ("payoff", "outcome", "steps", "updates", "temperature")
 """What a run directory holds (`existing_run` looks for these)."""
 
@@ -157,23 +164,49 @@ def _record(res: TrainResult) -> dict[str, Any]:
     }
 
 
-def write_run(out: Path, res: TrainResult) -> None:
-    """Writes log.parquet, agent.npz (with the run's record) and summary.json into `out`, each
-    atomically and in that order (see the module): the summary is the run's `RunSummary` (the
-    store's fields) with its ``config``, ``completed`` and ``stopped_by`` (a partial run,
-    stopped by Ctrl-C or a checkpoint, says ``"completed": false``)."""
+def config_text(config: TrainConfig) -> str:
+    """The run's ``config.toml``: its whole config, which ``onlineq train --config`` reads back
+    as it is (`onlineq.config.config_toml`)."""
+    from onlineq import __version__
+    from onlineq.config import config_toml
+
+    return config_toml(
+        config,
+        f"The config of an onlineq train run (onlineq {__version__}). Run it again, bit for "
+        "bit:\n  onlineq train --config config.toml --out OTHER_DIR\n"
+        "(options given with it override its settings).",
+    )
+
+
+def write_run(out: Path, res: TrainResult, frozen: dict[str, Any] | None = None) -> None:
+    """Writes log.parquet, agent.npz (with the run's record), summary.json and config.toml into
+    `out`, each atomically and in that order (see the module): the summary is the run's
+    `RunSummary` (the store's fields) with its ``config``, ``completed`` and ``stopped_by`` (a
+    partial run, stopped by Ctrl-C or a checkpoint, says ``"completed": false``) and `frozen`
+    (the frozen test of the end of training, `onlineq.frozen`) as ``frozen_test``."""
     from onlineq.atomic import atomic_write_bytes
     from onlineq.experiments.sweeps.store import LOG_COLUMNS, write_log
 
     out.mkdir(parents=True, exist_ok=True)
     write_log(out / LOG, {k: getattr(res, k) for k in LOG_COLUMNS}, run_id=out.resolve().name)
     res.agent.save(out / AGENT, run=_record(res))
+    write_summary(out, res, frozen)
+    atomic_write_bytes(out / CONFIG, config_text(res.config).encode("utf-8"))
+
+
+def write_summary(out: Path, res: TrainResult, frozen: dict[str, Any] | None = None) -> None:
+    """Writes (atomically) the run's summary.json (see `write_run`): alone, after the frozen
+    test of a run already written, which adds its ``frozen_test``."""
+    from onlineq.atomic import atomic_write_bytes
+
     summary = {
         "config": res.config.model_dump(mode="json"),
         **res.summary().model_dump(),
         "completed": res.completed,
         "stopped_by": res.stopped_by,
     }
+    if frozen is not None:
+        summary["frozen_test"] = frozen
     atomic_write_bytes(out / SUMMARY, json.dumps(summary, indent=2).encode())
 
 

@@ -11,6 +11,7 @@ Rummery & Niranjan (1994), §5.1-§5.4 (the robot world, training, testing on ne
 from __future__ import annotations
 
 import argparse
+import datetime
 import json
 import os
 import re
@@ -21,6 +22,7 @@ from typing import TYPE_CHECKING, Any
 from pydantic import ValidationError
 
 from onlineq.config import TrainConfig, WorldConfig
+from onlineq.frozen import FROZEN_TEST_ROOMS
 from onlineq.training import MAX_EVAL_ROOMS
 
 if TYPE_CHECKING:
@@ -36,6 +38,7 @@ from .options import (
 from .parser import (
     MAX_EVERY,
     CliError,
+    add_agent_world_option,
     add_world_option,
     bounded_int,
     check_tensorboard,
@@ -45,14 +48,25 @@ from .parser import (
 )
 from .paths import check_out_dir, check_out_file, check_text, removed_if_failed
 
-__all__ = ["register", "train_config"]
+__all__ = ["auto_out", "register", "train_config"]
 
-DEFAULT_OUT = Path("runs/train")
-"""`train`'s ``--out`` when none is given."""
+RUNS = Path("runs")
+"""Where `train` puts an auto-named run directory (`auto_out`) when no ``--out`` is given."""
 MAX_ROOMS_DRAWN = 100
 """Most rooms `rooms` draws in one picture (3 columns of 320 px each: a 3,400-px high image)."""
 
-_FIXED = ("config", "world", "out", "no-progress", "quiet", "force", "resume", "checkpoint-every", "tensorboard")
+_FIXED = (
+    "config",
+    "world",
+    "out",
+    "no-progress",
+    "quiet",
+    "force",
+    "resume",
+    "checkpoint-every",
+    "tensorboard",
+    "test-rooms",
+)
 """`train` options that are not config fields."""
 
 
@@ -157,7 +171,7 @@ def _prepare(args: argparse.Namespace) -> tuple[TrainConfig, Path, TrainResult |
         resume = read_run(out)
         return _resume_config(args, resume), out, resume
     cfg = train_config(args, args.options)
-    out = check_out_dir(args.out if args.out is not None else DEFAULT_OUT, "--out")
+    out = check_out_dir(args.out if args.out is not None else auto_out(cfg), "--out")
     if not args.force:
         check_run_files(out)  # with --force they are removed (the entries, never a target)
     found = existing_run(out)
@@ -169,15 +183,48 @@ def _prepare(args: argparse.Namespace) -> tuple[TrainConfig, Path, TrainResult |
     return cfg, out, None
 
 
-def _writers(args: argparse.Namespace, out: Path, resume: TrainResult | None) -> list[Any]:
-    """The live metrics of the run: metrics.csv, and event files with ``--tensorboard``."""
+def auto_out(cfg: TrainConfig, now: datetime.datetime | None = None) -> Path:
+    """The run directory of a `train` given no ``--out``: ``runs/<rule>_<mode>__<seed>__<time>``
+    (cleanrl's ``env__exp__seed__time``; the time local, ``YYYYmmdd-HHMMSS``), with ``-2``,
+    ``-3``, ... added if that name is taken (two runs started in the same second)."""
+    stamp = (now or datetime.datetime.now()).strftime("%Y%m%d-%H%M%S")
+    base = RUNS / f"{cfg.rule}_{cfg.mode}__{cfg.seed}__{stamp}"
+    out, k = base, 1
+    while os.path.lexists(out):
+        k += 1
+        out = base.with_name(f"{base.name}-{k}")
+    return out
+
+
+def _tensorboard_on(args: argparse.Namespace, out: Path, resume: TrainResult | None) -> bool:
+    """``--tensorboard``, or a resumed run that wrote event files already (its stream goes on)."""
+    from onlineq.metrics import event_files
+
+    from .rundir import TENSORBOARD
+
+    return bool(args.tensorboard or (resume is not None and event_files(out / TENSORBOARD)))
+
+
+def _writers(
+    args: argparse.Namespace, cfg: TrainConfig, out: Path, resume: TrainResult | None, every: int
+) -> list[Any]:
+    """The live metrics of the run: metrics.csv, and event files with ``--tensorboard`` (or
+    where the resumed run has them: the stream continues in one file, `TensorBoard`)."""
     from onlineq.metrics import MetricsCsv, TensorBoard
 
-    from .rundir import METRICS, TENSORBOARD
+    from .rundir import METRICS, TENSORBOARD, config_text
 
     writers: list[Any] = [MetricsCsv(out / METRICS, resume=resume)]
-    if args.tensorboard:
-        writers.append(TensorBoard(out / TENSORBOARD))
+    if _tensorboard_on(args, out, resume):
+        writers.append(
+            TensorBoard(
+                out / TENSORBOARD,
+                config=cfg.model_dump(mode="json"),
+                config_text=config_text(cfg),
+                resume=resume,
+                every=every,
+            )
+        )
     return writers
 
 
@@ -197,7 +244,7 @@ def _clear(out: Path) -> None:
 
 def _train(args: argparse.Namespace) -> int:
     cfg, out, resume = _prepare(args)
-    check_tensorboard(args.tensorboard)  # installed, or one line before any work
+    check_tensorboard(_tensorboard_on(args, out, resume))  # installed, or one line first
     with removed_if_failed(out):
         try:
             return _train_in(args, cfg, out, resume)
@@ -223,8 +270,8 @@ def _train_in(
     out.mkdir(parents=True, exist_ok=True)
     clean_leftovers(out)  # of a checkpoint killed while it was written (issue 33)
     done = 0 if resume is None else resume.trials
-    writers = _writers(args, out, resume)
     every = max(1, min(1000, cfg.trials // 100))
+    writers = _writers(args, cfg, out, resume, every)
     try:
         with tqdm(
             total=cfg.trials, initial=done, unit="trial", disable=args.quiet, dynamic_ncols=True
@@ -261,23 +308,57 @@ def _train_in(
     )
     if res.diverged_at is not None:
         print(f"diverged at trial {res.diverged_at}", file=sys.stderr)
-    print(f"wrote {out}/agent.npz, {out}/log.parquet, {out}/summary.json, {out}/metrics.csv")
+    _frozen(args, out, res)
+    print(
+        f"wrote {out}/agent.npz, {out}/log.parquet, {out}/summary.json, {out}/config.toml, "
+        f"{out}/metrics.csv"
+    )
     return 0
 
 
-def _evaluate(args: argparse.Namespace) -> int:
-    from onlineq.agent import Agent
+def _frozen(args: argparse.Namespace, out: Path, res: TrainResult) -> None:
+    """The frozen test that ends a complete run (`onlineq.frozen`): printed beside the training
+    payoff (its warning, if they disagree, to stderr) and added to summary.json."""
+    from onlineq.frozen import frozen_test
     from onlineq.interrupts import call_interruptibly
-    from onlineq.training import MAX_EVAL_ROOMS, evaluate
+
+    from .rundir import write_summary
+
+    if args.test_rooms == 0:
+        return
+    test = call_interruptibly(frozen_test, res, args.test_rooms)
+    first, *warning = test.lines()
+    print(first)
+    for line in warning:
+        print(line, file=sys.stderr)
+    write_summary(out, res, test.to_json())
+
+
+def agent_world(agent: Any, name: str | None) -> tuple[WorldConfig, str]:
+    """(the world `evaluate` / `watch` test `agent` in, why): ``--world NAME`` if given
+    ("given"), else the agent's own, the world it was trained in ("agent", `Agent.world`), else
+    the paper's ("default": an agent file with no run record)."""
+    if name is not None:
+        return _world(name), "given"
+    if agent.world is not None:
+        return agent.world, "agent"
+    return _world(None), "default"
+
+
+def _evaluate(args: argparse.Namespace) -> int:
+    from onlineq.config import preset_name
+    from onlineq.interrupts import call_interruptibly
+    from onlineq.training import MAX_EVAL_ROOMS, as_agent, evaluate
 
     if args.rooms > MAX_EVAL_ROOMS:  # pragma: no cover - bounded by the option's type
         raise CliError(f"--rooms: must be from 1 to {MAX_EVAL_ROOMS:,} (got {args.rooms})")
-    agent = Agent.load(check_text(args.agent, "agent"))
+    agent = as_agent(check_text(args.agent, "agent"))
+    world, source = agent_world(agent, args.world)
     test = {
         "rooms": args.rooms,
         "max_steps": args.max_steps,
         "temperature": args.temperature,
-        "world": _world(args.world),
+        "world": world,
         "seed": args.seed,
     }
     # in a worker thread: the core's loop over the rooms checks no signal (issue 33)
@@ -290,6 +371,9 @@ def _evaluate(args: argparse.Namespace) -> int:
         "timeout": ev.timeout,
         "max_steps": ev.max_steps,
         "temperature": ev.temperature,
+        "world": preset_name(world) or "custom",
+        "world_source": source,
+        "world_config": world.model_dump(mode="json"),
     }
     if args.anatomy:
         from onlineq.anatomy import anatomy, format_anatomy
@@ -328,8 +412,9 @@ def register(sub: Any) -> None:
     p.add_argument(
         "--out",
         default=None,
-        help=f"directory for agent, log, summary and metrics.csv (if omitted: {DEFAULT_OUT}); "
-        "one holding a run is refused unless --force",
+        help="directory for agent, log, summary, config.toml and metrics.csv (if omitted: a new "
+        "runs/<rule>_<mode>__<seed>__<YYYYmmdd-HHMMSS>); one holding a run is refused unless "
+        "--force",
     )
     p.add_argument(
         "--no-progress",
@@ -360,8 +445,18 @@ def register(sub: Any) -> None:
     p.add_argument(
         "--tensorboard",
         action="store_true",
-        help="also write TensorBoard event files to <out>/tensorboard "
+        help="also write TensorBoard event files to <out>/tensorboard, at step = environment "
+        "steps, with the config as hparams and text; a --resume continues them "
         "(pip install 'onlineq[tensorboard]')",
+    )
+    p.add_argument(
+        "--test-rooms",
+        type=bounded_int(0, MAX_EVAL_ROOMS),
+        default=FROZEN_TEST_ROOMS,
+        metavar="N",
+        help=f"end a complete run with a frozen test (no learning; greedy and at the final T) in "
+        f"N new rooms of its world, printed beside the training payoff and kept in summary.json "
+        f"(0 to {MAX_EVAL_ROOMS:,}; 0: none; if omitted: {FROZEN_TEST_ROOMS})",
     )
     train_opts = add_model_options(
         p.add_argument_group("training (TrainConfig)"), TrainConfig, taken=_FIXED
@@ -385,11 +480,16 @@ def register(sub: Any) -> None:
         default=1000,
         help=f"number of new rooms (1 to {MAX_EVAL_ROOMS:,})",
     )
-    p.add_argument("--max-steps", type=positive_int, default=200, help="maximum trial length")
+    p.add_argument(
+        "--max-steps",
+        type=positive_int,
+        default=None,
+        help="maximum trial length (if omitted: the world's time-out)",
+    )
     p.add_argument(
         "--temperature", type=nonnegative(), default=0.0, help="Boltzmann T (0 = greedy)"
     )
-    add_world_option(p)
+    add_agent_world_option(p)
     p.add_argument(
         "--seed", type=seed_int, default=0, help="seed of the test rooms (0 to 2**64 - 1)"
     )

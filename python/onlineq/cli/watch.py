@@ -19,7 +19,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from .parser import CliError, add_world_option, bounded_int, positive_int, seed_int
+from .parser import CliError, add_agent_world_option, bounded_int, positive_int, seed_int
 from .paths import check_out_file, check_text, removed_if_failed
 
 __all__ = ["MAX_DPI", "MAX_WATCH_ROOMS", "register"]
@@ -67,10 +67,9 @@ def check_save_path(path: Path) -> None:
     check_out_file(path, "--save")
 
 
-def _trajectories(args: argparse.Namespace, world: Any) -> list[Any]:
+def _trajectories(args: argparse.Namespace, agent: Any, world: Any) -> list[Any]:
     import onlineq
 
-    agent = onlineq.Agent.load(check_text(args.agent, "agent"))
     return [
         onlineq.trajectory(
             agent,
@@ -85,8 +84,11 @@ def _trajectories(args: argparse.Namespace, world: Any) -> list[Any]:
 
 
 def _watch(args: argparse.Namespace) -> int:
-    from onlineq.config import world_from
+    from onlineq.config import preset_name
     from onlineq.plots import animate_trajectories, save_animation, saved_frames
+    from onlineq.training import as_agent
+
+    from .train import agent_world
 
     if not 1 <= args.rooms <= MAX_WATCH_ROOMS:
         raise CliError(f"--rooms: must be between 1 and {MAX_WATCH_ROOMS} (got {args.rooms})")
@@ -97,15 +99,16 @@ def _watch(args: argparse.Namespace) -> int:
         check_save_path(save)
     elif not has_display():
         raise CliError("no display to open a window on; save the animation with --save run.gif")
-    try:
-        world = world_from(args.world)
-    except ValueError as e:
-        raise CliError(f"--world: {e}") from None
-    paths = _trajectories(args, world)
+    agent = as_agent(check_text(args.agent, "agent"))
+    world, source = agent_world(agent, args.world)
+    name = preset_name(world) or "custom"
+    why = {"given": "--world", "agent": "the agent's own", "default": "no world recorded"}
+    paths = _trajectories(args, agent, world)
     titles = [f"room {args.first + k}" for k in range(len(paths))]
     for title, tr in zip(titles, paths, strict=True):
         steps = len(tr.poses) - 1
         print(f"{title}: {tr.outcome.name.lower()} after {steps} steps, payoff {tr.payoff:.3f}")
+    print(f"world: {name} ({why[source]})")
     if save is None:
         import matplotlib.pyplot as plt
 
@@ -150,7 +153,7 @@ def register(sub: Any) -> None:
     p.add_argument(
         "--seed", type=seed_int, default=0, help="seed of the test rooms (0 to 2**64 - 1)"
     )
-    add_world_option(p)
+    add_agent_world_option(p)
     p.add_argument(
         "--max-steps",
         type=positive_int,
