@@ -4,7 +4,9 @@ The robot world and the learners run in Rust (`onlineq._core`, private); this pa
 front: typed configs and named worlds, `train` (with a callback that can stop it), `evaluate`
 (also in any Gymnasium env), `trajectory`, the run summary (`RunSummary`), the trial `Outcome`
 codes, the failure `anatomy`, the continuing world (`onlineq.continuing`), the step-level `Agent`
-(`act`/`predict` without learning), Gymnasium environments (registered by ``import onlineq``),
+(`act`/`predict` without learning; `Agent.for_env` sizes one for a Gymnasium task), the
+learners on any Gymnasium task (`onlineq.tasks`), Gymnasium environments (registered by
+``import onlineq``),
 a store's results in pandas (`onlineq.results`, imported on first use), plots, experiments and
 the CLI. See docs/api.md.
 
@@ -19,7 +21,7 @@ from __future__ import annotations
 
 from importlib.metadata import PackageNotFoundError, version
 
-from . import _core, continuing
+from . import _core, continuing, tasks
 from .agent import RULES, Agent
 from .anatomy import Anatomy, anatomy, format_anatomy
 from .config import (
@@ -82,6 +84,7 @@ __all__ = [
     "evaluate",
     "format_anatomy",
     "results",
+    "tasks",
     "train",
     "trajectory",
     "world_from",

@@ -23,6 +23,7 @@ Every failure has one kind and two flags (definitions and reasons in `docs/world
 from __future__ import annotations
 
 import json
+import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -30,7 +31,8 @@ import numpy as np
 
 from . import _core
 from .agent import Agent
-from .config import WorldConfig, world_from
+from .agent_ref import as_agent, tested_world
+from .config import WorldConfig
 
 __all__ = ["KINDS", "Anatomy", "anatomy", "format_anatomy"]
 
@@ -129,11 +131,11 @@ def _rooms_argument(rooms: int | Sequence[Mapping[str, object]]) -> tuple[int, s
 
 
 def anatomy(
-    agent: Agent,
+    agent: Agent | str | os.PathLike[str],
     rooms: int | Sequence[Mapping[str, object]] = 1000,
     max_steps: int | None = None,
     temperature: float = 0.0,
-    world: str | WorldConfig | Mapping[str, object] | None = "paper",
+    world: str | WorldConfig | Mapping[str, object] | None = None,
     seed: int = 0,
     early_steps: int = 2,
     loop_distance: float | None = None,
@@ -146,11 +148,14 @@ def anatomy(
             list of rooms (dicts as `RobotNavEnv.room` gives them), tested in order.
         max_steps: the time-out, replacing the world's.
         temperature: Boltzmann temperature, 0 = greedy.
-        world: a named world, a dict or a `WorldConfig`.
+        agent: an `Agent` or the path of an agent file.
+        world: a named world, a dict or a `WorldConfig`; None: the agent's own (the world it
+            was trained in, `Agent.world`), else "paper" (as `onlineq.evaluate`).
         early_steps: a crash at step <= this is `early`.
         loop_distance: position tolerance of a revisit; None = half the move distance.
         loop_heading_deg: heading tolerance of a revisit; None = half the turn.
     """
+    agent = as_agent(agent)
     count, room_list = _rooms_argument(rooms)
     if not np.isfinite(temperature) or temperature < 0:
         raise ValueError(f"temperature = {temperature}: must be >= 0")
@@ -162,7 +167,7 @@ def anatomy(
         np.isfinite(loop_heading_deg) and 0 <= loop_heading_deg <= 180
     ):
         raise ValueError(f"loop_heading_deg = {loop_heading_deg}: must be in [0, 180] (or None)")
-    w = world_from(world, max_steps)
+    w, _ = tested_world(agent, world, max_steps)
     acfg = {
         "early_steps": early_steps,
         "loop_distance": loop_distance,

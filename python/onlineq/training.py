@@ -25,14 +25,14 @@ import time
 import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from pathlib import Path
 from typing import TYPE_CHECKING, Literal, TypeVar
 
 import numpy as np
 
 from . import _core
 from .agent import Agent
-from .config import MAX_TRIALS, Exploration, TrainConfig, WorldConfig, preset_name, world_from
+from .agent_ref import as_agent, tested_world
+from .config import MAX_TRIALS, Exploration, TrainConfig, WorldConfig, preset_name
 from .outcome import Outcome
 from .rooms import Room
 from .summary import RunSummary, summarise_run
@@ -543,50 +543,6 @@ class EvalResult:
         return int(np.sum(self.outcome == Outcome.TIMEOUT))
 
 
-def as_agent(agent: Agent | str | os.PathLike[str]) -> Agent:
-    """`agent`, or the agent in the file at that path (`Agent.load`; the world it was trained in
-    from its run record, or from the ``summary.json`` beside it, as a sweep's run directory and
-    an older `onlineq train` write it)."""
-    if isinstance(agent, Agent):
-        return agent
-    if not isinstance(agent, str | os.PathLike):
-        raise TypeError(
-            f"agent: expected an Agent or the path of an agent file, got {type(agent).__name__}"
-        )
-    loaded = Agent.load(agent)
-    if loaded.world is None:
-        loaded._world = _summary_world(Path(agent).with_name("summary.json"))
-    return loaded
-
-
-def _summary_world(path: Path) -> WorldConfig | None:
-    """The world of the run config in a run's summary.json, or None (none there, or not valid)."""
-    from .safe_read import FileReadError, read_json
-
-    if not path.is_file():
-        return None
-    try:
-        summary = read_json(path, 1 << 20)
-    except FileReadError:
-        return None
-    cfg = summary.get("config") if isinstance(summary, dict) else None
-    world = cfg.get("world") if isinstance(cfg, dict) else None
-    try:
-        return WorldConfig.model_validate(world) if isinstance(world, dict) else None
-    except ValueError:
-        return None
-
-
-def _test_world(agent: Agent, world: WorldArg, max_steps: int | None) -> tuple[WorldConfig, str]:
-    """(the world to test `agent` in, why): `world` if given, else the agent's own, else the
-    paper's; `max_steps` replaces its time-out."""
-    if world is not None:
-        return world_from(world, max_steps), "given"
-    if agent.world is not None:
-        return world_from(agent.world, max_steps), "agent"
-    return world_from(None, max_steps), "default"
-
-
 @_positional_deprecated("rooms", "max_steps", "temperature", "world", "seed")
 def evaluate(
     agent: Agent | str | os.PathLike[str],
@@ -633,7 +589,7 @@ def evaluate(
     n = 1000 if rooms is None else rooms
     if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_EVAL_ROOMS:
         raise ValueError(f"rooms = {_short(n)}: must be an integer from 1 to {MAX_EVAL_ROOMS:,}")
-    w, source = _test_world(agent, world, max_steps)
+    w, source = tested_world(agent, world, max_steps)
     out = _core.evaluate(agent._core, w.to_core_json(), n, int(seed), t, e)
     return EvalResult(
         **{name: out[name] for name, _ in _core.EVAL_LOG_COLUMNS},
@@ -730,7 +686,7 @@ def trajectory(
     t, e = _eval_policy(temperature, epsilon)
     _check_seed(seed)
     _check_seed(index, "index")
-    w, _ = _test_world(agent, world, max_steps)
+    w, _ = tested_world(agent, world, max_steps)
     room_json, poses, outcome, payoff = _core.trajectory(
         agent._core, w.to_core_json(), int(seed), int(index), t, e
     )
