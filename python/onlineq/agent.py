@@ -23,7 +23,7 @@ import json
 import os
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, TypedDict, get_args
+from typing import TYPE_CHECKING, Any, TypedDict, get_args
 
 import numpy as np
 
@@ -31,6 +31,11 @@ from . import _core, config
 from .agent_file import AGENT_FORMATS_READ, agent_file, read_run
 from .atomic import atomic_write
 from .config_errors import suggest_choice
+
+if TYPE_CHECKING:
+    import gymnasium as gym
+
+    from .tasks import Encoder
 
 __all__ = ["AGENT_FORMAT", "AGENT_FORMATS_READ", "RULES", "Agent", "AgentConfigDict", "read_run"]
 
@@ -188,6 +193,31 @@ class Agent:
         return self
 
     _world: config.WorldConfig | None = None
+    _encoder: Encoder | None = None
+
+    @classmethod
+    def for_env(cls, env: gym.Env[object, object], seed: int = 0, **options: object) -> Agent:
+        """A learner sized for the Gymnasium task `env`: its number of actions (`Discrete`
+        only), an encoder for its observations (one-hot into a table for `Discrete`, coarse
+        coding for `Box`: `onlineq.sizing`), a linear output (returns are not bounded to (0,
+        1)) and step sizes that fit. `options` (learner fields) override the choices. The
+        encoder is kept (`encoder`) for `onlineq.tasks.run_episodes` and
+        ``onlineq.evaluate(env=...)``; a saved agent does not keep it."""
+        from .sizing import choose
+
+        encoder, fields = choose(env, seed)
+        for fixed in ("n_inputs", "n_actions"):
+            if fixed in options:
+                raise ValueError(f"{fixed}: set from the env's spaces by Agent.for_env")
+        agent = cls(**{**fields, **options}, seed=seed)
+        agent._encoder = encoder
+        return agent
+
+    @property
+    def encoder(self) -> Encoder | None:
+        """The encoder of a Gymnasium task's observations this agent was sized with
+        (`for_env`), else None (the robot's own sensors, or an encoder given by hand)."""
+        return self._encoder
 
     @property
     def world(self) -> config.WorldConfig | None:

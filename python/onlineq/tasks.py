@@ -29,18 +29,22 @@ coding); docs/algorithms.md (the options for tasks other than the robot's).
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
 from . import _core
-from .agent import Agent
+
+if TYPE_CHECKING:
+    from .agent import Agent
 
 __all__ = [
+    "DEFAULT_EPISODE_STEPS",
     "CoarseCoding",
     "Encoder",
     "Episodes",
@@ -49,8 +53,10 @@ __all__ = [
     "Schedule",
     "check_task",
     "encoder_for",
+    "episode_cap",
     "linear_schedule",
     "run_episodes",
+    "time_limit",
 ]
 
 Schedule = float | Callable[[int], float]
@@ -186,19 +192,80 @@ def linear_schedule(start: float, end: float, episodes: int) -> Callable[[int], 
 def check_task(env: gym.Env[Any, Any], agent: Agent, encoder: Encoder | None = None) -> Encoder:
     """The encoder for driving `agent` in `env` (`encoder`, or `encoder_for` the observation
     space), after checking that the actions are `Discrete` and as many as the agent's and that
-    the encoder gives the agent's number of inputs."""
+    the encoder gives the agent's number of inputs. With no `encoder` the agent's own
+    (`Agent.encoder`, of `Agent.for_env`) is used, else `encoder_for`'s, with a `UserWarning`
+    where that does not fit the agent (`Box` values fed as they are; a sigmoid output, which
+    bounds Q to (0, 1), outside the robot's world)."""
     if not isinstance(env.action_space, spaces.Discrete):
         raise ValueError(f"action space {env.action_space}: the learners need Discrete actions")
     if int(env.action_space.n) != agent.n_actions:
         raise ValueError(
             f"action space: {env.action_space.n} actions, the agent has {agent.n_actions}"
         )
-    enc: Encoder = encoder if encoder is not None else encoder_for(env.observation_space)
+    if encoder is not None:
+        enc: Encoder = encoder
+    elif agent.encoder is not None:
+        enc = agent.encoder
+    else:
+        enc = encoder_for(env.observation_space)
+        _warn_unfit(env, agent, enc)
     if enc.size != agent.config["n_inputs"]:
         raise ValueError(
             f"encoder: {enc.size} inputs, the agent has n_inputs = {agent.config['n_inputs']}"
         )
     return enc
+
+
+def _warn_unfit(env: gym.Env[Any, Any], agent: Agent, enc: Encoder) -> None:
+    """A `UserWarning` where the default encoder or the agent's output does not fit `env`."""
+    robot = getattr(env.unwrapped, "world_config", None) is not None
+    unfit = []
+    if isinstance(enc, Identity) and not robot:
+        unfit.append(
+            "the Box observations go in as they are (no coding: a linear net on raw values "
+            "learns little)"
+        )
+    if agent.config["output"] == "sigmoid" and not robot:
+        unfit.append("the sigmoid output bounds Q to (0, 1), below most tasks' returns")
+    if unfit:
+        warnings.warn(
+            "; ".join(unfit) + ". Agent.for_env(env) sizes a learner for the task (an encoder "
+            "and a linear output); or give encoder= and output='linear'",
+            UserWarning,
+            stacklevel=3,
+        )
+
+
+DEFAULT_EPISODE_STEPS = 1000
+"""Steps after which an episode of a task with no time limit of its own (no `TimeLimit`
+wrapper, no ``max_episode_steps`` in its spec: CliffWalking) ends as truncated, unless
+``episode_steps`` says otherwise (issue 32: a CliffWalking episode ran 200,000 steps)."""
+
+
+def time_limit(env: gym.Env[Any, Any]) -> int | None:
+    """The env's own time limit: its `TimeLimit` wrapper's, else its spec's
+    ``max_episode_steps``, else None."""
+    e: Any = env
+    while isinstance(e, gym.Wrapper):
+        if isinstance(e, gym.wrappers.TimeLimit):
+            return int(e._max_episode_steps)
+        e = e.env
+    limit = getattr(env.spec, "max_episode_steps", None)
+    return int(limit) if limit is not None else None
+
+
+def episode_cap(env: gym.Env[Any, Any], episode_steps: int | None) -> int | None:
+    """The bound on one episode's steps: `episode_steps` if given, else None where the env has
+    a time limit of its own (`time_limit`), else `DEFAULT_EPISODE_STEPS`."""
+    if episode_steps is not None:
+        if (
+            isinstance(episode_steps, bool)
+            or not isinstance(episode_steps, int)
+            or episode_steps < 1
+        ):
+            raise ValueError(f"episode_steps = {episode_steps!r}: must be an integer >= 1")
+        return episode_steps
+    return None if time_limit(env) is not None else DEFAULT_EPISODE_STEPS
 
 
 @dataclass
@@ -224,6 +291,7 @@ def run_episodes(
     bootstrap_timeout: bool = False,
     seed: int | None = None,
     max_steps: int | None = None,
+    episode_steps: int | None = None,
 ) -> Episodes:
     """Runs `episodes` episodes of `env`, `agent` learning on-line (or replaying at each end).
 
@@ -234,7 +302,10 @@ def run_episodes(
     agent's own streams come from its seed). `max_steps` bounds the steps of all the episodes
     together: the episode in progress when it is reached ends there as if truncated, and no
     further episode starts (the result then has fewer than `episodes` entries); a task without
-    a time limit can otherwise loop for as long as a poor policy lasts.
+    a time limit can otherwise loop for as long as a poor policy lasts. `episode_steps` bounds
+    each episode (it ends there as truncated): if None, the env's own time limit, or
+    `DEFAULT_EPISODE_STEPS` (1,000) for an env without one (`episode_cap`). With no `encoder`,
+    the agent's (`Agent.for_env`), else `encoder_for`'s (`check_task`).
     """
     if (temperature is None) == (epsilon is None):
         raise ValueError("temperature, epsilon: give exactly one (a constant or a schedule)")
@@ -245,6 +316,7 @@ def run_episodes(
     ):
         raise ValueError(f"max_steps = {max_steps!r}: must be an integer >= 1 (or None)")
     budget = max_steps if max_steps is not None else -1
+    cap = episode_cap(env, episode_steps)
     enc = check_task(env, agent, encoder)
     name, schedule = (
         ("temperature", temperature) if temperature is not None else ("epsilon", epsilon)
@@ -271,7 +343,7 @@ def run_episodes(
             if terminated:
                 agent.end(r)  # terminal state: Q = 0 beyond it
                 break
-            if truncated or budget == 0:
+            if truncated or budget == 0 or lengths[k] == cap:
                 cut[k] = True
                 if bootstrap_timeout:
                     agent.end(r, enc(obs), **policy)

@@ -569,8 +569,11 @@ def evaluate(
 
     In a Gymnasium env (``env=gym.make(...)``, any env with `Discrete` actions): `episodes`
     episodes, the first reset with `seed`, actions from `Agent.act` on a copy of the agent
-    (its draws from stream "acting" of `seed`), observations through `encoder` (default
-    `onlineq.tasks.encoder_for` the observation space). `payoff` is each episode's return;
+    (its draws from stream "acting" of `seed`), observations through `encoder` (default: the
+    agent's own, `Agent.for_env`, else `onlineq.tasks.encoder_for` the observation space),
+    each episode at most `max_steps` steps (default: the env's time limit, else
+    `onlineq.tasks.DEFAULT_EPISODE_STEPS`; a cut episode counts as truncated). `payoff` is
+    each episode's return;
     `outcome` is ``info["outcome"]`` where the env reports an `Outcome` (onlineq's envs), else
     `Outcome.TIMEOUT` for a truncated episode and `Outcome.RUNNING` (0: not reported) for one
     that terminated.
@@ -579,11 +582,9 @@ def evaluate(
     t, e = _eval_policy(temperature, epsilon)
     _check_seed(seed)
     if env is not None:
-        if rooms is not None or max_steps is not None or world is not None:
-            raise ValueError(
-                "rooms, max_steps, world: for the built-in world; with env= give episodes="
-            )
-        return _evaluate_env(agent, env, episodes, t, e, seed, encoder)
+        if rooms is not None or world is not None:
+            raise ValueError("rooms, world: for the built-in world; with env= give episodes=")
+        return _evaluate_env(agent, env, episodes, t, e, seed, encoder, max_steps)
     if episodes is not None or encoder is not None:
         raise ValueError("episodes, encoder: apply with env=; the built-in world takes rooms=")
     n = 1000 if rooms is None else rooms
@@ -609,11 +610,13 @@ def _evaluate_env(
     epsilon: float | None,
     seed: int,
     encoder: Encoder | None,
+    max_steps: int | None,
 ) -> EvalResult:
-    from .tasks import check_task
+    from .tasks import check_task, episode_cap, time_limit
 
     if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1:
         raise ValueError(f"episodes = {episodes!r}: must be an integer >= 1 (with env=)")
+    cap = episode_cap(env, max_steps)
     enc = check_task(env, agent, encoder)
     actor = Agent._wrap(copy.copy(agent._core))
     actor._core.seed_acting(int(seed))
@@ -628,6 +631,7 @@ def _evaluate_env(
             obs, reward, terminated, truncated, info = env.step(np.int64(a + start))
             payoff[k] += float(reward)
             steps[k] += 1
+            truncated = truncated or steps[k] == cap
             if terminated or truncated:
                 reported = info.get("outcome")
                 if isinstance(reported, Outcome):
@@ -636,7 +640,7 @@ def _evaluate_env(
                     outcome[k] = Outcome.TIMEOUT if truncated else Outcome.RUNNING
                 break
     world = getattr(env.unwrapped, "world_config", None)
-    limit = world.max_steps if world is not None else getattr(env.spec, "max_episode_steps", None)
+    limit = world.max_steps if world is not None else (cap if cap is not None else time_limit(env))
     return EvalResult(
         payoff=payoff,
         outcome=outcome,
