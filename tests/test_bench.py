@@ -68,7 +68,7 @@ def test_bench_pieces_measure_and_the_table_has_every_row():
         "training step, on-line standard (Rust `train`",
         "training step, replay qlambda (Rust `train`",
         "of which world + sensing + coding + room generation",
-        "Targets (issue 13)",
+        "Speed goals (docs/performance.md)",
         "training step, on-line mcql (26-3-1 ×6) ≤ 250 ns",
         "every other rule and mode ≤ 1.3× on-line mcql",
         "start-up included, ≤ +15%",
@@ -87,3 +87,9 @@ def test_bench_pieces_measure_and_the_table_has_every_row():
     assert "+50% (1.5 s vs 1.0 s) | +10% without Ray's start-up (0.4 s)" in table
     t = m["train_split"]["online-mcql"]["train_step_ns"]["median"]
     assert f"| training step, on-line mcql (26-3-1 ×6) ≤ 250 ns | {t:.0f} ns |" in table
+    # --quick figures are shown, not judged; a full run's are judged against the goal
+    assert "not judged (--quick)" in table and "missed" not in table
+    full = bench.format_table({**m, "quick": False})
+    assert "not judged" not in full
+    verdict = "within" if t <= 250 else "above the goal"
+    assert f"| training step, on-line mcql (26-3-1 ×6) ≤ 250 ns | {t:.0f} ns | {verdict} |" in full

@@ -1,7 +1,7 @@
 """`onlineq bench`: how fast the hot path is, measured (issues 5 and 13). Prints a table and the
-issue 13 targets; `--json` writes the same figures. Each figure is measured `--repeat` times; the
-table shows the median and the spread (min-max). Nothing here is asserted anywhere: these are
-measurements, not tests.
+project's speed goals (docs/performance.md); `--json` writes the same figures. Each figure is
+measured `--repeat` times; the table shows the median and the spread (min-max). Nothing here
+is asserted anywhere: these are measurements, not tests.
 
 Rows:
 - world step: one step with sensing and coding (random actions), in Rust.
@@ -253,12 +253,16 @@ def _split_rows(split: dict[str, Any]) -> list[str]:
 
 
 def _targets(m: dict[str, Any]) -> list[str]:
-    """Issue 13's targets that one `onlineq bench` measures, against their figures."""
+    """The project's speed goals (docs/performance.md) that one `onlineq bench` measures,
+    against their figures: "within" or "above" the goal, "not judged" under ``--quick`` (its
+    runs are too short to time the goals; their figures are shown, not judged)."""
 
     def verdict(ok: bool) -> str:
-        return "met" if ok else "missed"
+        if m.get("quick"):
+            return "not judged (--quick)"
+        return "within" if ok else "above the goal"
 
-    lines = ["", "Targets (issue 13)", "", "| target | measured | |", "|---|---|---|"]
+    lines = ["", "Speed goals (docs/performance.md)", "", "| goal | measured | |", "|---|---|---|"]
     split = m.get("train_split", {})
     ref = split.get("online-mcql")
     if ref:
@@ -284,7 +288,7 @@ def _targets(m: dict[str, Any]) -> list[str]:
 
 
 def format_table(m: dict[str, Any]) -> str:
-    """The figures as a markdown table, then issue 13's targets."""
+    """The figures as a markdown table, then the speed goals (`_targets`)."""
     lines = [
         f"onlineq bench (median of {m['repeat']}, spread min–max, {m['cores']} cores)",
         "",
