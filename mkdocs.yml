@@ -79,6 +79,7 @@ nav:
       - onlineq.config: reference/config.md
       - onlineq.results: reference/results.md
       - onlineq.tasks: reference/tasks.md
+      - onlineq.sizing, onlineq.frozen: reference/sizing.md
       - onlineq.env: reference/env.md
       - onlineq.plots: reference/plots.md
       - Sweeps and the store: reference/experiments.md
