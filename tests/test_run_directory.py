@@ -72,6 +72,10 @@ def test_config_toml_re_runs_the_run_bit_for_bit(tmp_path, capsys):
     assert json.loads((b / "summary.json").read_text())["config"] == saved
     pd.testing.assert_frame_equal(_log(a), _log(b))
     assert (a / "config.toml").read_text() == (b / "config.toml").read_text()
+    # a run's summary.json is read as its config too (issue 32: 17 "unknown setting" errors)
+    c = tmp_path / "c"
+    assert main(["train", "--config", str(a / "summary.json"), "--out", str(c), "--quiet"]) == 0
+    pd.testing.assert_frame_equal(_log(a), _log(c))
 
 
 # --- auto-named --out -----------------------------------------------------------------------------

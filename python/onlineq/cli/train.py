@@ -108,7 +108,7 @@ def train_config(args: argparse.Namespace, options: list[FieldOption]) -> TrainC
     data: dict[str, Any] = {}
     where = ""
     if args.config is not None:
-        data = load_config_file(args.config)
+        data = _run_config(load_config_file(args.config))
         where = f"{args.config}: "
     world = data.pop("world", None)
     if args.world is not None or world is None or isinstance(world, str):
@@ -125,6 +125,16 @@ def train_config(args: argparse.Namespace, options: list[FieldOption]) -> TrainC
     except ValidationError as e:
         rename = {o.path: o.flags[0] for o in options}
         raise CliError(validation_message(e, names, where, rename)) from None
+
+
+def _run_config(data: dict[str, Any]) -> dict[str, Any]:
+    """A config file's settings; of a run's ``summary.json`` (its ``config`` beside the run's
+    measures and ``completed``), that run's config, so ``--config runs/a/summary.json`` runs it
+    again as ``--config runs/a/config.toml`` does."""
+    cfg = data.get("config")
+    if isinstance(cfg, dict) and "completed" in data and "final_payoff" in data:
+        return dict(cfg)
+    return data
 
 
 def _given(args: argparse.Namespace) -> set[str]:
