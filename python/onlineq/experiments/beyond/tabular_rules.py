@@ -267,6 +267,7 @@ def _run(spec: dict[str, Any], store_dir: Path) -> dict[str, np.ndarray]:
             seed=spec["seed"] if episodes == 0 else None,
             bootstrap_timeout=True,
             max_steps=spec["budget"] - steps,  # the budget holds within an episode too
+            episode_steps=spec["budget"] - steps,  # no cut of its own (tasks' 1,000 default)
             **_explore(spec, steps),
         )
         steps += int(log.lengths.sum())
