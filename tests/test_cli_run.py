@@ -294,6 +294,7 @@ def test_a_sweep_with_tensorboard_writes_each_runs_curves_and_keeps_runs_clean(t
     for run_id in df["run_id"]:
         scalars = _scalars(out / "tensorboard" / run_id)
         assert scalars["time/trials"][-1][1] == 150, run_id
+        assert "_hparams_/session_start_info" in scalars and "config/text_summary" in scalars
         log = pd.read_parquet(out / "runs" / run_id / "log.parquet")
         assert scalars["payoff/mean"][-1][0] == int(log["steps"].sum()), run_id  # env steps
         # the live stream is gone once the run is committed: its log holds the same rows

@@ -128,7 +128,7 @@ def _run_one(store_dir: Path, spec: RunSpec, fn: TrainFn) -> dict[str, Any]:
     d.mkdir()
     version = log_version(store_dir)
     if fn is _real_train():
-        writers = _live_writers(store_dir, d, spec.run_id)
+        writers = _live_writers(store_dir, d, spec.run_id, spec.config)
         every = max(1, min(1000, spec.config.trials // 100))
         try:
             result = fn(spec.config, callback=chain(writers), every=every)
@@ -166,13 +166,25 @@ def _real_train() -> TrainFn:
     return onlineq.train  # type: ignore[no-any-return]
 
 
-def _live_writers(store_dir: Path, d: Path, run_id: str) -> list[Any]:
+def _live_writers(store_dir: Path, d: Path, run_id: str, config: Any = None) -> list[Any]:
     """The live metrics of a run being trained: ``runs/<run_id>/metrics.csv`` (removed once the
     run is committed) and, if the store has a ``tensorboard/`` directory (a sweep run with
-    ``--tensorboard``), event files in ``tensorboard/<run_id>/`` (an earlier attempt's removed)."""
+    ``--tensorboard``), event files in ``tensorboard/<run_id>/`` (an earlier attempt's removed),
+    with the run's `config` (a `TrainConfig`) as hparams and text (`TensorBoard`)."""
     writers: list[Any] = [MetricsCsv(d / METRICS)]
     tb = store_dir / TENSORBOARD
     if tb.is_dir() and not tb.is_symlink():
         remove_entry(tb / run_id)
-        writers.append(TensorBoard(tb / run_id))
+        if config is None:
+            writers.append(TensorBoard(tb / run_id))
+        else:
+            from onlineq.config import config_toml
+
+            writers.append(
+                TensorBoard(
+                    tb / run_id,
+                    config=config.model_dump(mode="json"),
+                    config_text=config_toml(config),
+                )
+            )
     return writers
