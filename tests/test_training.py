@@ -275,12 +275,15 @@ def test_evaluate_in_another_gymnasium_env():
     episode is a time-out, one that fell over is not reported (RUNNING)."""
     agent = onlineq.Agent(n_inputs=4, n_actions=2, architecture="linear", output="linear")
     env = gym.make("CartPole-v1", max_episode_steps=30)
-    ev = onlineq.evaluate(agent, env=env, episodes=6, seed=1, epsilon=0.2)
+    with pytest.warns(UserWarning, match="as they are"):  # no encoder: the values as they are
+        ev = onlineq.evaluate(agent, env=env, episodes=6, seed=1, epsilon=0.2)
     np.testing.assert_array_equal(ev.payoff, ev.steps)
     assert set(ev.outcome.tolist()) <= {Outcome.RUNNING, Outcome.TIMEOUT}
     np.testing.assert_array_equal(ev.outcome == Outcome.TIMEOUT, ev.steps == 30)
     assert ev.max_steps == 30 and ev.epsilon == 0.2
-    again = onlineq.evaluate(agent, env=env, episodes=6, seed=1, epsilon=0.2)
+    again = onlineq.evaluate(
+        agent, env=env, episodes=6, seed=1, epsilon=0.2, encoder=onlineq.tasks.Identity(4)
+    )  # given, the same encoder warns of nothing and acts the same
     np.testing.assert_array_equal(ev.steps, again.steps)
     with pytest.raises(ValueError, match="action space: 2 actions"):
         onlineq.evaluate(onlineq.Agent(n_inputs=4), env=env, episodes=1)
