@@ -23,13 +23,19 @@ import json
 import os
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, TypedDict, get_args
+from typing import TYPE_CHECKING, Any, TypedDict, get_args
 
 import numpy as np
 
 from . import _core, config
 from .agent_file import AGENT_FORMATS_READ, agent_file, read_run
 from .atomic import atomic_write
+from .config_errors import suggest_choice
+
+if TYPE_CHECKING:
+    import gymnasium as gym
+
+    from .tasks import Encoder
 
 __all__ = ["AGENT_FORMAT", "AGENT_FORMATS_READ", "RULES", "Agent", "AgentConfigDict", "read_run"]
 
@@ -170,18 +176,56 @@ class Agent:
         input count, one output per action, and its seed (same initial weights, same
         exploration stream)."""
         c = train_config
-        return cls(
+        agent = cls(
             **c.learner_options(),
             n_inputs=c.world.n_inputs,
             n_actions=_core.N_ACTIONS,
             seed=c.seed,
         )
+        agent._world = c.world
+        return agent
 
     @classmethod
-    def _wrap(cls, core: _core.Agent) -> Agent:
+    def _wrap(cls, core: _core.Agent, world: config.WorldConfig | None = None) -> Agent:
         self = cls.__new__(cls)
         self._core = core
+        self._world = world
         return self
+
+    _world: config.WorldConfig | None = None
+    _encoder: Encoder | None = None
+
+    @classmethod
+    def for_env(cls, env: gym.Env[object, object], seed: int = 0, **options: object) -> Agent:
+        """A learner sized for the Gymnasium task `env`: its number of actions (`Discrete`
+        only), an encoder for its observations (one-hot into a table for `Discrete`, coarse
+        coding for `Box`: `onlineq.sizing`), a linear output (returns are not bounded to (0,
+        1)) and step sizes that fit. `options` (learner fields) override the choices. The
+        encoder is kept (`encoder`) for `onlineq.tasks.run_episodes` and
+        ``onlineq.evaluate(env=...)``; a saved agent does not keep it."""
+        from .sizing import choose
+
+        encoder, fields = choose(env, seed)
+        for fixed in ("n_inputs", "n_actions"):
+            if fixed in options:
+                raise ValueError(f"{fixed}: set from the env's spaces by Agent.for_env")
+        agent = cls(**{**fields, **options}, seed=seed)
+        agent._encoder = encoder
+        return agent
+
+    @property
+    def encoder(self) -> Encoder | None:
+        """The encoder of a Gymnasium task's observations this agent was sized with
+        (`for_env`), else None (the robot's own sensors, or an encoder given by hand)."""
+        return self._encoder
+
+    @property
+    def world(self) -> config.WorldConfig | None:
+        """The world this agent was trained in, where it is known: the agent of a training
+        result (`TrainResult.agent`), or one loaded from an agent file whose run record gives
+        its config (`onlineq train`'s); else None. `onlineq.evaluate` and `onlineq.trajectory`
+        test in it unless given another `world`."""
+        return self._world
 
     # --- configuration -----------------------------------------------------------------------
     @property
@@ -372,7 +416,7 @@ class Agent:
             core.set_params(params)  # checks the length against the architecture
             core.set_rng_json(json.dumps(meta.rng))
             core.set_updates(meta.updates)
-        return cls._wrap(core)
+        return cls._wrap(core, _recorded_world(meta.run))
 
     def __repr__(self) -> str:
         c = self.config
@@ -388,11 +432,25 @@ if Agent.__doc__:  # the Args of the learner's fields, listed from the core's ta
     Agent.__doc__ = Agent.__doc__.rstrip() + "\n" + _options_doc() + "\n    "
 
 
+def _recorded_world(run: Mapping[str, object] | None) -> config.WorldConfig | None:
+    """The world of an agent file's run record (its config's ``world``), or None where the
+    record gives none that is valid (then the agent's world is not known)."""
+    cfg = run.get("config") if run is not None else None
+    world = cfg.get("world") if isinstance(cfg, dict) else None
+    if not isinstance(world, dict):
+        return None
+    try:
+        return config.WorldConfig.model_validate(world)
+    except ValueError:
+        return None
+
+
 def _named(field: str, value: object, allowed: tuple[str, ...]) -> str:
     """A name field, lower-cased, or a ValueError listing the allowed names."""
     v = value.lower() if isinstance(value, str) else value
     if v not in allowed:
-        raise ValueError(f"{field} = {value!r}: expected one of {', '.join(allowed)}")
+        hint = suggest_choice(field, value, allowed)
+        raise ValueError(f"{field} = {value!r}: expected one of {', '.join(allowed)}{hint}")
     return str(v)
 
 

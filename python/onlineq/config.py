@@ -30,10 +30,11 @@ import math
 from collections.abc import Mapping
 from typing import Annotated, Any, ClassVar, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, create_model, model_validator
+from pydantic import BaseModel, ConfigDict, Field, create_model, field_validator, model_validator
 from pydantic.fields import FieldInfo
 
 from . import _core
+from .config_errors import ConfigError, OneLineErrors, models_of, suggest_choice
 
 __all__ = [
     "LEARNER_FIELDS",
@@ -43,6 +44,7 @@ __all__ = [
     "WORLD_PRESETS",
     "CirclesConfig",
     "CodingConfig",
+    "ConfigError",
     "LearnerConfig",
     "PolygonsConfig",
     "TrainConfig",
@@ -129,8 +131,9 @@ calibrated world."""
 _PAPER = _PRESETS["paper"]
 
 
-def _known_worlds() -> str:
-    return ", ".join(repr(n) for n in WORLD_PRESETS)
+def _known_worlds(name: object = None) -> str:
+    """The preset names, and a "did you mean" for `name` if one is close."""
+    return ", ".join(repr(n) for n in WORLD_PRESETS) + suggest_choice("world", name, WORLD_PRESETS)
 
 
 _POLYGONS = next(
@@ -141,7 +144,7 @@ _CIRCLES = _PRESETS["circle"]["obstacles"]
 PosFloat = Annotated[float, Field(gt=0)]
 
 
-class PolygonsConfig(BaseModel):
+class PolygonsConfig(OneLineErrors):
     """Random convex obstacles: hulls of `points` points uniform in a disc of radius U[min, max]."""
 
     model_config = _STRICT
@@ -179,7 +182,7 @@ class PolygonsConfig(BaseModel):
         return self
 
 
-class CirclesConfig(BaseModel):
+class CirclesConfig(OneLineErrors):
     """Circular obstacles (the circle world of Fig. 7, right)."""
 
     model_config = _STRICT
@@ -226,7 +229,7 @@ def _check_ordered(name: str, lo: float, hi: float) -> None:
 _CODING = _PAPER["coding"]
 
 
-class CodingConfig(BaseModel):
+class CodingConfig(OneLineErrors):
     """Coarse coding of the 7 sensor values into 26 inputs in [0, 1] (§5.2).
 
     Ranges and goal distance: sigma((c - v) / (c * ratio)); goal angle: sigma((theta - c) / s).
@@ -246,7 +249,7 @@ def _default_obstacles() -> PolygonsConfig | CirclesConfig:
     return PolygonsConfig(**o) if o["kind"] == "polygons" else CirclesConfig(**o)
 
 
-class WorldConfig(BaseModel):
+class WorldConfig(OneLineErrors):
     """The robot world of §5.1-5.2. Defaults: the named world "paper" (see docs/world.md)."""
 
     model_config = _STRICT
@@ -359,7 +362,7 @@ class WorldConfig(BaseModel):
     def preset(cls, name: str) -> WorldConfig:
         """The named world `name`, one of `WORLD_PRESETS`."""
         if name not in _PRESETS:
-            raise ValueError(f"world = {name!r}: expected {_known_worlds()}")
+            raise ValueError(f"world = {name!r}: expected {_known_worlds(name)}")
         return cls.model_validate(_PRESETS[name])
 
     @classmethod
@@ -397,6 +400,15 @@ class WorldConfig(BaseModel):
         return json.dumps(self.model_dump(mode="json"))
 
 
+def preset_name(world: WorldConfig) -> str | None:
+    """The name of the preset `world` is (the first of `WORLD_PRESETS` with the same fields:
+    ``"paper"`` before the frozen ``"v0.2"`` it equals today), or None for another world."""
+    mine = world.model_dump(mode="json")
+    return next(
+        (n for n in WORLD_PRESETS if WorldConfig.preset(n).model_dump(mode="json") == mine), None
+    )
+
+
 def world_from(
     world: str | WorldConfig | Mapping[str, object] | None, max_steps: int | None = None
 ) -> WorldConfig:
@@ -415,6 +427,7 @@ def _world_base(world: str | WorldConfig | Mapping[str, object] | None) -> World
         if world not in _PRESETS:
             raise ValueError(
                 f"world = {world!r}: expected {_known_worlds()}, a dict or a WorldConfig"
+                + suggest_choice("world", world, WORLD_PRESETS)
             )
         return WorldConfig.preset(world)
     if isinstance(world, WorldConfig):
@@ -505,7 +518,7 @@ def check_learner_options(
     check_learner(options, _SPECS["n_inputs"]["default"], _SPECS["n_actions"]["default"])
 
 
-class _Names(BaseModel):
+class _Names(OneLineErrors):
     """Names (of the choice fields) are case-insensitive: ``"MCQL"`` is ``"mcql"``."""
 
     model_config = _STRICT
@@ -600,7 +613,19 @@ class TrainConfig(LearnerConfig):  # type: ignore[valid-type,misc]
     bootstrap_timeout: bool = Field(
         _RUN_DEFAULTS["bootstrap_timeout"], description="bootstrap from the last state on timeout"
     )
-    world: WorldConfig = Field(default_factory=WorldConfig)
+    world: WorldConfig = Field(
+        default_factory=WorldConfig,
+        description='the world: a preset name (one of WORLD_PRESETS, e.g. "circle"), a table '
+        "of WorldConfig's fields, or a WorldConfig",
+    )
+
+    @field_validator("world", mode="before")
+    @classmethod
+    def _preset(cls, value: Any) -> Any:
+        """A preset name is its world (``world="circle"``, as in TOML and ``--world``)."""
+        if isinstance(value, str):
+            return WorldConfig.preset(value)
+        return value
 
     def _shape(self) -> tuple[int, int]:
         return self.world.n_inputs, _core.N_ACTIONS
@@ -628,3 +653,57 @@ class TrainConfig(LearnerConfig):  # type: ignore[valid-type,misc]
         """The JSON the Rust core parses (`onlineq_core::train::TrainConfig`)."""
         d = self.model_dump(mode="json")
         return json.dumps(d)
+
+
+# --- the run's config as TOML --------------------------------------------------------------------
+def _toml_value(value: Any) -> str:
+    """One TOML value: `repr` for floats (round-trip exact), JSON's escapes for strings (they are
+    TOML's basic-string escapes)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int | float):
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise TypeError(f"no TOML value for {value!r}")  # pragma: no cover - configs hold none
+
+
+def _toml_table(model: type[BaseModel], data: dict[str, Any], name: str, out: list[str]) -> None:
+    """`data` (`model` dumped as JSON values) as TOML: its values under ``[name]``, then its
+    sub-tables. A None is left out (TOML has no null): that is only exact where the field's
+    default is None, so any other None is an error here, never a silently changed config."""
+    tables = []
+    lines = [f"[{name}]"] if name else []
+    for key, value in data.items():
+        field = model.model_fields[key]
+        if isinstance(value, dict):
+            tables.append((key, value, field))
+        elif value is None:
+            if field.get_default(call_default_factory=True) is not None:
+                raise ValueError(f"{name or 'config'}.{key} = None: not expressible in TOML")
+        else:
+            lines.append(f"{key} = {_toml_value(value)}")
+    out += [*lines, ""] if lines else []
+    for key, value, field in tables:
+        sub = _sub_model(field.annotation, value)
+        _toml_table(sub, value, f"{name}.{key}" if name else key, out)
+
+
+def _sub_model(annotation: Any, value: dict[str, Any]) -> type[BaseModel]:
+    """The model of a nested table (of a union, the member its ``kind`` names)."""
+    models = models_of(annotation)
+    kinds = [m for m in models if "kind" in m.model_fields]
+    chosen = [m for m in kinds if m.model_fields["kind"].default == value.get("kind")]
+    return (chosen or models)[0]
+
+
+def config_toml(config: TrainConfig, header: str = "") -> str:
+    """`config` as a TOML document that ``onlineq train --config FILE`` (and
+    ``TrainConfig.model_validate(tomllib.loads(text))``) reads back as `config`, exactly: every
+    field written out, floats round-trip exact. `header` (comment lines) goes first."""
+    out = [f"# {line}" if line else "#" for line in header.splitlines()]
+    out += [""] if out else []
+    _toml_table(TrainConfig, config.model_dump(mode="json"), "", out)
+    return "\n".join(out).rstrip("\n") + "\n"

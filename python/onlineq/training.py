@@ -20,6 +20,7 @@ import functools
 import json
 import math
 import numbers
+import os
 import time
 import warnings
 from collections.abc import Callable, Mapping
@@ -30,7 +31,8 @@ import numpy as np
 
 from . import _core
 from .agent import Agent
-from .config import MAX_TRIALS, Exploration, TrainConfig, WorldConfig, world_from
+from .agent_ref import as_agent, tested_world
+from .config import MAX_TRIALS, Exploration, TrainConfig, WorldConfig, preset_name
 from .outcome import Outcome
 from .rooms import Room
 from .summary import RunSummary, summarise_run
@@ -419,7 +421,7 @@ class _Run:
         return TrainResult(
             config=self.cfg,
             **{k: np.concatenate([p[k] for p in parts]) for k in _EMPTY_LOG},
-            agent=Agent._wrap(agent),
+            agent=Agent._wrap(agent, self.cfg.world),
             wall_time=previous + time.perf_counter() - self.t0,
             diverged_at=diverged,
             completed=completed,
@@ -501,6 +503,19 @@ class EvalResult:
     """T of the evaluation (0.0 is greedy, "none" in Table 3); None under ε-greedy."""
     epsilon: float | None = None
     """ε of an ε-greedy evaluation, else None."""
+    world: WorldConfig | None = None
+    """The world tested in (None in a Gymnasium env)."""
+    world_source: str = ""
+    """Why that world: ``"given"`` (the `world` argument), ``"agent"`` (the agent's own, the
+    world it was trained in: `Agent.world`) or ``"default"`` (the paper's: neither was known);
+    ``"env"`` in a Gymnasium env."""
+
+    @property
+    def world_name(self) -> str:
+        """The world's preset name (``"circle"``), ``"custom"`` for another world, or ``"env"``."""
+        if self.world is None:
+            return "env"
+        return preset_name(self.world) or "custom"
 
     @property
     def rooms(self) -> int:
@@ -530,7 +545,7 @@ class EvalResult:
 
 @_positional_deprecated("rooms", "max_steps", "temperature", "world", "seed")
 def evaluate(
-    agent: Agent,
+    agent: Agent | str | os.PathLike[str],
     *,
     rooms: int | None = None,
     max_steps: int | None = None,
@@ -545,38 +560,45 @@ def evaluate(
     """Tests `agent` without learning: greedy, or at `temperature` (Boltzmann) or `epsilon`
     (ε-greedy), at most one of the two.
 
+    `agent` is an `Agent` or the path of an agent file (`as_agent`).
+
     In the built-in world (no `env`): `rooms` new rooms (1000) of the stream "test-rooms" of
-    `seed`, in `world` (None is "paper"; ``"circle"`` is Fig. 7, right) with its time-out or
-    `max_steps`; one crossing into Rust.
+    `seed`, in `world` (``"circle"`` is Fig. 7, right; None: the agent's own, the world it was
+    trained in, `Agent.world`, else "paper") with its time-out or `max_steps`; one crossing into
+    Rust. The result names the world (`EvalResult.world`, `world_name`, `world_source`).
 
     In a Gymnasium env (``env=gym.make(...)``, any env with `Discrete` actions): `episodes`
     episodes, the first reset with `seed`, actions from `Agent.act` on a copy of the agent
-    (its draws from stream "acting" of `seed`), observations through `encoder` (default
-    `onlineq.tasks.encoder_for` the observation space). `payoff` is each episode's return;
+    (its draws from stream "acting" of `seed`), observations through `encoder` (default: the
+    agent's own, `Agent.for_env`, else `onlineq.tasks.encoder_for` the observation space),
+    each episode at most `max_steps` steps (default: the env's time limit, else
+    `onlineq.tasks.DEFAULT_EPISODE_STEPS`; a cut episode counts as truncated). `payoff` is
+    each episode's return;
     `outcome` is ``info["outcome"]`` where the env reports an `Outcome` (onlineq's envs), else
     `Outcome.TIMEOUT` for a truncated episode and `Outcome.RUNNING` (0: not reported) for one
     that terminated.
     """
+    agent = as_agent(agent)
     t, e = _eval_policy(temperature, epsilon)
     _check_seed(seed)
     if env is not None:
-        if rooms is not None or max_steps is not None or world is not None:
-            raise ValueError(
-                "rooms, max_steps, world: for the built-in world; with env= give episodes="
-            )
-        return _evaluate_env(agent, env, episodes, t, e, seed, encoder)
+        if rooms is not None or world is not None:
+            raise ValueError("rooms, world: for the built-in world; with env= give episodes=")
+        return _evaluate_env(agent, env, episodes, t, e, seed, encoder, max_steps)
     if episodes is not None or encoder is not None:
         raise ValueError("episodes, encoder: apply with env=; the built-in world takes rooms=")
     n = 1000 if rooms is None else rooms
     if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_EVAL_ROOMS:
         raise ValueError(f"rooms = {_short(n)}: must be an integer from 1 to {MAX_EVAL_ROOMS:,}")
-    w = world_from(world, max_steps)
+    w, source = tested_world(agent, world, max_steps)
     out = _core.evaluate(agent._core, w.to_core_json(), n, int(seed), t, e)
     return EvalResult(
         **{name: out[name] for name, _ in _core.EVAL_LOG_COLUMNS},
         max_steps=w.max_steps,
         temperature=t,
         epsilon=e,
+        world=w,
+        world_source=source,
     )
 
 
@@ -588,11 +610,13 @@ def _evaluate_env(
     epsilon: float | None,
     seed: int,
     encoder: Encoder | None,
+    max_steps: int | None,
 ) -> EvalResult:
-    from .tasks import check_task
+    from .tasks import check_task, episode_cap, time_limit
 
     if isinstance(episodes, bool) or not isinstance(episodes, int) or episodes < 1:
         raise ValueError(f"episodes = {episodes!r}: must be an integer >= 1 (with env=)")
+    cap = episode_cap(env, max_steps)
     enc = check_task(env, agent, encoder)
     actor = Agent._wrap(copy.copy(agent._core))
     actor._core.seed_acting(int(seed))
@@ -607,6 +631,7 @@ def _evaluate_env(
             obs, reward, terminated, truncated, info = env.step(np.int64(a + start))
             payoff[k] += float(reward)
             steps[k] += 1
+            truncated = truncated or steps[k] == cap
             if terminated or truncated:
                 reported = info.get("outcome")
                 if isinstance(reported, Outcome):
@@ -615,7 +640,7 @@ def _evaluate_env(
                     outcome[k] = Outcome.TIMEOUT if truncated else Outcome.RUNNING
                 break
     world = getattr(env.unwrapped, "world_config", None)
-    limit = world.max_steps if world is not None else getattr(env.spec, "max_episode_steps", None)
+    limit = world.max_steps if world is not None else (cap if cap is not None else time_limit(env))
     return EvalResult(
         payoff=payoff,
         outcome=outcome,
@@ -623,6 +648,7 @@ def _evaluate_env(
         max_steps=limit,
         temperature=temperature,
         epsilon=epsilon,
+        world_source="env",
     )
 
 
@@ -647,7 +673,7 @@ class Trajectory:
 
 @_positional_deprecated("world", "seed", "index", "temperature", "max_steps")
 def trajectory(
-    agent: Agent,
+    agent: Agent | str | os.PathLike[str],
     *,
     world: WorldArg = None,
     seed: int = 0,
@@ -657,11 +683,14 @@ def trajectory(
     max_steps: int | None = 500,
 ) -> Trajectory:
     """The robot's path in room `index` of the "test-rooms" stream of `seed` (Fig. 7), greedy or
-    at `temperature` or `epsilon` (at most one), with time-out `max_steps` (None: the world's)."""
+    at `temperature` or `epsilon` (at most one), with time-out `max_steps` (None: the world's),
+    in `world` (None: the agent's own, `Agent.world`, else "paper"). `agent` is an `Agent` or
+    the path of an agent file."""
+    agent = as_agent(agent)
     t, e = _eval_policy(temperature, epsilon)
     _check_seed(seed)
     _check_seed(index, "index")
-    w = world_from(world, max_steps)
+    w, _ = tested_world(agent, world, max_steps)
     room_json, poses, outcome, payoff = _core.trajectory(
         agent._core, w.to_core_json(), int(seed), int(index), t, e
     )
