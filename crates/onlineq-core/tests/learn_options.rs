@@ -1,8 +1,11 @@
 //! The options beyond the paper worked out by hand on the tiny net of `common/mod.rs` (closed-form
 //! Q and ∇Q, not the library's network code): Expected SARSA(λ) on-line and in replay, replay with
-//! momentum, replay with frozen targets, ObGD steps, and `prev_q = updated`.
+//! momentum, replay with frozen targets, summed and repeated replay, ObGD steps, and
+//! `prev_q = updated`.
 
-use onlineq_core::learn::{AgentConfig, Mode, Policy, PrevQ, ReplayTargets, Rule, StepSize};
+use onlineq_core::learn::{
+    AgentConfig, Mode, Policy, PrevQ, ReplayTargets, ReplayUpdates, Rule, StepSize,
+};
 
 mod common;
 
@@ -178,6 +181,123 @@ fn replay_with_frozen_targets_by_hand() {
             axpy(&mut w, c, &g);
         }
         assert_close(agent.net().params(), &w, &format!("{rule} frozen"));
+    }
+}
+
+/// One backward walk of eqs. 6–7 by hand on the scripted trial from weights `w`: the values of
+/// eq. 7 from `values` (the walk's current weights when None), each update applied at once.
+fn walk_by_hand(rule: Rule, w: &mut [f64; 8], values: Option<[f64; 8]>) {
+    let greedy_at: Vec<bool> = (0..3).map(|t| greedy(&P0, XS[t]) == AS[t]).collect();
+    let mut target = RS[2];
+    for t in (0..3).rev() {
+        if t < 2 {
+            let p = values.unwrap_or(*w);
+            let v1 = match rule {
+                Rule::Mcql => q(&p, XS[t + 1], AS[t + 1]),
+                _ => max_q(&p, XS[t + 1]),
+            };
+            let lam_t = if rule == Rule::Standard && !greedy_at[t + 1] {
+                0.0
+            } else {
+                LAM
+            };
+            target = RS[t] + GAMMA * ((1.0 - lam_t) * v1 + lam_t * target);
+        }
+        let c = ETA * (target - q(w, XS[t], AS[t]));
+        let g = grad(w, XS[t], AS[t]);
+        axpy(w, c, &g);
+    }
+}
+
+/// The summed update of the scripted trial by hand: every Q'_t (eq. 7), Q_t and ∇Q_t at `w`,
+/// `Σ_t η (Q'_t − Q_t) ∇Q_t`.
+fn summed_by_hand(rule: Rule, w: &[f64; 8]) -> [f64; 8] {
+    let greedy_at: Vec<bool> = (0..3).map(|t| greedy(w, XS[t]) == AS[t]).collect();
+    let mut d = [0.0; 8];
+    let mut target = RS[2];
+    for t in (0..3).rev() {
+        if t < 2 {
+            let v1 = match rule {
+                Rule::Mcql => q(w, XS[t + 1], AS[t + 1]),
+                _ => max_q(w, XS[t + 1]),
+            };
+            let lam_t = if rule == Rule::Standard && !greedy_at[t + 1] {
+                0.0
+            } else {
+                LAM
+            };
+            target = RS[t] + GAMMA * ((1.0 - lam_t) * v1 + lam_t * target);
+        }
+        axpy(
+            &mut d,
+            ETA * (target - q(w, XS[t], AS[t])),
+            &grad(w, XS[t], AS[t]),
+        );
+    }
+    d
+}
+
+#[test]
+fn summed_replay_by_hand_with_and_without_momentum() {
+    for rule in [Rule::Standard, Rule::Mcql, Rule::Qlambda] {
+        for mu in [0.0, 0.6] {
+            let cfg = AgentConfig {
+                replay_updates: ReplayUpdates::Summed,
+                momentum: mu,
+                ..tiny_config(rule, Mode::Replay)
+            };
+            // Two trials: the velocity carries over from the first to the second.
+            let mut agent = tiny_agent_with(cfg);
+            let mut w = P0;
+            let mut v = [0.0; 8];
+            for trial in 0..2 {
+                agent.begin(&[XS[0]], T, Some(AS[0])).unwrap();
+                for t in 1..3 {
+                    agent.step(RS[t - 1], &[XS[t]], T, Some(AS[t])).unwrap();
+                }
+                let before = agent.updates();
+                agent.end(RS[2], None).unwrap();
+                assert_eq!(
+                    agent.updates() - before,
+                    3,
+                    "one application of eq. 6 per pair"
+                );
+                v = scaled_sum(mu, &v, 1.0, &summed_by_hand(rule, &w)); // v ← μ v + Σ Δw
+                axpy(&mut w, 1.0, &v); // w ← w + v
+                close(
+                    agent.net().params(),
+                    &w,
+                    1e-13,
+                    &format!("{rule} summed μ = {mu}, trial {trial}"),
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn repeated_replay_by_hand() {
+    for rule in [Rule::Standard, Rule::Mcql, Rule::Qlambda] {
+        for targets in [ReplayTargets::Current, ReplayTargets::Frozen] {
+            let cfg = AgentConfig {
+                replay_passes: 3,
+                replay_targets: targets,
+                ..tiny_config(rule, Mode::Replay)
+            };
+            let agent = play(cfg, None);
+            assert_eq!(agent.updates(), 9, "3 passes of 3 pairs");
+            let mut w = P0;
+            for _pass in 0..3 {
+                let frozen = (targets == ReplayTargets::Frozen).then_some(w);
+                walk_by_hand(rule, &mut w, frozen);
+            }
+            close(
+                agent.net().params(),
+                &w,
+                1e-13,
+                &format!("{rule} 3 passes {targets}"),
+            );
+        }
     }
 }
 

@@ -1,5 +1,6 @@
 //! The learner's typed configuration: update rule, mode, network architecture, output unit and
-//! parameters, and the options beyond the paper (momentum, ObGD steps, `prev_q`, replay targets).
+//! parameters, and the options beyond the paper (momentum, ObGD steps, `prev_q`, replay targets,
+//! summed or repeated replay).
 
 use std::fmt;
 use std::str::FromStr;
@@ -115,6 +116,22 @@ pub enum ReplayTargets {
     Frozen,
 }
 
+/// How the replayed updates of eq. 6 are applied at the end of a trial.
+///
+/// # References
+/// §3.1 eqs. 6–7 (one update per stored pair, presented backwards); §6.2 ("updated using
+/// supervised learning based on the final reward": one step on the trial's summed squared
+/// error, issue 30).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ReplayUpdates {
+    /// One eq. 6 update per pair, t = T−1 … 0, each applied at once (the default).
+    Sequential,
+    /// Every Q'_t (eq. 7), Q_t and ∇Q_t from the trial's end weights; the T updates of eq. 6
+    /// summed and applied once: `Δw = η Σ_t (Q'_t − Q_t) ∇Q_t`.
+    Summed,
+}
+
 /// Generates [`AgentConfig`], its [`Default`], its field table [`AGENT_FIELDS`] and
 /// [`AgentConfig::value_of`] from one list: each field once, with its rustdoc, its type, its
 /// default, its values and limits, whether a `TrainConfig` has it, and its one-line help.
@@ -228,6 +245,14 @@ agent_config! {
         replay_targets: ReplayTargets = ReplayTargets::Current,
             FieldKind::Choice(&REPLAY_TARGET_NAMES), train: true,
             "eq. 7's values from the replay's current weights, or frozen at the trial's end; replay only";
+        /// How eq. 6's replayed updates are applied (replay only): one per pair in backward order,
+        /// or summed over the trial at its end weights and applied once.
+        replay_updates: ReplayUpdates = ReplayUpdates::Sequential,
+            FieldKind::Choice(&REPLAY_UPDATE_NAMES), train: true,
+            "eq. 6 per pair in backward order (sequential), or summed over the trial at its end weights and applied once (summed); replay only";
+        /// How many times the sequential replay walks the trial (replay only), in 1..=100.
+        replay_passes: usize = 1, FieldKind::Int { min: 1, max: Some(MAX_REPLAY_PASSES as u64) },
+            train: true, "sequential backward replays of each trial (Lin's lessons replayed N times); replay only";
     }
 }
 
@@ -241,6 +266,9 @@ pub fn agent_fields_json() -> serde_json::Value {
 /// The default κ of the ObGD step: 2, the value of Elsayed, Vasan & Mahmood (2024) for their
 /// stream Q(λ) and stream AC.
 pub const DEFAULT_KAPPA: f64 = 2.0;
+
+/// Largest `replay_passes`: each pass is a full backward replay of the trial.
+pub const MAX_REPLAY_PASSES: usize = 100;
 
 /// Largest number of network parameters a config may ask for (1 GiB of f64 per vector).
 pub const MAX_PARAMS: usize = 1 << 27;
@@ -322,6 +350,36 @@ impl AgentConfig {
                 "replay_targets applies to backward replay (mode = replay); it must be 'current' on-line",
             ));
         }
+        if self.replay_updates != ReplayUpdates::Sequential && online {
+            return Err(Error::config(
+                "agent.replay_updates",
+                self.replay_updates,
+                "replay_updates applies to backward replay (mode = replay); it must be 'sequential' on-line",
+            ));
+        }
+        if self.replay_passes != 1 && online {
+            return Err(Error::config(
+                "agent.replay_passes",
+                self.replay_passes,
+                "replay_passes applies to backward replay (mode = replay); it must be 1 on-line",
+            ));
+        }
+        if self.replay_updates == ReplayUpdates::Summed {
+            if self.replay_passes != 1 {
+                return Err(Error::config(
+                    "agent.replay_passes",
+                    self.replay_passes,
+                    "replay_passes repeats the sequential replay; with replay_updates = 'summed' it must be 1",
+                ));
+            }
+            if self.replay_targets != ReplayTargets::Current {
+                return Err(Error::config(
+                    "agent.replay_targets",
+                    self.replay_targets,
+                    "with replay_updates = 'summed' every value comes from the trial's end weights already; it must be 'current'",
+                ));
+            }
+        }
         if self.prev_q != PrevQ::Selection && !online {
             return Err(Error::config(
                 "agent.prev_q",
@@ -394,6 +452,11 @@ const OUTPUT_NAMES: [&str; 2] = names(&OUTPUTS);
 const STEP_SIZE_NAMES: [&str; 2] = names(&STEP_SIZES);
 const PREV_Q_NAMES: [&str; 2] = names(&PREV_QS);
 const REPLAY_TARGET_NAMES: [&str; 2] = names(&REPLAY_TARGETS);
+const REPLAY_UPDATES: [(&str, ReplayUpdates); 2] = [
+    ("sequential", ReplayUpdates::Sequential),
+    ("summed", ReplayUpdates::Summed),
+];
+const REPLAY_UPDATE_NAMES: [&str; 2] = names(&REPLAY_UPDATES);
 
 fn name_of<T: PartialEq + Copy>(v: T, names: &[(&'static str, T)]) -> &'static str {
     names
@@ -442,6 +505,12 @@ named_enum!(
     REPLAY_TARGETS,
     "agent.replay_targets",
     "replay_targets"
+);
+named_enum!(
+    ReplayUpdates,
+    REPLAY_UPDATES,
+    "agent.replay_updates",
+    "replay_updates"
 );
 
 #[cfg(test)]
@@ -666,6 +735,10 @@ mod tests {
             assert_eq!(n.parse::<ReplayTargets>().unwrap(), v);
             assert_eq!(v.to_string(), n);
         }
+        for (n, v) in REPLAY_UPDATES {
+            assert_eq!(n.parse::<ReplayUpdates>().unwrap(), v);
+            assert_eq!(v.to_string(), n);
+        }
         assert_eq!("EXPECTED".parse::<Rule>().unwrap(), Rule::Expected);
         for (bad, field) in [
             ("x".parse::<Output>().unwrap_err(), "agent.output"),
@@ -674,6 +747,10 @@ mod tests {
             (
                 "x".parse::<ReplayTargets>().unwrap_err(),
                 "agent.replay_targets",
+            ),
+            (
+                "x".parse::<ReplayUpdates>().unwrap_err(),
+                "agent.replay_updates",
             ),
         ] {
             assert!(
@@ -769,6 +846,50 @@ mod tests {
                     ..replay.clone()
                 },
             ),
+            (
+                "agent.replay_updates",
+                AgentConfig {
+                    replay_updates: ReplayUpdates::Summed,
+                    ..online.clone()
+                },
+            ),
+            (
+                "agent.replay_passes",
+                AgentConfig {
+                    replay_passes: 2,
+                    ..online.clone()
+                },
+            ),
+            (
+                "agent.replay_passes",
+                AgentConfig {
+                    replay_passes: 0,
+                    ..replay.clone()
+                },
+            ),
+            (
+                "agent.replay_passes",
+                AgentConfig {
+                    replay_passes: MAX_REPLAY_PASSES + 1,
+                    ..replay.clone()
+                },
+            ),
+            (
+                "agent.replay_passes",
+                AgentConfig {
+                    replay_updates: ReplayUpdates::Summed,
+                    replay_passes: 3,
+                    ..replay.clone()
+                },
+            ),
+            (
+                "agent.replay_targets",
+                AgentConfig {
+                    replay_updates: ReplayUpdates::Summed,
+                    replay_targets: ReplayTargets::Frozen,
+                    ..replay.clone()
+                },
+            ),
         ];
         for (field, c) in cases {
             match c.validate() {
@@ -780,6 +901,16 @@ mod tests {
             AgentConfig {
                 momentum: 0.9,
                 replay_targets: ReplayTargets::Frozen,
+                ..replay.clone()
+            },
+            AgentConfig {
+                momentum: 0.9,
+                replay_updates: ReplayUpdates::Summed,
+                ..replay.clone()
+            },
+            AgentConfig {
+                replay_targets: ReplayTargets::Frozen,
+                replay_passes: MAX_REPLAY_PASSES,
                 ..replay.clone()
             },
             AgentConfig {

@@ -16,7 +16,8 @@ mod traces;
 
 pub use agent::Agent;
 pub use config::{
-    AgentConfig, Architecture, Mode, Output, PrevQ, ReplayTargets, Rule, StepSize, AGENT_FIELDS,
+    AgentConfig, Architecture, Mode, Output, PrevQ, ReplayTargets, ReplayUpdates, Rule, StepSize,
+    AGENT_FIELDS,
 };
 pub use exploration::{
     boltzmann_probabilities, epsilon_greedy_probabilities, greedy_action, select_action,

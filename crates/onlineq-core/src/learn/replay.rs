@@ -6,9 +6,11 @@
 //! longer than every trial before it.
 //!
 //! Beyond the paper: momentum on the replayed updates (§6.2's proposal), eq. 7's values from the
-//! weights the trial ended with (`replay_targets = frozen`), and Expected SARSA's target.
+//! weights the trial ended with (`replay_targets = frozen`), Expected SARSA's target, the trial's
+//! updates summed and applied once (`replay_updates = summed`, §6.2's "supervised learning") and
+//! the backward replay repeated (`replay_passes`, Lin's lessons replayed more than once).
 
-use crate::learn::config::{AgentConfig, ReplayTargets, Rule};
+use crate::learn::config::{AgentConfig, ReplayTargets, ReplayUpdates, Rule};
 use crate::learn::net::QNet;
 use crate::learn::online::{expected_q, max_q, Selection};
 use crate::learn::traces;
@@ -31,7 +33,15 @@ pub(crate) struct Replay {
     n_inputs: usize,
     n_actions: usize,
     targets: ReplayTargets,
-    /// μ of the momentum, and the velocity v (empty when μ = 0: eq. 6 as printed).
+    /// Sequential (eq. 6 per pair) or summed (one step on the trial's summed error).
+    updates: ReplayUpdates,
+    /// Backward replays per trial (sequential only).
+    passes: usize,
+    /// Σ_t η (Q'_t − Q_t) ∇Q_t of the trial (`summed` only; empty otherwise).
+    sum: Vec<f64>,
+    /// μ of the momentum, and the velocity v (empty when μ = 0: eq. 6 as printed). Sequential:
+    /// v = 0 at the start of each backward pass; summed: v carries over from trial to trial
+    /// (the momentum of supervised learning across epochs, §6.2).
     momentum: f64,
     velocity: Vec<f64>,
     /// States x_0 … x_{T−1}, one row of `n_inputs` each.
@@ -65,6 +75,13 @@ impl Replay {
             n_inputs: cfg.n_inputs,
             n_actions: cfg.n_actions,
             targets: cfg.replay_targets,
+            updates: cfg.replay_updates,
+            passes: cfg.replay_passes,
+            sum: if cfg.replay_updates == ReplayUpdates::Summed {
+                vec![0.0; net.n_params()]
+            } else {
+                Vec::new()
+            },
             momentum: cfg.momentum,
             velocity: if cfg.momentum > 0.0 {
                 vec![0.0; net.n_params()]
@@ -122,9 +139,42 @@ impl Replay {
     /// The terminal transition: store the final payoff r_{T−1} and replay the trial backwards.
     /// `v_next` is the value of the state after the last pair (0 at a terminal state, or a
     /// bootstrap value). Returns the number of weight updates applied (one per pair).
+    ///
+    /// Sequential: `replay_passes` backward walks of eqs. 6–7, each exactly the walk of one
+    /// replay (v = 0 and, with frozen targets, the values of eq. 7 taken at the weights the
+    /// pass starts from). Summed: one walk at the trial's end weights, its updates summed and
+    /// applied once (T updates counted: one application of eq. 6 per pair).
     pub(crate) fn end(&mut self, net: &mut QNet, reward: f64, v_next: f64) -> u64 {
         self.rewards.push(reward);
-        self.velocity.fill(0.0); // momentum: v = 0 at the start of each trial's replay
+        if self.updates == ReplayUpdates::Summed {
+            self.sum.fill(0.0);
+            self.walk(net, v_next);
+            if self.velocity.is_empty() {
+                traces::add_scaled(net.params_mut(), 1.0, &self.sum); // w ← w + Σ_t Δw_t
+            } else {
+                // Supervised momentum across trials (the trial is one epoch of its training
+                // set): v ← μ v + Σ_t Δw_t, w ← w + v; v is never reset between trials.
+                traces::momentum_step(
+                    net.params_mut(),
+                    &mut self.velocity,
+                    self.momentum,
+                    &self.sum,
+                );
+            }
+            return self.len() as u64;
+        }
+        for _ in 0..self.passes {
+            self.velocity.fill(0.0); // momentum: v = 0 at the start of each backward pass
+            self.walk(net, v_next);
+        }
+        (self.len() * self.passes) as u64
+    }
+
+    /// One backward walk t = T−1 … 0 of eqs. 6–7: each pair's update applied at once
+    /// (sequential), or added to `sum` with the weights left as they are (summed: every Q'_t,
+    /// Q_t and ∇Q_t then comes from the trial's end weights, so the frozen and current targets
+    /// coincide).
+    fn walk(&mut self, net: &mut QNet, v_next: f64) {
         let Replay {
             rule,
             eta,
@@ -133,6 +183,9 @@ impl Replay {
             n_inputs,
             n_actions,
             targets,
+            updates,
+            passes: _,
+            sum,
             momentum,
             velocity,
             xs,
@@ -189,14 +242,16 @@ impl Replay {
             let q_t = net.value_and_gradient_compact(x, actions[t], g);
             let support = net.support(actions[t]);
             let c = eta * (target - q_t);
-            if velocity.is_empty() {
+            if *updates == ReplayUpdates::Summed {
+                // eq. 6 at the end weights, summed: Σ_t η (Q'_t − Q_t) ∇Q_t
+                traces::add_scaled_compact(sum, &support, c, g);
+            } else if velocity.is_empty() {
                 traces::add_scaled_compact(net.params_mut(), &support, c, g); // eq. 6
             } else {
                 // eq. 6 with momentum: v ← μ v + η (Q'_t − Q_t) ∇Q_t, w ← w + v (§6.2)
                 traces::momentum_update(net.params_mut(), velocity, mu, c, &support, g);
             }
         }
-        n as u64
     }
 }
 

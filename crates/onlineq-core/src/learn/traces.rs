@@ -138,6 +138,21 @@ pub fn momentum_update(
     }
 }
 
+/// One momentum step with a dense update `d`: `v ← μ v + d`, then `w ← w + v`.
+///
+/// # References
+/// §6.2 ("as it does in normal supervised learning tasks"): the summed replay's step across
+/// trials.
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+avx"))]
+pub fn momentum_step(w: &mut [f64], v: &mut [f64], mu: f64, d: &[f64]) {
+    debug_assert_eq!(w.len(), v.len());
+    debug_assert_eq!(w.len(), d.len());
+    for ((wi, vi), di) in w.iter_mut().zip(v.iter_mut()).zip(d) {
+        *vi = mu * *vi + di;
+        *wi += *vi;
+    }
+}
+
 /// `w[support] ← w[support] + c·g` for a compact gradient `g` (eq. 6, one replayed pair).
 #[inline]
 pub fn add_scaled_compact(w: &mut [f64], support: &Support, c: f64, g: &[f64]) {
