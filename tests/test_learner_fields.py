@@ -40,6 +40,8 @@ HISTORICAL_ORDER = [
     "kappa",
     "prev_q",
     "replay_targets",
+    "replay_updates",  # issue 30: stored configs without it validate to its default
+    "replay_passes",
     "trials",
     "seed",
     "t_start",

@@ -467,7 +467,17 @@ def test_python_learner_defaults_match_the_core():
     core = json.loads(_core.Agent("{}", 0).config_json())
     train = onlineq.TrainConfig().model_dump()
     agent = onlineq.Agent().config
-    for field in ("output", "bias", "momentum", "step_size", "kappa", "prev_q", "replay_targets"):
+    for field in (
+        "output",
+        "bias",
+        "momentum",
+        "step_size",
+        "kappa",
+        "prev_q",
+        "replay_targets",
+        "replay_updates",
+        "replay_passes",
+    ):
         assert train[field] == core[field] == agent[field], field
     for field in ("rule", "mode", "architecture", "eta", "lam", "gamma", "n_hidden", "init_range"):
         assert train[field] == core[field], field

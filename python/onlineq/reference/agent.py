@@ -32,6 +32,7 @@ from .net import (
     init_weights,
     q_values,
     weight_shapes,
+    zeros_like,
 )
 from .world import check_action
 
@@ -40,6 +41,8 @@ MODES = ("online", "replay")
 STEP_SIZES = ("fixed", "obgd")
 PREV_QS = ("selection", "updated")
 REPLAY_TARGETS = ("current", "frozen")
+REPLAY_UPDATES = ("sequential", "summed")
+MAX_REPLAY_PASSES = 100  # the core's MAX_REPLAY_PASSES (crates/onlineq-core/src/learn/config.rs)
 
 
 def _real(field: str, value: Any) -> float:
@@ -81,7 +84,9 @@ class Agent:
     """A Q-function network with one of the four update rules, on-line or by backward replay.
 
     `weights` is a copy of the current weights; `updates` counts weight updates (one per Fig. 1/2
-    step 4, one per replayed pair).
+    step 4, one per replayed pair and pass). `replay_updates` ("sequential" | "summed") and
+    `replay_passes` are those of `replay.replay` (issue 30); the summed replay's momentum velocity
+    lives here, across trials.
     """
 
     def __init__(
@@ -105,6 +110,8 @@ class Agent:
         kappa: float = 2.0,
         prev_q: str = "selection",
         replay_targets: str = "current",
+        replay_updates: str = "sequential",
+        replay_passes: int = 1,
         **options: Any,
     ) -> None:
         """`options`: further constants of the on-line algorithms, passed to `online.Params` as
@@ -116,6 +123,12 @@ class Agent:
         self.step_size = _one_of("step_size", step_size, STEP_SIZES)
         self.prev_q = _one_of("prev_q", prev_q, PREV_QS)
         self.replay_targets = _one_of("replay_targets", replay_targets, REPLAY_TARGETS)
+        self.replay_updates = _one_of("replay_updates", replay_updates, REPLAY_UPDATES)
+        self.replay_passes = _positive_int("replay_passes", replay_passes)
+        if self.replay_passes > MAX_REPLAY_PASSES:
+            raise ValueError(
+                f"replay_passes = {replay_passes!r}: must be in 1..={MAX_REPLAY_PASSES}"
+            )
         eta_f = _real("eta", eta)
         if eta_f <= 0.0:
             raise ValueError(f"eta = {eta!r}: must be finite and > 0")
@@ -160,6 +173,7 @@ class Agent:
         self._active = False  # between begin and end
         self._trace: online.OnlineTrace | None = None  # on-line mode
         self._pairs: list[replay.Pair] = []  # replay mode
+        self._velocity = zeros_like(self._w)  # the summed replay's momentum, across trials
 
     def _check_combinations(self) -> None:
         """Options that have no effect in the chosen mode must stay at their defaults; ObGD needs
@@ -169,6 +183,14 @@ class Agent:
             raise ValueError(f"momentum = {self.momentum}: replay only (must be 0 on-line)")
         if self.replay_targets != "current" and online_mode:
             raise ValueError(f"replay_targets = {self.replay_targets!r}: replay only")
+        if self.replay_updates != "sequential" and online_mode:
+            raise ValueError(f"replay_updates = {self.replay_updates!r}: replay only")
+        if self.replay_passes != 1 and online_mode:
+            raise ValueError(f"replay_passes = {self.replay_passes}: replay only (must be 1)")
+        if self.replay_updates == "summed" and self.replay_passes != 1:
+            raise ValueError(f"replay_passes = {self.replay_passes}: sequential replay only")
+        if self.replay_updates == "summed" and self.replay_targets != "current":
+            raise ValueError("replay_targets: must be 'current' with replay_updates = 'summed'")
         if self.prev_q != "selection" and not online_mode:
             raise ValueError(f"prev_q = {self.prev_q!r}: on-line only")
         if self.step_size == "obgd" and (not online_mode or self.rule == "qlambda"):
@@ -342,6 +364,9 @@ class Agent:
                 self.output,
                 self.momentum,
                 self.replay_targets,
+                self.replay_updates,
+                self.replay_passes,
+                self._velocity,
             )
             self._pairs = []
         else:

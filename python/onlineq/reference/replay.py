@@ -22,6 +22,18 @@ With momentum μ (§6.2: "providing a momentum term for the updates performed du
 replay"), eq. 6 becomes v ← μ v + η (Q'_t − Q_t) ∇Q_t, w ← w + v, with v = 0 at the start of
 each trial's replay; μ = 0 is eq. 6.
 
+Two further ways to apply the replay (issue 30, §6.2's "updated using supervised learning based on
+the final reward"):
+
+* ``updates="summed"``: the trial as one training set. Every Q'_t (eq. 7), Q_t and ∇Q_t from the
+  weights the trial ended with (so eq. 7's values are the frozen protocol's), and one step on
+  the summed squared error, Δw = η Σ_t (Q'_t − Q_t) ∇Q_t, applied once at the end. With momentum
+  μ the step is supervised momentum across trials: v ← μ v + Δw, w ← w + v, and v is *not*
+  reset between trials (each trial is one epoch);
+* ``passes=N``: the sequential walk above done N times per trial (Lin replayed each lesson more
+  than once), each pass exactly one replay (v = 0 at its start; frozen targets taken at the
+  weights the pass starts from).
+
 References
 ----------
 Rummery & Niranjan (1994), §3.1 eqs. 6–7, §3.2 eqs. 9–10, §3.3, §6.2.
@@ -107,6 +119,35 @@ def backward_replay(
     return len(pairs)
 
 
+def summed_replay(
+    w: Weights,
+    pairs: list[Pair],
+    last_target: float,
+    eta: float,
+    gamma: float,
+    value: Value,
+    lam_t: Callable[[Pair], float],
+    output: str = "sigmoid",
+) -> Weights:
+    """Δw = η Σ_t (Q'_t − Q_t) ∇Q_t of the trial, everything at the weights `w` (not changed).
+
+    Q'_t by eq. 7 with V_{t+1} = `value(w, pair_{t+1})`, summed backwards t = T−1 … 0.
+    """
+    delta = zeros_like(w)
+    target = last_target  # Q'_{T−1}
+    for t in range(len(pairs) - 1, -1, -1):
+        if t < len(pairs) - 1:
+            nxt = pairs[t + 1]
+            lt = lam_t(nxt)
+            target = pairs[t].r + gamma * ((1.0 - lt) * value(w, nxt) + lt * target)  # eq. 7
+        p = pairs[t]
+        error = target - q_value(w, p.x, p.a, output)  # Q'_t − Q_t at the end weights
+        g = grad(w, p.x, p.a, output)
+        for k in w:
+            delta[k] += eta * error * g[k]  # eq. 6, summed
+    return delta
+
+
 def replay(
     rule: str,
     w: Weights,
@@ -118,22 +159,29 @@ def replay(
     output: str = "sigmoid",
     momentum: float = 0.0,
     targets: str = "current",
+    updates: str = "sequential",
+    passes: int = 1,
+    velocity: Weights | None = None,
 ) -> int:
     """Backward replay with `rule`: its V_{t+1}, and λ_t = 0 after a non-greedy a_{t+1} for
-    standard only."""
+    standard only. `updates` and `passes` as in the module docstring; `velocity` is the summed
+    replay's momentum v, kept by the caller across trials (updated in place). Returns the
+    number of updates: one per pair and pass (summed: one per pair)."""
 
     def lam_t(p: Pair) -> float:
         return lam if (rule != "standard" or p.greedy) else 0.0
 
-    return backward_replay(
-        w,
-        pairs,
-        last_target,
-        eta,
-        gamma,
-        state_value(rule, output),
-        lam_t,
-        output,
-        momentum,
-        targets,
-    )
+    value = state_value(rule, output)
+    if updates == "summed":
+        delta = summed_replay(w, pairs, last_target, eta, gamma, value, lam_t, output)
+        v = velocity if velocity is not None else zeros_like(w)
+        for k in w:  # w ← w + Δw, or with momentum v ← μ v + Δw, w ← w + v
+            v[k] = momentum * v[k] + delta[k]
+            w[k] += v[k]
+        return len(pairs)
+    done = 0
+    for _ in range(passes):
+        done += backward_replay(
+            w, pairs, last_target, eta, gamma, value, lam_t, output, momentum, targets
+        )
+    return done

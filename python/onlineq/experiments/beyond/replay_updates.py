@@ -72,7 +72,9 @@ from typing import Any
 
 from onlineq.experiments.analysis.grid_studies import GridDesign, Variant
 
-TITLE = "Replay as supervised learning: the trial's updates summed, or replayed three times (issue 30)"
+TITLE = (
+    "Replay as supervised learning: the trial's updates summed, or replayed three times (issue 30)"
+)
 NAME = "replay_updates"
 SEEDS = 5
 """Least replicates per cell (the issue asks for ≥ 5)."""
