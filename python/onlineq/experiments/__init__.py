@@ -49,6 +49,7 @@ from .paper.seed_statistics import statistics as statistics
 from .paper.findings import findings as findings
 from .beyond.calibration import calibration as calibration
 from .beyond.replay_targets import replay_targets as replay_targets
+from .beyond.replay_updates import replay_updates as replay_updates
 from .beyond.robustness import robustness as robustness
 from .beyond.replay_momentum import replay_momentum as replay_momentum
 from .beyond.continuing_world import continuing_world as continuing_world

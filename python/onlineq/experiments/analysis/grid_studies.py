@@ -497,6 +497,9 @@ class Study:
     more: Callable[[Arrays, bool], tuple[str, dict[str, Any]]] | None = None
     """A study's own descriptive part, from its arrays (quick or not): markdown appended to
     "Ours" ("" for none) and JSON added under ``"more"``; it feeds no verdict."""
+    judgements: Callable[[Arrays, bool], dict[str, str]] | None = None
+    """Judgements from the arrays that are not a paired difference (a count within a tolerance
+    of the paper's), by key, merged with the keyed comparisons' before `verdict` (None: none)."""
 
 
 def run_study(study: Study, store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
@@ -525,11 +528,13 @@ class StudyJudgement:
     """The comparisons that feed the verdict (and the figure's forest)."""
     word: str
     holds: bool | None
+    extra: dict[str, str] = field(default_factory=dict)
+    """The study's own judgements (`Study.judgements`), by key."""
 
     @property
     def judged(self) -> dict[str, str]:
-        """Key -> judgement of the keyed comparisons."""
-        return {c.key: j for c, _, j in self.keyed}
+        """Key -> judgement of the keyed comparisons and of the study's own judgements."""
+        return {**{c.key: j for c, _, j in self.keyed}, **self.extra}
 
 
 def judge_study(study: Study, arrays: Arrays, quick: bool) -> StudyJudgement:
@@ -537,8 +542,9 @@ def judge_study(study: Study, arrays: Arrays, quick: bool) -> StudyJudgement:
     rules = study.design.rules(study.design.variants[0], quick)
     rows, data, done = comparison_rows(study.comparisons(rules), arrays)
     keyed = [d for d in done if d[0].key]
-    word, holds = study.verdict({c.key: j for c, _, j in keyed}, rules)
-    return StudyJudgement(quick, rules, rows, data, keyed, word, holds)
+    extra = study.judgements(arrays, quick) if study.judgements is not None else {}
+    word, holds = study.verdict({**{c.key: j for c, _, j in keyed}, **extra}, rules)
+    return StudyJudgement(quick, rules, rows, data, keyed, word, holds, extra)
 
 
 def _study_result(

@@ -68,9 +68,46 @@ Rummery & Niranjan (1994), §3.1 (eqs. 6-7, backward replay), §6.2, Fig. 4, Tab
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
-from onlineq.experiments.analysis.grid_studies import GridDesign, Variant
+import numpy as np
+
+from onlineq.experiments.analysis.experiment_result import ExperimentResult, StoreLike, md_table
+from onlineq.experiments.analysis.grid_studies import (
+    NAMES,
+    Arrays,
+    Comparison,
+    GridDesign,
+    Study,
+    Variant,
+    compare,
+    rules_text,
+    run_study,
+)
+from onlineq.experiments.analysis.stats import (
+    MIN_JUDGED_SEEDS,
+    Estimate,
+    by_cell,
+    cell_mean,
+    mean_diff_by_cell,
+)
+from onlineq.experiments.sweeps.registry import experiment
+
+__all__ = [
+    "DESIGN",
+    "PROTOCOLS",
+    "SEEDS",
+    "TABLE_1",
+    "WORLDS",
+    "beside_table_1",
+    "distance",
+    "judgements",
+    "replay_updates",
+    "reproduces",
+    "successful",
+    "verdict",
+]
 
 TITLE = (
     "Replay as supervised learning: the trial's updates summed, or replayed three times (issue 30)"
@@ -111,3 +148,198 @@ def variants(world: str) -> tuple[Variant, ...]:
 
 
 DESIGN = GridDesign(variants=tuple(v for w in WORLDS for v in variants(w)), quick_rules=("mcql",))
+
+RULES = ("standard", "qlambda", "mcql")
+CELLS = len(DESIGN.etas) * len(DESIGN.lams)
+"""Cells per rule of Fig. 4's grid (36): N = CELLS × the success rate."""
+PAPER = [
+    "Table 1 (backward replay): 1 / 12 / 14 successful robots of 36 (standard / Q(λ) / MCQ-L).",
+    "Backward replay is updated using supervised learning based on the final reward; momentum "
+    "could help it as it does in normal supervised learning tasks (§6.2).",
+    "On-line updating performs much more successfully over a wider range of training parameters "
+    "for all 3 update rules (§6.2).",
+]
+
+
+def _label(world: str, protocol: str) -> str:
+    name = "" if world == "paper" else f"{world}: "
+    return f"{name}{PROTOCOLS[protocol][1]}"
+
+
+def _comparisons(rules: tuple[str, ...]) -> list[Comparison]:
+    """Per world and replay protocol: the orderings of Table 1 (rule 1 b; with the three rules
+    only) and finding 6's gap pooled over the rules (rule 2), each keyed ``<variant>:<what>``."""
+    out: list[Comparison] = []
+    for w in WORLDS:
+        online = f"{tag(w)}online"
+        for p in REPLAY_PROTOCOLS:
+            v, label = f"{tag(w)}{p}", _label(w, p)
+            if set(RULES) <= set(rules):
+                out += [
+                    Comparison(
+                        f"{label}: {NAMES[r]} − {NAMES['standard']}",
+                        v,
+                        v,
+                        (r,),
+                        b_rules=("standard",),
+                        key=f"{v}:{r}",
+                    )
+                    for r in ("mcql", "qlambda")
+                ]
+            out.append(Comparison(f"on-line − {label}", online, v, rules, key=f"{v}:gap"))
+    return out
+
+
+def successful(arrays: Arrays, variant: str, rule: str) -> Estimate:
+    """N: successful robots of 36, as a rate (× `CELLS` for robots), with its interval."""
+    return cell_mean(arrays[(variant, rule)]["success"])
+
+
+def distance(arrays: Arrays, variant: str) -> Estimate:
+    """D = Σ_r |N_r − T1_r| in robots, with its interval (one resample for the three rules)."""
+    t1 = np.array([TABLE_1[r] for r in RULES], dtype=float)
+
+    def stat(m: list[Any]) -> Any:  # m[i]: (cells, resamples) cell means of rule i
+        n = np.stack([CELLS * np.mean(x, axis=0) for x in m])  # (rules, resamples)
+        return np.abs(n - t1[:, None]).sum(axis=0)
+
+    return by_cell([arrays[(variant, r)]["success"] for r in RULES], stat)
+
+
+def _has_rules(arrays: Arrays, variant: str) -> bool:
+    return all((variant, r) in arrays for r in RULES)
+
+
+def judgements(arrays: Arrays, quick: bool) -> dict[str, str]:
+    """Rule 1 (a) per world and replay protocol, ``<variant>:within``: "holds" if every rule's
+    mean N is within `WITHIN` robots of Table 1's, "does not hold" if not, "not judged" with
+    fewer than 5 seeds or without the three rules."""
+    out: dict[str, str] = {}
+    for w in WORLDS:
+        for p in REPLAY_PROTOCOLS:
+            v = f"{tag(w)}{p}"
+            if not _has_rules(arrays, v):
+                out[f"{v}:within"] = "not judged"
+                continue
+            ns = [successful(arrays, v, r) for r in RULES]
+            if min(e.n for e in ns) < MIN_JUDGED_SEEDS:
+                out[f"{v}:within"] = "not judged"
+                continue
+            ok = all(
+                abs(CELLS * e.value - TABLE_1[r]) <= WITHIN for e, r in zip(ns, RULES, strict=True)
+            )
+            out[f"{v}:within"] = "holds" if ok else "does not hold"
+    return out
+
+
+def reproduces(judged: dict[str, str], variant: str) -> str:
+    """Rule 1 for one replay variant (``"summed"``, ``"v0.1-passes3"``) from its judgements."""
+    within = judged.get(f"{variant}:within", "not judged")
+    orders = [judged.get(f"{variant}:{r}", "not judged") for r in ("mcql", "qlambda")]
+    if within == "not judged":
+        return "not judged"
+    if within == "does not hold" or "does not hold" in orders:
+        return "does not reproduce"
+    if all(o == "holds" for o in orders):
+        return "reproduces"
+    return "inconclusive"
+
+
+def verdict(judged: dict[str, str]) -> tuple[str, bool | None]:
+    """Rule 3, the headline: summed or 3 passes reproduces Table 1 on the calibrated world."""
+    words = [reproduces(judged, p) for p in ("summed", "passes3")]
+    if all(w == "not judged" for w in words):
+        return "not judged", None
+    if "reproduces" in words:
+        return "holds", True
+    if all(w == "does not reproduce" for w in words):
+        return "does not hold", False
+    return "inconclusive", None
+
+
+def _judged(arrays: Arrays, quick: bool) -> dict[str, str]:
+    rules = DESIGN.rules(DESIGN.variants[0], quick)
+    done = {c.key: compare(arrays, c)[1] for c in _comparisons(rules)}
+    return {**done, **judgements(arrays, quick)}
+
+
+def beside_table_1(arrays: Arrays, quick: bool) -> tuple[str, dict[str, Any]]:
+    """The descriptive part: per world and protocol N per rule, D, rule 1 and rule 2 (the words
+    of the keyed judgements), and finding 6's gap per rule (not judged)."""
+    judged = _judged(arrays, quick)
+    rows = [["paper (Table 1)", *(str(TABLE_1[r]) for r in RULES), "0", "—", "—"]]
+    data: list[dict[str, Any]] = []
+    per_rule: list[list[str]] = []
+    for w in WORLDS:
+        for p in PROTOCOLS:
+            v = f"{tag(w)}{p}"
+            if not _has_rules(arrays, v):
+                continue
+            ns = {r: successful(arrays, v, r) for r in RULES}
+            d = distance(arrays, v)
+            replay = p in REPLAY_PROTOCOLS
+            rule1 = reproduces(judged, v) if replay else "—"
+            rule2 = judged[f"{v}:gap"] if replay else "—"
+            rows.append(
+                [_label(w, p), *(ns[r].text(1, CELLS) for r in RULES), d.text(1), rule1, rule2]
+            )
+            data.append(
+                {
+                    "world": w,
+                    "protocol": p,
+                    "successful_of_36": {
+                        r: {**ns[r].as_dict(), "robots": CELLS * ns[r].value} for r in RULES
+                    },
+                    "distance": d.as_dict(),
+                    "reproduces_table_1": rule1,
+                    "online_more_robust": rule2,
+                }
+            )
+            if replay:
+                for r in RULES:
+                    a, b = arrays[(f"{tag(w)}online", r)], arrays[(v, r)]
+                    e = mean_diff_by_cell(a["success"], b["success"])
+                    per_rule.append([f"on-line − {_label(w, p)}", NAMES[r], e.text(2)])
+    if len(rows) == 1:
+        return "", {}
+    header = ["protocol", *(f"{NAMES[r]} (of 36)" for r in RULES), "distance D", "rule 1", "rule 2"]
+    text = (
+        "**Table 1 beside each protocol**: successful robots of 36 per rule (mean over seeds, "
+        "95 % bootstrap interval), the distance D = Σ |N − Table 1| in robots, rule 1 (reproduces "
+        f"Table 1: every rule within ±{WITHIN} robots and MCQ-L, Q(λ) above standard) and rule 2 "
+        f"(on-line more robust than that protocol):\n\n{md_table(header, rows)}\n\n"
+        "Finding 6 per rule (success rate, on-line − replay protocol, paired by cell; not "
+        f"judged):\n\n{md_table(['comparison', 'rule', 'Δ success rate'], per_rule)}"
+    )
+    return text, {"table_1": data, "judged_rules": judged}
+
+
+def _setting(rules: tuple[str, ...]) -> str:
+    return (
+        "Backward replay as one supervised step on the trial's summed error "
+        '(`replay_updates = "summed"`) and replayed three times (`replay_passes = 3`), new cells, '
+        "beside today's replay (Fig. 4's runs) and on-line updates (Fig. 5's runs), on the "
+        f"calibrated world and on v0.1's, rules {rules_text(rules)}"
+    )
+
+
+STUDY = Study(
+    NAME,
+    TITLE,
+    DESIGN,
+    _comparisons,
+    lambda judged, rules: verdict(judged),
+    "Replay as supervised learning (summed, or 3 passes) reproduces Table 1 on the calibrated "
+    "world (rule 3)",
+    _setting,
+    PAPER,
+    {"worlds": list(WORLDS), "table_1_paper": TABLE_1, "within": WITHIN},
+    beside_table_1,
+    judgements,
+)
+
+
+@experiment(NAME, TITLE, group="calibration", runs=DESIGN.runs(SEEDS), paper=PAPER)
+def replay_updates(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
+    """Summed and 3-pass replay beside today's replay and on-line, on two worlds."""
+    return run_study(STUDY, store, out)
