@@ -29,7 +29,6 @@ import csv
 import os
 import random
 import shutil
-import tempfile
 import time
 from pathlib import Path
 from typing import Any
