@@ -55,7 +55,12 @@ def test_seed_bootstrap_intervals_contain_the_estimate_and_shrink_with_more_seed
     for e in (small, large):
         assert e.lo <= e.value <= e.hi
     assert (large.hi - large.lo) < (small.hi - small.lo) / 4
-    assert mean_over_seeds([2.0, 2.0, 2.0]).as_dict() == {"value": 2.0, "ci95": [2.0, 2.0], "n": 3}
+    assert mean_over_seeds([2.0, 2.0, 2.0]).as_dict() == {
+        "value": 2.0,
+        "ci95": [2.0, 2.0],
+        "n": 3,
+        "method": "Student t, jackknife standard error over seeds",
+    }
     assert mean_over_seeds([1.0, float("nan"), 3.0]).n == 2
 
 

@@ -8,9 +8,12 @@ import math
 
 import numpy as np
 import pytest
+from scipy.stats import t as student_t
 
 from onlineq.experiments.analysis.stats import (
     BOOTSTRAP_RESAMPLES,
+    PERCENTILE,
+    STUDENT_T,
     Estimate,
     by_cell,
     cell_mean,
@@ -78,9 +81,13 @@ def test_nan_seeds_are_dropped_from_every_sample_of_a_paired_bootstrap() -> None
     a = [1.0, 2.0, NAN, 4.0, 3.0, 2.5]
     b = [0.0, NAN, 1.0, 1.0, 2.0, 0.5]
     e = paired_diff(a, b)
-    # seeds 0, 3, 4, 5 have both: differences 1, 3, 1, 2
+    # seeds 0, 3, 4, 5 have both: differences 1, 3, 1, 2; Student's t on them
+    d = np.array([1.0, 3.0, 1.0, 2.0])
+    half = student_t.ppf(0.975, 3) * d.std(ddof=1) / 2.0
     assert e.n == 4 and e.value == pytest.approx(1.75)
-    assert 1.0 <= e.lo <= e.value <= e.hi <= 3.0
+    assert (e.lo, e.hi) == pytest.approx((1.75 - half, 1.75 + half), rel=1e-12)
+    p = paired_diff(a, b, method=PERCENTILE)  # the old method, by name: within the data
+    assert 1.0 <= p.lo <= p.value <= p.hi <= 3.0 and p.method == PERCENTILE
     same = seed_bootstrap(
         [[1.0, 4.0, 3.0, 2.5], [0.0, 1.0, 2.0, 0.5]], lambda x, y, axis: np.mean(x - y, axis=axis)
     )
@@ -167,13 +174,13 @@ def test_estimate_text_scales_and_rounds() -> None:
     e = Estimate(0.5312, 0.502, 0.5581, 10)
     assert e.text() == "0.531 [0.502, 0.558]"
     assert e.text(digits=1, scale=100) == "53.1 [50.2, 55.8]"
-    assert e.as_dict() == {"value": 0.5312, "ci95": [0.502, 0.5581], "n": 10}
+    assert e.as_dict() == {"value": 0.5312, "ci95": [0.502, 0.5581], "n": 10, "method": STUDENT_T}
 
 
 def test_the_bootstrap_resamples_the_seeds_with_the_fixed_generator() -> None:
     rng = np.random.default_rng(11)
     x = rng.normal(0.0, 1.0, 12)
-    first, again = mean_over_seeds(x), mean_over_seeds(x.copy())
+    first, again = mean_over_seeds(x, PERCENTILE), mean_over_seeds(x.copy(), PERCENTILE)
     assert (first.lo, first.hi) == (again.lo, again.hi)  # reproducible bit for bit
     # a percentile interval of BOOTSTRAP_RESAMPLES means of resampled seeds lies within the data
     assert x.min() < first.lo < first.value < first.hi < x.max()

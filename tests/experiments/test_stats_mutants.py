@@ -22,6 +22,8 @@ from onlineq.experiments.analysis.stats import (
     BOOTSTRAP_RESAMPLES,
     BOOTSTRAP_SEED,
     MIN_JUDGED_SEEDS,
+    PERCENTILE,
+    STUDENT_T,
     Z95,
     Estimate,
     Rate,
@@ -161,7 +163,7 @@ def test_an_estimate_with_one_finite_bound_has_no_interval_in_text() -> None:
 def test_the_interval_over_seeds_is_the_documented_percentile_bootstrap() -> None:
     rng = np.random.default_rng(21)
     x = rng.normal(size=9)
-    e = mean_over_seeds(x)
+    e = mean_over_seeds(x, PERCENTILE)
     lo, hi = bootstrap_by_hand(9, lambda i: x[i].mean(axis=-1))
     assert (e.lo, e.hi) == pytest.approx((lo, hi), rel=1e-12)
     assert e.value == pytest.approx(x.mean())
@@ -170,9 +172,9 @@ def test_the_interval_over_seeds_is_the_documented_percentile_bootstrap() -> Non
 def test_two_seeds_give_the_closed_form_interval() -> None:
     # a resample of two seeds takes both from one seed with probability 1/2, so the 2.5 % and
     # 97.5 % points of the resampled means are the two seeds themselves
-    e = mean_over_seeds([0.0, 1.0])
+    e = mean_over_seeds([0.0, 1.0], PERCENTILE)
     assert (e.value, e.lo, e.hi, e.n) == (0.5, 0.0, 1.0, 2)
-    d = paired_diff([3.0, 1.0], [1.0, 0.0])  # differences 2 and 1
+    d = paired_diff([3.0, 1.0], [1.0, 0.0], PERCENTILE)  # differences 2 and 1
     assert (d.value, d.lo, d.hi, d.n) == (1.5, 1.0, 2.0, 2)
 
 
@@ -213,7 +215,7 @@ def test_the_batched_bootstrap_evaluates_batches_of_resamples() -> None:
         rows.append(i.shape[0])
         return x[i].mean(axis=-1)
 
-    e = replicate_bootstrap_batched(6, stat)
+    e = replicate_bootstrap_batched(6, stat, PERCENTILE)
     # the point (one row), then the resamples BOOTSTRAP_BATCH at a time: a few calls, not one
     # per resample, and never more than a batch at once (that bounds the memory)
     assert rows[0] == 1 and sum(rows) == 1 + BOOTSTRAP_RESAMPLES
@@ -230,7 +232,7 @@ def test_the_statistics_own_warnings_are_not_hidden() -> None:
 
     with warnings.catch_warnings(record=True) as seen:
         warnings.simplefilter("always")
-        replicate_bootstrap_batched(5, stat)
+        replicate_bootstrap_batched(5, stat, PERCENTILE)
     mine = [w for w in seen if str(w.message) == "from the statistic"]
     # the point's call and every batch of resamples
     assert len(mine) == 1 + math.ceil(BOOTSTRAP_RESAMPLES / BOOTSTRAP_BATCH)
@@ -328,3 +330,49 @@ def test_a_band_of_one_point_or_two_seeds() -> None:
     np.testing.assert_array_equal(mean, [0.5, 0.75, 2.0])
     np.testing.assert_array_equal(lo, [0.0, 0.5, 2.0])
     np.testing.assert_array_equal(hi, [1.0, 1.0, 2.0])
+
+
+# -- the verdicts' interval: Student t with the jackknife's standard error (issue 31) ----------
+
+
+def test_a_mean_over_seeds_gets_students_t_on_the_per_seed_values() -> None:
+    from scipy.stats import t as student_t
+
+    x = np.random.default_rng(4).normal(size=7)
+    e = mean_over_seeds(x)
+    half = student_t.ppf(0.975, 6) * x.std(ddof=1) / math.sqrt(7)
+    assert e.method == STUDENT_T and e.se == pytest.approx(x.std(ddof=1) / math.sqrt(7))
+    assert (e.lo, e.hi) == pytest.approx((x.mean() - half, x.mean() + half), rel=1e-12)
+    # two seeds: t(0.975, 1) = 12.706 times |x1 - x2| / 2
+    two = mean_over_seeds([0.0, 1.0])
+    assert (two.lo, two.hi) == pytest.approx((0.5 - 12.7062047 * 0.5, 0.5 + 12.7062047 * 0.5))
+
+
+def test_the_grid_statistics_get_the_same_interval_one_call_or_batched() -> None:
+    rng = np.random.default_rng(12)
+    a, b = rng.random((5, 6)), rng.random((5, 6))
+    slow, fast = paired_by_cell(a, b), mean_diff_by_cell(a, b)
+    # no NaN: the mean over cells of per-cell differences is the mean over seeds of the per-seed
+    # mean differences, so the jackknife gives Student's t on those six numbers
+    want = paired_diff((a - b).mean(axis=0), np.zeros(6))
+    for e in (slow, fast):
+        assert (e.value, e.lo, e.hi) == pytest.approx((want.value, want.lo, want.hi), rel=1e-9)
+
+
+def test_the_p_value_matches_the_interval() -> None:
+    x = np.random.default_rng(3).normal(0.8, 1.0, size=6)
+    e = mean_over_seeds(x)
+    # the interval excludes 0 exactly when the two-sided p is below 0.05
+    assert (e.p_value() < 0.05) == (e.lo > 0 or e.hi < 0)
+    # p of "Δ above lo" (one side, doubled) at the interval's lower end is 0.05
+    assert e.p_value(e.lo, side=1) == pytest.approx(0.05, rel=1e-9)
+    assert e.p_value(e.hi, side=-1) == pytest.approx(0.05, rel=1e-9)
+    flat = mean_over_seeds([0.3] * 5)
+    assert flat.se == 0.0 and flat.p_value() == 0.0 and flat.p_value(0.3) == 1.0
+    assert math.isnan(mean_over_seeds(x, PERCENTILE).p_value())
+    assert math.isnan(mean_over_seeds([0.3]).p_value())
+
+
+def test_an_unknown_interval_method_is_refused_with_its_name() -> None:
+    with pytest.raises(ValueError, match=r"^method = 'bca': must be one of "):
+        mean_over_seeds([1.0, 2.0], "bca")

@@ -30,7 +30,11 @@ __all__ = [
     "BOOTSTRAP_BATCH",
     "BOOTSTRAP_RESAMPLES",
     "BOOTSTRAP_SEED",
+    "INTERVAL_METHOD",
+    "INTERVAL_METHODS",
     "MIN_JUDGED_SEEDS",
+    "PERCENTILE",
+    "STUDENT_T",
     "Z95",
     "Comparison",
     "Estimate",
@@ -169,19 +173,43 @@ BOOTSTRAP_SEED = 20261215
 reproducible bit for bit."""
 
 
+STUDENT_T = "Student t, jackknife standard error over seeds"
+"""The interval of the verdicts (issue 31, chosen by measured coverage, docs/results.md "How
+often these intervals cover"): ``value ± t(0.975, n − 1) · se`` with ``se`` the jackknife
+(delete-one-seed) standard error of the statistic. For a mean of per-seed values (a mean of
+per-seed paired differences) the jackknife standard error is exactly ``s / √n``, so the interval
+is Student's t on those values; for other statistics (a spread over cells, a mean over cells
+with NaN cells left out) it is the same formula with the jackknife's standard error."""
+PERCENTILE = "percentile bootstrap"
+"""The 95 % percentile bootstrap of `scipy.stats.bootstrap` over seeds (`BOOTSTRAP_RESAMPLES`
+from `BOOTSTRAP_SEED`): the verdicts' method until issue 31, kept by name."""
+INTERVAL_METHODS = (STUDENT_T, PERCENTILE)
+"""The interval methods by name (the ``method`` argument of every estimator here)."""
+INTERVAL_METHOD = STUDENT_T
+"""The method of every interval over seeds unless one is named: the one choice (issue 31)."""
+
+
 @dataclass(frozen=True)
 class Estimate:
-    """A statistic over seeds with its 95 % percentile-bootstrap interval (`scipy.stats.bootstrap`,
-    resampling the seeds). With one seed, or when every resample gives the same value, the interval
-    is the point itself; with none, everything is NaN; when some resamples have no value (e.g. a
-    grid statistic whose finite runs a resample can leave out entirely), the bounds are NaN: no
-    interval, so `judge` says "not judged"."""
+    """A statistic over seeds with its 95 % interval by `method` (`INTERVAL_METHOD` unless named).
+
+    One policy for the degenerate cases (issue 31), the same for every estimator: with no seed,
+    everything is NaN; with one seed, the interval is the point (shown, never judged:
+    `verdicts.judge` wants ≥ `MIN_JUDGED_SEEDS`); when every seed gives the same value, the
+    interval is the point (zero spread: Student's t with a zero standard error, and judged like any
+    interval); when the statistic has no value on some resample or leave-one-seed-out subset (a
+    grid whose only finite run of a cell is left out) or an infinite one, the bounds are NaN: no
+    interval, "not judged"."""
 
     value: float
     lo: float
     hi: float
     n: int
     """Seeds the statistic was computed over."""
+    method: str = INTERVAL_METHOD
+    """The interval's method (one of `INTERVAL_METHODS`)."""
+    se: float = math.nan
+    """The standard error behind a Student-t interval (NaN for the percentile bootstrap)."""
 
     def text(self, digits: int = 3, scale: float = 1.0) -> str:
         """``"53.1 [50.2, 55.8]"`` (values times `scale`)."""
@@ -192,9 +220,68 @@ class Estimate:
             return f"{v:.{digits}f} [no interval]"
         return f"{v:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
 
-    def as_dict(self) -> dict[str, float | int]:
-        """The numbers, for JSON."""
-        return {"value": self.value, "ci95": [self.lo, self.hi], "n": self.n}  # type: ignore[dict-item]
+    def as_dict(self) -> dict[str, Any]:
+        """The numbers, for JSON (the method's name with them)."""
+        return {"value": self.value, "ci95": [self.lo, self.hi], "n": self.n, "method": self.method}
+
+    def p_value(self, null: float = 0.0, side: int = 0) -> float:
+        """The p-value of "Δ = `null`" that matches the interval: Student's t with ``n − 1``
+        degrees of freedom on ``(value − null) / se``; two-sided for ``side = 0``, and for
+        ``side = ±1`` twice the one-sided p of "Δ on the `side` of `null`" (so p < 0.05 exactly
+        when the 95 % interval lies on that side). A zero standard error gives 0 (1 if the value
+        is the null, or on the other side). NaN without a Student-t interval (the percentile
+        bootstrap has no matching p-value here), with fewer than two seeds or no finite bound."""
+        from scipy.stats import t as student
+
+        ok = math.isfinite(self.lo) and math.isfinite(self.hi) and math.isfinite(self.se)
+        if self.method != STUDENT_T or self.n < 2 or not ok:
+            return math.nan
+        d = self.value - null
+        if side != 0:
+            d *= side
+        if self.se == 0.0:
+            return 0.0 if (d > 0 if side else d != 0) else 1.0
+        tv = d / self.se
+        return float(min(1.0, 2.0 * student.sf(tv if side else abs(tv), self.n - 1)))
+
+
+def _check_method(method: str) -> None:
+    if method not in INTERVAL_METHODS:
+        raise ValueError(f"method = {method!r}: must be one of {', '.join(INTERVAL_METHODS)}")
+
+
+def _interval(
+    method: str,
+    data: Sequence[Any],
+    statistic: Any,
+    value: float,
+    n: int,
+    leave_one_out: Callable[[], Any],
+    **kw: Any,
+) -> Estimate:
+    """`value` with its 95 % interval by `method`: Student t from the jackknife over the
+    statistic's `leave_one_out` values (n of them, seed k left out of the k-th), or the percentile
+    bootstrap (`_percentile_interval` over `data`, `kw` as SciPy takes them)."""
+    _check_method(method)
+    if method == PERCENTILE:
+        return _percentile_interval(data, statistic, value, n, **kw)
+    return _student_t_interval(value, n, leave_one_out())
+
+
+def _student_t_interval(value: float, n: int, loo: Any) -> Estimate:
+    """`value` ± t(0.975, n − 1) times the jackknife standard error of the n leave-one-out
+    values `loo`; NaN bounds when one of them is not finite (no interval)."""
+    import numpy as np
+    from scipy.stats import t as student
+
+    loo = np.asarray(loo, dtype=np.float64).reshape(-1)
+    if loo.size != n or not np.all(np.isfinite(loo)):
+        return Estimate(value, math.nan, math.nan, n, STUDENT_T)
+    se = float(math.sqrt((n - 1) / n * float(np.sum((loo - loo.mean()) ** 2))))
+    if se <= 1e-12 * max(1.0, abs(value)):  # every seed the same (rounding aside)
+        se = 0.0
+    half = float(student.ppf(0.975, n - 1)) * se
+    return Estimate(value, value - half, value + half, n, STUDENT_T, se)
 
 
 def _percentile_interval(
@@ -222,17 +309,29 @@ def _percentile_interval(
     if not (math.isfinite(lo) and math.isfinite(hi)):
         # Some resamples have no value (e.g. every cell NaN in them: a grid whose only finite
         # run is left out): the interval is undefined, not the point (which would be judged).
-        return Estimate(value, math.nan, math.nan, n)
-    return Estimate(value, min(lo, value), max(hi, value), n)
+        return Estimate(value, math.nan, math.nan, n, PERCENTILE)
+    return Estimate(value, min(lo, value), max(hi, value), n, PERCENTILE)
 
 
-def seed_bootstrap(samples: Sequence[Sequence[float]], statistic: Callable[..., Any]) -> Estimate:
-    """`statistic(*samples)` with a 95 % interval from resampling the seeds jointly.
+def _loo_indices(n: int) -> Any:
+    """(n, n − 1) replicate indices: row k is every index but k."""
+    import numpy as np
+
+    idx = np.arange(n)
+    return np.stack([np.delete(idx, k) for k in range(n)])
+
+
+def seed_bootstrap(
+    samples: Sequence[Sequence[float]],
+    statistic: Callable[..., Any],
+    method: str = INTERVAL_METHOD,
+) -> Estimate:
+    """`statistic(*samples)` with a 95 % interval over the seeds by `method` (`Estimate`).
 
     `samples` are equally long per-seed sequences (element k of each belongs to seed k; NaN
     seeds are dropped from all of them); `statistic(*arrays, axis)` must reduce along `axis`
-    (vectorised, as `scipy.stats.bootstrap` calls it). The resampling is paired: one draw of seed
-    indices serves every sample.
+    (vectorised, as `scipy.stats.bootstrap` calls it). The seeds are paired: one draw of seed
+    indices (a bootstrap resample, or all seeds but one for the jackknife) serves every sample.
     """
     import numpy as np
 
@@ -242,32 +341,47 @@ def seed_bootstrap(samples: Sequence[Sequence[float]], statistic: Callable[..., 
     keep = np.all([np.isfinite(a) for a in arrays], axis=0) if arrays[0].size else []
     arrays = [a[keep] for a in arrays]
     n = int(arrays[0].size)
+    _check_method(method)
     if n == 0:
-        return Estimate(math.nan, math.nan, math.nan, 0)
+        return Estimate(math.nan, math.nan, math.nan, 0, method)
     value = float(statistic(*arrays, axis=-1))
     if n == 1 or all(np.all(a == a[0]) for a in arrays):
-        return Estimate(value, value, value, n)
-    return _percentile_interval(arrays, statistic, value, n, paired=True, vectorized=True)
+        se = 0.0 if n > 1 and method == STUDENT_T else math.nan
+        return Estimate(value, value, value, n, method, se)
+    loo = _loo_indices(n)
+    return _interval(
+        method,
+        arrays,
+        statistic,
+        value,
+        n,
+        lambda: statistic(*(a[loo] for a in arrays), axis=-1),
+        paired=True,
+        vectorized=True,
+    )
 
 
-def paired_diff(a: Sequence[float], b: Sequence[float]) -> Estimate:
-    """The mean over seeds of ``a[k] − b[k]`` (paired by seed k) with its bootstrap interval
-    (seeds where either is NaN are left out)."""
+def paired_diff(a: Sequence[float], b: Sequence[float], method: str = INTERVAL_METHOD) -> Estimate:
+    """The mean over seeds of ``a[k] − b[k]`` (paired by seed k) with its interval (seeds where
+    either is NaN are left out); Student's t on the per-seed differences by default."""
     import numpy as np
 
-    return seed_bootstrap([a, b], lambda x, y, axis: np.mean(x - y, axis=axis))
+    return seed_bootstrap([a, b], lambda x, y, axis: np.mean(x - y, axis=axis), method)
 
 
-def mean_over_seeds(values: Sequence[float]) -> Estimate:
-    """The mean over seeds with its bootstrap interval."""
+def mean_over_seeds(values: Sequence[float], method: str = INTERVAL_METHOD) -> Estimate:
+    """The mean over seeds with its interval (Student's t on the values by default)."""
     import numpy as np
 
-    return seed_bootstrap([values], lambda x, axis: np.mean(x, axis=axis))
+    return seed_bootstrap([values], lambda x, axis: np.mean(x, axis=axis), method)
 
 
-def replicate_bootstrap(n: int, statistic: Callable[[Any], float]) -> Estimate:
-    """`statistic(indices)` over replicate indices ``0 .. n-1`` with a 95 % percentile-bootstrap
-    interval from resampling the indices (`scipy.stats.bootstrap` on the index array).
+def replicate_bootstrap(
+    n: int, statistic: Callable[[Any], float], method: str = INTERVAL_METHOD
+) -> Estimate:
+    """`statistic(indices)` over replicate indices ``0 .. n-1`` with a 95 % interval by `method`:
+    the jackknife's Student t (`statistic` of every index but one, n times) or the percentile
+    bootstrap (resampling the indices, `scipy.stats.bootstrap` on the index array).
 
     This is how statistics over whole grids are bootstrapped: `statistic` selects the replicates
     `indices` of every cell of its own arrays, so each resample is one draw of replicate indices
@@ -276,21 +390,28 @@ def replicate_bootstrap(n: int, statistic: Callable[[Any], float]) -> Estimate:
     """
     import numpy as np
 
+    _check_method(method)
     if n == 0:
-        return Estimate(math.nan, math.nan, math.nan, 0)
+        return Estimate(math.nan, math.nan, math.nan, 0, method)
     idx = np.arange(n)
     value = float(statistic(idx))
     if n == 1:
-        return Estimate(value, value, value, 1)
-    return _percentile_interval(
-        (idx,), lambda i: statistic(np.asarray(i, dtype=np.intp)), value, n, vectorized=False
+        return Estimate(value, value, value, 1, method)
+    return _interval(
+        method,
+        (idx,),
+        lambda i: statistic(np.asarray(i, dtype=np.intp)),
+        value,
+        n,
+        lambda: [statistic(row) for row in _loo_indices(n)],
+        vectorized=False,
     )
 
 
-def paired_by_cell(a: Any, b: Any) -> Estimate:
+def paired_by_cell(a: Any, b: Any, method: str = INTERVAL_METHOD) -> Estimate:
     """The mean over (η, λ) cells of the per-cell difference of means, ``mean_c (mean_s a[c, s]
     − mean_s b[c, s])``, for two arrays of shape (cells, seeds) paired by cell, with its 95 %
-    bootstrap interval over seeds (`replicate_bootstrap`). NaN entries (e.g. diverged runs
+    interval over seeds (`replicate_bootstrap`). NaN entries (e.g. diverged runs
     where a value is undefined) are left out of their cell's mean."""
     import numpy as np
 
@@ -307,12 +428,12 @@ def paired_by_cell(a: Any, b: Any) -> Estimate:
         d = d[np.isfinite(d)]
         return float(d.mean()) if d.size else math.nan
 
-    return replicate_bootstrap(a.shape[1], stat)
+    return replicate_bootstrap(a.shape[1], stat, method)
 
 
-def mean_by_cell(a: Any) -> Estimate:
-    """``mean_c mean_s a[c, s]`` for an array of shape (cells, seeds), with its 95 % bootstrap
-    interval over seeds."""
+def mean_by_cell(a: Any, method: str = INTERVAL_METHOD) -> Estimate:
+    """``mean_c mean_s a[c, s]`` for an array of shape (cells, seeds), with its 95 % interval
+    over seeds."""
     import numpy as np
 
     a = np.asarray(a, dtype=np.float64)
@@ -322,7 +443,7 @@ def mean_by_cell(a: Any) -> Estimate:
         m = m[np.isfinite(m)]
         return float(m.mean()) if m.size else math.nan
 
-    return replicate_bootstrap(a.shape[1], stat)
+    return replicate_bootstrap(a.shape[1], stat, method)
 
 
 def cell_means(a: Any) -> Any:
@@ -343,34 +464,49 @@ def _nanmean_rows(x: Any) -> Any:
     return np.divide(s, n, out=np.full(len(x), np.nan), where=n > 0)
 
 
-def replicate_bootstrap_batched(n: int, statistic: Callable[[Any], Any]) -> Estimate:
+def replicate_bootstrap_batched(
+    n: int, statistic: Callable[[Any], Any], method: str = INTERVAL_METHOD
+) -> Estimate:
     """`replicate_bootstrap` for a vectorised statistic: ``statistic(indices)`` takes an integer
     array of shape (resamples, n) of replicate indices and returns one value per resample. The
     same resamples (`scipy.stats.bootstrap`, `BOOTSTRAP_SEED`), so the same interval, in a few
-    array operations instead of one Python call per resample."""
+    array operations instead of one Python call per resample; the jackknife's n subsets in one
+    call."""
     import numpy as np
 
+    _check_method(method)
     if n == 0:
-        return Estimate(math.nan, math.nan, math.nan, 0)
+        return Estimate(math.nan, math.nan, math.nan, 0, method)
     idx = np.arange(n)
     value = float(np.asarray(statistic(idx[None, :]))[0])
     if n == 1:
-        return Estimate(value, value, value, 1)
+        return Estimate(value, value, value, 1, method)
 
     def stat(i: Any, axis: int = -1) -> Any:
         i = np.moveaxis(np.asarray(i, dtype=np.intp), axis, -1)
         return np.asarray(statistic(i.reshape(-1, n)), dtype=np.float64).reshape(i.shape[:-1])
 
-    return _percentile_interval((idx,), stat, value, n, vectorized=True, batch=BOOTSTRAP_BATCH)
+    return _interval(
+        method,
+        (idx,),
+        stat,
+        value,
+        n,
+        lambda: statistic(_loo_indices(n)),
+        vectorized=True,
+        batch=BOOTSTRAP_BATCH,
+    )
 
 
 BOOTSTRAP_BATCH = 1000
 """Resamples evaluated at once by `replicate_bootstrap_batched` (bounds its memory)."""
 
 
-def by_cell(arrays: Sequence[Any], statistic: Callable[[list[Any]], Any]) -> Estimate:
+def by_cell(
+    arrays: Sequence[Any], statistic: Callable[[list[Any]], Any], method: str = INTERVAL_METHOD
+) -> Estimate:
     """`statistic` of the per-cell means of equally shaped (cells, seeds) arrays, with its 95 %
-    bootstrap interval over seeds (one draw of replicate indices serves every cell of every
+    interval over seeds (one draw of replicate indices serves every cell of every
     array, as in `replicate_bootstrap`). `statistic` gets one (cells, resamples) array of cell
     means per array (NaN where a cell has no finite value) and returns one value per resample."""
     import numpy as np
@@ -384,7 +520,7 @@ def by_cell(arrays: Sequence[Any], statistic: Callable[[list[Any]], Any]) -> Est
     def stat(i: Any) -> Any:  # i: (resamples, seeds)
         return statistic([_nanmean_last(a[:, i]) for a in arrs])
 
-    return replicate_bootstrap_batched(arrs[0].shape[1], stat)
+    return replicate_bootstrap_batched(arrs[0].shape[1], stat, method)
 
 
 def _nanmean_last(x: Any) -> Any:
@@ -414,28 +550,28 @@ def _sd_cells(m: Any) -> Any:
     return np.sqrt(var)
 
 
-def mean_diff_by_cell(a: Any, b: Any) -> Estimate:
+def mean_diff_by_cell(a: Any, b: Any, method: str = INTERVAL_METHOD) -> Estimate:
     """`paired_by_cell` (the mean over cells of the per-cell difference of seed means, cells
     where either side has no finite value left out), vectorised (`by_cell`): the same value and
     interval."""
-    return by_cell([a, b], lambda m: _mean_cells(m[0] - m[1]))
+    return by_cell([a, b], lambda m: _mean_cells(m[0] - m[1]), method)
 
 
-def cell_mean(a: Any) -> Estimate:
+def cell_mean(a: Any, method: str = INTERVAL_METHOD) -> Estimate:
     """`mean_by_cell` (the mean over cells of the seed means), vectorised: the same numbers."""
-    return by_cell([a], lambda m: _mean_cells(m[0]))
+    return by_cell([a], lambda m: _mean_cells(m[0]), method)
 
 
-def spread_by_cell(a: Any) -> Estimate:
+def spread_by_cell(a: Any, method: str = INTERVAL_METHOD) -> Estimate:
     """The spread of a grid: the standard deviation over cells (ddof = 0) of the cells' mean
-    values, for a (cells, seeds) array, with its 95 % bootstrap interval over seeds."""
-    return by_cell([a], lambda m: _sd_cells(m[0]))
+    values, for a (cells, seeds) array, with its 95 % interval over seeds."""
+    return by_cell([a], lambda m: _sd_cells(m[0]), method)
 
 
-def spread_diff_by_cell(a: Any, b: Any) -> Estimate:
+def spread_diff_by_cell(a: Any, b: Any, method: str = INTERVAL_METHOD) -> Estimate:
     """``spread(a) − spread(b)`` (see `spread_by_cell`) for two grids of the same cells, with its
-    95 % bootstrap interval over seeds (the same resample of replicate indices for both)."""
-    return by_cell([a, b], lambda m: _sd_cells(m[0]) - _sd_cells(m[1]))
+    95 % interval over seeds (the same replicate indices for both)."""
+    return by_cell([a, b], lambda m: _sd_cells(m[0]) - _sd_cells(m[1]), method)
 
 
 MIN_JUDGED_SEEDS = 5
