@@ -10,8 +10,6 @@ from onlineq.experiments.analysis.stats import (
     Estimate,
     by_cell,
     cell_mean,
-    judge,
-    judge_noninferior,
     mean_by_cell,
     mean_diff_by_cell,
     paired_by_cell,
@@ -22,6 +20,7 @@ from onlineq.experiments.analysis.stats import (
     spread_by_cell,
     spread_diff_by_cell,
 )
+from onlineq.experiments.analysis.verdicts import judge, judge_noninferior
 
 
 def est(value: float, lo: float, hi: float, n: int = 10) -> Estimate:
@@ -32,11 +31,11 @@ def est(value: float, lo: float, hi: float, n: int = 10) -> Estimate:
     ("e", "claim", "want"),
     [
         (est(0.2, 0.1, 0.3), ">", "holds"),
-        (est(-0.2, -0.3, -0.1), ">", "does not hold"),  # reversed
-        (est(0.01, -0.03, 0.04), ">", "does not hold"),  # inside [-0.05, 0.05]
+        (est(-0.2, -0.3, -0.1), ">", "does not hold (reversed)"),
+        (est(0.01, -0.03, 0.04), ">", "does not hold (no difference)"),  # inside [-0.05, 0.05]
         (est(0.05, -0.02, 0.12), ">", "inconclusive"),
         (est(-0.2, -0.3, -0.1), "<", "holds"),
-        (est(0.2, 0.1, 0.3), "<", "does not hold"),
+        (est(0.2, 0.1, 0.3), "<", "does not hold (reversed)"),
         (est(0.2, 0.1, 0.3, n=4), ">", "not judged"),  # fewer than 5 seeds
         (est(float("nan"), float("nan"), float("nan")), ">", "not judged"),
     ],

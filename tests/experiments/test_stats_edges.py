@@ -18,7 +18,6 @@ from onlineq.experiments.analysis.stats import (
     by_cell,
     cell_mean,
     cell_means,
-    judge,
     mean_by_cell,
     mean_diff_by_cell,
     mean_over_seeds,
@@ -30,6 +29,7 @@ from onlineq.experiments.analysis.stats import (
     seed_bootstrap,
     spread_by_cell,
 )
+from onlineq.experiments.analysis.verdicts import judge
 
 NAN = float("nan")
 

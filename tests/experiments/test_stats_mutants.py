@@ -31,8 +31,6 @@ from onlineq.experiments.analysis.stats import (
     cell_mean,
     cell_means,
     compare,
-    judge,
-    judge_noninferior,
     mean_by_cell,
     mean_diff_by_cell,
     mean_over_seeds,
@@ -44,6 +42,7 @@ from onlineq.experiments.analysis.stats import (
     seed_bootstrap,
     spread_by_cell,
 )
+from onlineq.experiments.analysis.verdicts import judge, judge_noninferior
 
 NAN = float("nan")
 Z99 = 2.5758293035489004  # the standard normal 99.5 % quantile
@@ -125,8 +124,8 @@ def test_judge_at_the_edges_of_the_rule() -> None:
     assert judge(est(-0.1, -0.2, 0.0), ">", m) == "inconclusive"
     assert judge(est(-0.1, -0.2, 0.0), "<", m) == "inconclusive"
     # [-m, m] is closed: an interval reaching either end is inside it
-    assert judge(est(0.0, -m, 0.01), ">", m) == "does not hold"
-    assert judge(est(0.0, -0.01, m), ">", m) == "does not hold"
+    assert judge(est(0.0, -m, 0.01), ">", m) == "does not hold (no difference)"
+    assert judge(est(0.0, -0.01, m), ">", m) == "does not hold (no difference)"
     # a margin of 0 is allowed
     assert judge(est(0.1, 0.05, 0.2), ">", 0.0) == "holds"
     assert judge(est(0.1, -0.05, 0.2), ">", 0.0) == "inconclusive"

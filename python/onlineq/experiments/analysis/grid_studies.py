@@ -19,7 +19,7 @@ A comparison is a measured difference of two variants (or rules), *paired by cel
 cells of the per-cell difference of the seed means, with its 95 % bootstrap interval over seeds
 (`stats.mean_diff_by_cell`: `stats.paired_by_cell` vectorised); the spread (s.d. over the cells
 of the cells' mean final payoffs) is compared the same way (`stats.spread_diff_by_cell`). Each is
-judged by `stats.judge`.
+judged by `verdicts.judge`.
 
 # References
 Rummery & Niranjan (1994), §5.3 (the grids, the 0.95 criterion), Fig. 6 (updates), §6.1-6.2.
@@ -56,11 +56,11 @@ from onlineq.experiments.analysis.stats import (
     Estimate,
     cell_mean,
     cell_means,
-    judge,
     mean_diff_by_cell,
     spread_by_cell,
     spread_diff_by_cell,
 )
+from onlineq.experiments.analysis.verdicts import judge
 from onlineq.experiments.sweeps.job import SUCCESS_THRESHOLD
 from onlineq.experiments.sweeps.registry import Runs
 from onlineq.experiments.sweeps.spec import FULL_TRIALS

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from onlineq import paper_data
+from onlineq.experiments.analysis import verdicts
 from onlineq.experiments.analysis.cells import (
     CIRCLE_STEPS,
     FIG6_UPDATES,
@@ -44,6 +45,7 @@ from onlineq.experiments.analysis.experiment_result import (
 )
 from onlineq.experiments.analysis.grids import RULES, axes, grid_cell
 from onlineq.experiments.analysis.stats import (
+    MIN_JUDGED_SEEDS,
     Estimate,
     mean_over_seeds,
     paired_by_cell,
@@ -63,8 +65,8 @@ __all__ = [
     "measure_replay_findings",
 ]
 
-MIN_SEEDS = 5
-"""Fewer seeds than this: the findings are shown, not judged."""
+MIN_SEEDS = MIN_JUDGED_SEEDS
+"""Fewer seeds than this: the findings are shown, not judged (`verdicts`)."""
 
 
 @dataclass(frozen=True)
@@ -181,17 +183,13 @@ FINDINGS: tuple[Finding, ...] = (
 
 
 def judge(est: Estimate, sign: int, margin: float, seeds: int) -> str:
-    """The verdict rule of docs/results.md: holds / does not hold / inconclusive / not judged."""
-    if seeds < MIN_SEEDS or not math.isfinite(est.value):
-        return "not judged"
-    lo, hi = (est.lo, est.hi) if sign > 0 else (-est.hi, -est.lo)
-    if lo > 0:
-        return "holds"
-    if hi < 0:
-        return "does not hold (reversed)"
-    if -margin <= lo and hi <= margin:
-        return "does not hold (no difference)"
-    return "inconclusive"
+    """The verdict of a finding: `verdicts.judge` on the claim of its `sign` (the one rule and
+    degenerate-case policy of every verdict), with `seeds` the seeds it was measured on."""
+    from dataclasses import replace
+
+    return verdicts.judge(
+        replace(est, n=min(est.n, seeds)), ">" if sign > 0 else "<", margin, MIN_SEEDS
+    )
 
 
 # -- the data -----------------------------------------------------------------------------------

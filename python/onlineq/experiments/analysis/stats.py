@@ -11,9 +11,9 @@ the fraction of robots (cells × seeds) whose final payoff exceeds 0.95. Interva
 A comparison is stated as *measured*: "A − B = +0.31 [0.12, 0.47]"; it is called a difference only
 when the interval excludes 0.
 
-`judge` is the verdict rule of docs/results.md ("How each finding is judged"): for a claim
-"Δ > 0" with margin m, *holds* if the interval lies above 0, *does not hold* if it lies below 0 or
-inside [−m, m], *inconclusive* otherwise, and *not judged* with fewer than `MIN_JUDGED_SEEDS` seeds.
+The verdicts on these estimates are `verdicts.judge`'s (one rule and one degenerate-case
+policy for every verdict; `MIN_JUDGED_SEEDS` is here). Intervals over seeds are by
+`INTERVAL_METHOD` (Student t with the jackknife standard error, issue 31) unless one is named.
 `by_cell` bootstraps any statistic of the per-cell means of (cells, seeds) arrays (the spread of a
 grid, differences of spreads); `pointwise_band` gives the bands of curves over seeds.
 """
@@ -43,8 +43,6 @@ __all__ = [
     "cell_mean",
     "cell_means",
     "compare",
-    "judge",
-    "judge_noninferior",
     "mean_by_cell",
     "mean_diff_by_cell",
     "mean_over_seeds",
@@ -576,54 +574,6 @@ def spread_diff_by_cell(a: Any, b: Any, method: str = INTERVAL_METHOD) -> Estima
 
 MIN_JUDGED_SEEDS = 5
 """Fewer seeds than this: a finding is shown but not judged (docs/results.md)."""
-
-
-def _oriented(e: Estimate, claim: str, margin: float, min_seeds: int) -> tuple[float, float] | None:
-    """The interval turned so that the claim reads "Δ > …" (None: not to be judged)."""
-    if claim not in (">", "<"):
-        raise ValueError(f"claim = {claim!r}: must be '>' or '<'")
-    if margin < 0:
-        raise ValueError(f"margin = {margin}: must be >= 0")
-    if e.n < min_seeds or not (math.isfinite(e.lo) and math.isfinite(e.hi)):
-        return None
-    return (e.lo, e.hi) if claim == ">" else (-e.hi, -e.lo)
-
-
-def judge(e: Estimate, claim: str, margin: float, min_seeds: int = MIN_JUDGED_SEEDS) -> str:
-    """The verdict on a claim about a measured difference Δ (`e`), by the rule of docs/results.md:
-
-    for ``claim = ">"`` (Δ > 0) *"holds"* if the interval lies above 0; *"does not hold"* if it
-    lies below 0 (reversed) or inside [−margin, margin] (no difference of practical size);
-    *"inconclusive"* otherwise. ``claim = "<"`` flips the signs. *"not judged"* with fewer than
-    `min_seeds` seeds or no finite interval.
-    """
-    ci = _oriented(e, claim, margin, min_seeds)
-    if ci is None:
-        return "not judged"
-    lo, hi = ci
-    if lo > 0:
-        return "holds"
-    if hi < 0 or (lo >= -margin and hi <= margin):
-        return "does not hold"
-    return "inconclusive"
-
-
-def judge_noninferior(
-    e: Estimate, claim: str, margin: float, min_seeds: int = MIN_JUDGED_SEEDS
-) -> str:
-    """The verdict on a *non-inferiority* claim about Δ (`e`): for ``claim = ">"`` ("Δ is not
-    below −margin": A is at most `margin` worse than B) *"holds"* if the interval lies above
-    −margin, *"does not hold"* if it lies below −margin, *"inconclusive"* otherwise; for
-    ``claim = "<"`` ("Δ is not above +margin") the signs flip. *"not judged"* as in `judge`."""
-    ci = _oriented(e, claim, margin, min_seeds)
-    if ci is None:
-        return "not judged"
-    lo, hi = ci
-    if lo > -margin:
-        return "holds"
-    if hi < -margin:
-        return "does not hold"
-    return "inconclusive"
 
 
 BAND_RESAMPLES = 2000

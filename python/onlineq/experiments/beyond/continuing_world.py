@@ -41,7 +41,7 @@ payoff per 1,000 steps; for the frozen robot over its whole stream. Paired by se
 intervals over seeds (`stats.paired_diff`); Δ payoff the same way, shown beside them and not
 judged (it is what the learner maximises, crashes included).
 
-**Verdict rule** (non-inferiority, `stats.judge_noninferior`), for MCQ-L at `CHOSEN_GAMMA`: the
+**Verdict rule** (non-inferiority, `verdicts.judge_noninferior`), for MCQ-L at `CHOSEN_GAMMA`: the
 claim holds if the learner is not worse than the episodic robot by more than the margins: the
 interval of Δ goals lies above −3 goals per 1,000 steps (10 % of the episodic robot's ~30) *and*
 that of Δ crashes below +3 per 1,000 steps; it does not hold if either interval lies beyond its
@@ -80,11 +80,11 @@ from onlineq.experiments.analysis.experiment_result import (
 )
 from onlineq.experiments.analysis.grid_studies import NAMES, QUICK_BUDGET, values_text
 from onlineq.experiments.analysis.stats import (
-    judge_noninferior,
     mean_over_seeds,
     paired_diff,
     pointwise_band,
 )
+from onlineq.experiments.analysis.verdicts import judge_noninferior
 from onlineq.experiments.sweeps.registry import Runs, experiment
 from onlineq.experiments.sweeps.side_runs import SideBatch, SideRun, load_batch
 from onlineq.experiments.sweeps.store import Store, StoreError, sha256_file

@@ -22,7 +22,7 @@ seen, feeding no verdict), how the episodes of that final window ended: the shar
 crashes and time-outs. **Verdict rule** (a claim of this study, not of the
 paper: "a 1994 on-line learner with 510 weights holds its own against a 2015 deep baseline"):
 Δ final payoff = MCQ-L − DQN (seeds paired by index only), non-inferiority with margin 0.02
-(`stats.judge_noninferior`, with the ≥ 3 seeds this baseline runs): *holds* if the interval lies
+(`verdicts.judge_noninferior`, with the ≥ 3 seeds this baseline runs): *holds* if the interval lies
 above −0.02, *does not hold* if below, *inconclusive* otherwise.
 
 Group ``"baselines"`` (`onlineq reproduce --baselines`; not part of ``--beyond``: SB3 runs
@@ -65,11 +65,11 @@ from onlineq.experiments.analysis.experiment_result import (
 from onlineq.experiments.analysis.grid_studies import QUICK_BUDGET
 from onlineq.experiments.analysis.stats import (
     Estimate,
-    judge_noninferior,
     mean_over_seeds,
     paired_diff,
     pointwise_band,
 )
+from onlineq.experiments.analysis.verdicts import judge_noninferior
 from onlineq.experiments.sweeps.job import SUCCESS_THRESHOLD
 from onlineq.experiments.sweeps.registry import Runs, experiment
 from onlineq.experiments.sweeps.side_runs import SideBatch, SideRun, load_batch

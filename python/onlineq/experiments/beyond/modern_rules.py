@@ -20,7 +20,7 @@ Standard and MCQ-L with the fixed step are Fig. 5's own runs. Measured, paired b
 - Δ early = rate above 0.95 within 1.5 M updates (Fig. 6's measure), ObGD κ − fixed; > 0, 0.05;
 - and Expected SARSA's success rate (fixed) − MCQ-L's, − standard's; > 0, 0.05.
 
-**Verdict rule** (each Δ judged by `stats.judge`, the rule of docs/results.md), on Δ success:
+**Verdict rule** (each Δ judged by `verdicts.judge`, the rule of docs/results.md), on Δ success:
 *holds* (the bounded step is a cure) if for some κ it holds for all three rules; *does not hold*
 if for every κ it does not hold for at least one rule; *inconclusive* otherwise; *not judged*
 with fewer than 5 seeds.
@@ -47,6 +47,7 @@ from onlineq.experiments.analysis.grid_studies import (
     some_setting_verdict,
     values_text,
 )
+from onlineq.experiments.analysis.verdicts import fails
 from onlineq.experiments.sweeps.registry import experiment
 
 __all__ = ["DESIGN", "KAPPAS", "OBGD_RULES", "SEEDS", "modern_rules", "verdict"]
@@ -121,7 +122,7 @@ def verdict(judged: dict[str, str], rules: tuple[str, ...]) -> tuple[str, bool |
     per_k = [[judged[f"{r}-k{k:g}"] for r in rules] for k in KAPPAS]
     return some_setting_verdict(
         judged,
-        [(all(j == "holds" for j in js), any(j == "does not hold" for j in js)) for js in per_k],
+        [(all(j == "holds" for j in js), any(fails(j) for j in js)) for js in per_k],
     )
 
 

@@ -23,7 +23,7 @@ the same λ whose η equals that *effective step* (where the grid has one: μ = 
 {0.5, 1, 2} against η ∈ {1, 2, 4}; μ = 0.9 at η = 0.1 against η = 1), Δ success and Δ mean final
 payoff paired by cell (`effective_step`): is momentum more than a larger step?
 
-**Verdict rule** (each Δ judged by `stats.judge`: the rule of docs/results.md), on the pooled
+**Verdict rule** (each Δ judged by `verdicts.judge`: the rule of docs/results.md), on the pooled
 success rates: *not judged* with fewer than 5 seeds; *inconclusive* ("no gap to close") unless
 gap(0) holds; else *holds* if for some μ help(μ) holds and gap(μ) does not hold (momentum helps
 and on-line is no longer ahead by more than the margin); *does not hold* if for every μ help(μ)
@@ -55,6 +55,7 @@ from onlineq.experiments.analysis.grid_studies import (
     values_text,
 )
 from onlineq.experiments.analysis.stats import mean_diff_by_cell
+from onlineq.experiments.analysis.verdicts import fails
 from onlineq.experiments.sweeps.registry import experiment
 
 __all__ = ["DESIGN", "MOMENTA", "SEEDS", "effective_step", "replay_momentum", "verdict"]
@@ -123,7 +124,7 @@ def verdict(judged: dict[str, str]) -> tuple[str, bool | None]:
     return some_setting_verdict(
         judged,
         [
-            (h == "holds" and g == "does not hold", h == "does not hold" or g == "holds")
+            (h == "holds" and fails(g), fails(h) or g == "holds")
             for h, g in zip(helps, gaps, strict=True)
         ],
     )

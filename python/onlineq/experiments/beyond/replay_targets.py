@@ -17,7 +17,7 @@ intervals over seeds (`grid_variants`):
   "on-line updating performs much more successfully ... for all 3 update rules", claim > 0,
   margin 0.05.
 
-**Verdict rule** (docs/results.md's, by `stats.judge`): *not judged* with fewer than 5 seeds;
+**Verdict rule** (docs/results.md's, by `verdicts.judge`): *not judged* with fewer than 5 seeds;
 *holds* ("on-line is more robust than replay under either protocol") if gap(current) and
 gap(frozen) both hold on the calibrated world; *does not hold* if either does not hold there;
 *inconclusive* otherwise. The v0.1 rows and the per-rule rows are reported beside it; each
@@ -42,6 +42,7 @@ from onlineq.experiments.analysis.grid_studies import (
     rules_text,
     run_study,
 )
+from onlineq.experiments.analysis.verdicts import fails
 from onlineq.experiments.sweeps.registry import experiment
 
 __all__ = ["DESIGN", "SEEDS", "WORLDS", "replay_targets", "verdict"]
@@ -122,7 +123,7 @@ def verdict(judged: dict[str, str]) -> tuple[str, bool | None]:
         return "not judged", None
     if all(g == "holds" for g in gaps):
         return "holds", True
-    if any(g == "does not hold" for g in gaps):
+    if any(fails(g) for g in gaps):
         return "does not hold", False
     return "inconclusive", None
 

@@ -46,7 +46,7 @@ runs and the mean cost; differences paired by cell with 95 % bootstrap intervals
 MCQ-L − standard, Q(λ) − standard, expected − standard, and against one-step Q-learning
 (standard at λ = 0, same η). Claim < 0 (faster), margin 0.05 (5 % of the budget).
 
-**Verdict rule** (`stats.judge`, docs/results.md), on the cost pooled over the six (grid,
+**Verdict rule** (`verdicts.judge`, docs/results.md), on the cost pooled over the six (grid,
 exploration) settings (the cells of all six stacked, each paired by cell): *holds* if both
 MCQ-L − standard and Q(λ) − standard hold; *does not hold* if either does not hold; inconclusive
 otherwise; not judged with fewer than 5 seeds.
@@ -89,7 +89,8 @@ from onlineq.experiments.analysis.stats import (
     mean_diff_by_cell,
     pointwise_band,
 )
-from onlineq.experiments.analysis.stats import judge as judge_diff
+from onlineq.experiments.analysis.verdicts import fails
+from onlineq.experiments.analysis.verdicts import judge as judge_diff
 from onlineq.experiments.sweeps.registry import Runs, experiment
 from onlineq.experiments.sweeps.side_runs import SideBatch, SideRun, load_batch
 from onlineq.experiments.sweeps.spec import derive_seed
@@ -352,7 +353,7 @@ def verdict(mcql: str, qlambda: str) -> tuple[str, bool | None]:
         return "not judged", None
     if mcql == "holds" and qlambda == "holds":
         return "holds", True
-    if "does not hold" in (mcql, qlambda):
+    if fails(mcql) or fails(qlambda):
         return "does not hold", False
     return "inconclusive", None
 
