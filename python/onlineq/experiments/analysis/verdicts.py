@@ -14,6 +14,20 @@ absence of it.
 
 The words are the constants below; `holds` and `fails` read them (a study's overall word is
 built from those, never from string prefixes of its own).
+
+**The revised rule** (issue 31, docs/results.md "The revised verdict rules", written before the
+code that applies it): for a claim "Δ > 0" with margin m and measured Δ̂, *holds* needs the
+interval above 0 **and** Δ̂ ≥ m, else *holds, below the margin of practical size*; *does not hold
+(reversed)* needs the interval below 0 and Δ̂ ≤ −m, else *does not hold (reversed, below the
+margin of practical size)*; *does not hold (no difference)* if the interval contains 0 and lies
+inside [−m, m]; *inconclusive* otherwise. The margins keep their values, each with its reason in
+docs/results.md. Non-inferiority keeps its rule.
+
+**Families** (the same page): the verdicts of a named family (the paper findings; the robustness
+table per world; each study beyond the paper) are also given Holm-adjusted
+(`statsmodels.stats.multitest.multipletests`, ``method="holm"``) on the p-values that match the
+interval (`stats.Estimate.p_value`): the rule with "the interval lies above (below) 0" replaced by
+"the adjusted p is below 0.05 and Δ̂ > 0 (< 0)"; the no-difference branch is not adjusted.
 """
 
 from __future__ import annotations
