@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from onlineq.experiments.analysis.paper_findings import FINDINGS, MIN_SEEDS, judge
-from onlineq.experiments.analysis.stats import Estimate
+from onlineq.experiments.analysis.stats import PERCENTILE, STUDENT_T, Estimate
 
 
 @pytest.mark.parametrize(
@@ -82,6 +82,11 @@ def test_a_quick_run_gives_the_differences_computed_by_hand(quick: Path) -> None
     ]
     assert by["16"]["value"] == pytest.approx(np.mean(f8[1]) - np.mean(f8[0]))
     assert all(f["verdict"] == "not judged" for f in data["findings"])  # 2 seeds < 5
+    for f in data["findings"]:  # the revised rule, Holm and the old rule: none judges 2 seeds
+        assert f["holm_verdict"] == f["old_verdict"] == "not judged"
+        assert f["method"] == STUDENT_T and f["old_method"] == PERCENTILE
+    assert data["family"] == "paper findings"
+    assert f"measured Δ [95 % CI: {STUDENT_T}]" in (quick / "findings.md").read_text()
     assert data["seeds"] == 2 and len(data["table3_robots"]) == 2
     for f in data["findings"]:
         lo, hi = f["ci95"]
@@ -131,3 +136,26 @@ def test_grids_of_unequal_seeds_are_cut_to_the_common_replicates() -> None:
     est = fd._grid_estimates(on5, re5)
     cut = {r: {k: a[:, :5] for k, a in m.items()} for r, m in on.items()}
     assert est["6"].as_dict() == fd._grid_estimates(cut, re)["6"].as_dict()
+
+
+def test_the_table_shows_the_old_new_and_holm_verdicts_with_changes_in_bold() -> None:
+    """Finding 4 at 10 seeds: above 0 but short of its margin (0.044 < 0.05): it held by the rule
+    of 2026-12-15 and holds only below the margin now; finding 8 holds by any rule."""
+    from onlineq.experiments.analysis.paper_findings import judge_findings
+    from onlineq.experiments.paper.findings import findings_table
+
+    by = {f.key: f for f in FINDINGS}
+    rng = np.random.default_rng(3)
+    x4, x8 = 0.044 + 0.01 * rng.standard_normal(10), 0.39 + 0.02 * rng.standard_normal(10)
+    from onlineq.experiments.analysis.stats import mean_over_seeds
+
+    est = {"4": mean_over_seeds(x4), "8": mean_over_seeds(x8)}
+    old = {k: mean_over_seeds(v, PERCENTILE) for k, v in (("4", x4), ("8", x8))}
+    res = judge_findings([by["4"], by["8"]], est, old, {"4": 10, "8": 10})
+    assert [r["old_verdict"] for r in res] == ["holds", "holds"]
+    assert [r["verdict"] for r in res] == ["holds, below the margin of practical size", "holds"]
+    assert res[0]["holm_verdict"] == res[0]["verdict"]  # both tiny p-values survive Holm
+    table = findings_table(res)
+    row4, row8 = (line for line in table.splitlines() if line.startswith(("| 4 |", "| 8 |")))
+    assert "| holds | **holds, below the margin of practical size** |" in row4
+    assert row8.endswith("| holds | holds | holds |")

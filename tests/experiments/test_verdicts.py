@@ -20,14 +20,17 @@ from onlineq.experiments.analysis.stats import (
 )
 from onlineq.experiments.analysis.verdicts import (
     HOLDS,
+    HOLDS_BELOW_MARGIN,
     INCONCLUSIVE,
     NO_DIFFERENCE,
     NOT_JUDGED,
     REVERSED,
+    REVERSED_BELOW_MARGIN,
     fails,
     holds,
     judge,
     judge_noninferior,
+    judge_preregistered,
 )
 
 NAN = float("nan")
@@ -94,3 +97,98 @@ def test_bad_claims_and_margins_are_refused_with_the_field() -> None:
     for bad in (-0.01, NAN):
         with pytest.raises(ValueError, match=r"^margin = .*: must be >= 0$"):
             judge_noninferior(e, ">", bad)
+
+
+# -- the revised rule: practical size (issue 31, point 3) -----------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("value", "lo", "hi", "claim", "want", "old"),
+    [
+        (0.10, 0.02, 0.18, ">", HOLDS, HOLDS),
+        (0.05, 0.02, 0.08, ">", HOLDS, HOLDS),  # exactly the margin is enough
+        (0.044, 0.033, 0.058, ">", HOLDS_BELOW_MARGIN, HOLDS),  # finding 4 at 10 seeds
+        (0.003, 0.001, 0.005, ">", HOLDS_BELOW_MARGIN, HOLDS),  # inside [-m, m] yet above 0
+        (-0.10, -0.18, -0.02, ">", REVERSED, REVERSED),
+        (0.014, 0.003, 0.026, "<", REVERSED_BELOW_MARGIN, REVERSED),  # tabular Q(λ)
+        (0.0, -0.03, 0.04, ">", NO_DIFFERENCE, NO_DIFFERENCE),
+        (0.0, 0.0, 0.0, ">", NO_DIFFERENCE, NO_DIFFERENCE),  # all seeds agree on 0
+        (0.02, -0.02, 0.12, ">", INCONCLUSIVE, INCONCLUSIVE),
+        (-0.10, -0.18, -0.02, "<", HOLDS, HOLDS),
+    ],
+)
+def test_holds_needs_the_interval_above_0_and_the_effect_at_least_the_margin(
+    value: float, lo: float, hi: float, claim: str, want: str, old: str
+) -> None:
+    e = Estimate(value, lo, hi, 10)
+    assert judge(e, claim, 0.05) == want
+    assert judge_preregistered(e, claim, 0.05) == old
+
+
+def test_below_the_margin_is_neither_holding_nor_failing_for_a_holds_but_fails_reversed() -> None:
+    assert not holds(HOLDS_BELOW_MARGIN) and not fails(HOLDS_BELOW_MARGIN)
+    assert fails(REVERSED_BELOW_MARGIN)
+
+
+def test_the_findings_judge_applies_the_revised_rule() -> None:
+    e = Estimate(0.044, 0.033, 0.058, 10)
+    assert paper_findings.judge(e, 1, 0.05, 10) == HOLDS_BELOW_MARGIN
+
+
+# -- families: Holm's adjustment (issue 31, point 2) ----------------------------------------------
+
+
+def test_holm_is_statsmodels_step_down_over_the_finite_p_values() -> None:
+    ps = [0.01, 0.04, NAN, 0.03, 0.005]
+    # by hand: sorted 0.005, 0.01, 0.03, 0.04 over m = 4 -> 0.02, 0.03, 0.06, 0.06 (monotone)
+    got = verdicts.holm(ps)
+    assert got[0] == pytest.approx(0.03) and got[4] == pytest.approx(0.02)
+    assert got[3] == pytest.approx(0.06) and got[1] == pytest.approx(0.06)
+    assert math.isnan(got[2])
+    assert verdicts.holm([]) == [] and math.isnan(verdicts.holm([NAN])[0])
+
+
+def test_a_family_keeps_a_strong_finding_and_drops_a_borderline_one() -> None:
+    rng = np.random.default_rng(2)
+    strong = mean_over_seeds(0.3 + 0.01 * rng.standard_normal(10))
+    base = rng.standard_normal(10)
+    border = mean_over_seeds(0.08 + 0.1 * (base - base.mean()) / base.std(ddof=1))
+    assert 0.01 < border.p_value() < 0.05  # holds alone, at its own 5 %
+    nulls = [mean_over_seeds(0.1 * rng.standard_normal(10)) for _ in range(5)]
+    fam = verdicts.judge_family(
+        [verdicts.Claim(strong, ">", 0.05), verdicts.Claim(border, ">", 0.05)]
+        + [verdicts.Claim(e, ">", 0.05) for e in nulls]
+    )
+    assert fam[0]["verdict"] == fam[0]["holm_verdict"] == HOLDS
+    assert fam[1]["verdict"] == HOLDS and fam[1]["holm_verdict"] == INCONCLUSIVE
+    assert fam[1]["p_holm"] > fam[1]["p"]
+    # one claim alone is its own family: Holm changes nothing
+    alone = verdicts.judge_family([verdicts.Claim(border, ">", 0.05)])[0]
+    assert alone["holm_verdict"] == alone["verdict"] == HOLDS
+    assert alone["p_holm"] == pytest.approx(alone["p"])
+
+
+def test_rows_not_judged_take_no_part_in_the_family() -> None:
+    x = np.random.default_rng(5).normal(0.3, 0.05, 10)
+    fam = verdicts.judge_family(
+        [
+            verdicts.Claim(mean_over_seeds(x), ">", 0.05),
+            verdicts.Claim(mean_over_seeds(x[:3]), ">", 0.05),  # 3 seeds: not judged
+            verdicts.Claim(Estimate(0.3, NAN, NAN, 10), ">", 0.05),
+        ]
+    )
+    assert [f["holm_verdict"] for f in fam] == [HOLDS, NOT_JUDGED, NOT_JUDGED]
+    assert fam[0]["p_holm"] == pytest.approx(fam[0]["p"])  # a family of one judged row
+    assert math.isnan(fam[1]["p"]) and math.isnan(fam[2]["p_holm"])
+
+
+def test_non_inferiority_p_values_match_their_intervals_in_a_family() -> None:
+    x = np.random.default_rng(6).normal(-1.0, 1.5, 10)
+    e = mean_over_seeds(x)
+    c = verdicts.Claim(e, ">", 3.0, noninferior=True)
+    assert (c.p_value() < 0.05) == (e.lo > -3.0)
+    assert c.verdict() == judge_noninferior(e, ">", 3.0)
+    worse = verdicts.Claim(mean_over_seeds(x - 1.9), ">", 3.0, noninferior=True)
+    fam = verdicts.judge_family([c, worse])
+    assert fam[0]["holm_verdict"] in (HOLDS, INCONCLUSIVE)
+    assert fam[0]["p_holm"] >= fam[0]["p"]

@@ -60,7 +60,7 @@ from onlineq.experiments.analysis.stats import (
     spread_by_cell,
     spread_diff_by_cell,
 )
-from onlineq.experiments.analysis.verdicts import judge
+from onlineq.experiments.analysis.verdicts import Claim, judge, judge_family
 from onlineq.experiments.sweeps.job import SUCCESS_THRESHOLD
 from onlineq.experiments.sweeps.registry import Runs
 from onlineq.experiments.sweeps.spec import FULL_TRIALS
@@ -242,6 +242,12 @@ def _stack(arrays: Arrays, v: str, rules: Sequence[str], m: str) -> np.ndarray:
 
 def compare(arrays: Arrays, c: Comparison) -> tuple[Estimate, str]:
     """The measured difference of a `Comparison` (paired by cell) and its judgement."""
+    e = _estimate(arrays, c)
+    return e, judge(e, c.claim, c.margin)
+
+
+def _estimate(arrays: Arrays, c: Comparison) -> Estimate:
+    """The measured difference of a `Comparison`, paired by cell."""
     b_rules = c.b_rules or c.rules
     if c.metric == "spread":
         a = _stack(arrays, c.a, c.rules, "final")
@@ -251,7 +257,7 @@ def compare(arrays: Arrays, c: Comparison) -> tuple[Estimate, str]:
         e = mean_diff_by_cell(
             _stack(arrays, c.a, c.rules, c.metric), _stack(arrays, c.b, b_rules, c.metric)
         )
-    return e, judge(e, c.claim, c.margin)
+    return e
 
 
 MARGINS: dict[str, float] = {"success": 0.05, "early": 0.05, "spread": 0.01, "diverged": 0.01}
@@ -343,17 +349,30 @@ VARIANT_HEADER = [
     "diverged",
 ]
 """The columns of `variant_rows`' table."""
-COMPARISON_HEADER = ["comparison", "measure", "claim", "Δ [95 % interval]", "verdict"]
+COMPARISON_HEADER = [
+    "comparison",
+    "measure",
+    "claim",
+    "Δ [95 % interval, Student t]",
+    "verdict",
+    "Holm-adjusted (the study's comparisons)",
+]
 """The columns of `comparison_rows`' table."""
 
 
 def comparison_rows(
     comparisons: Sequence[Comparison], arrays: Arrays
 ) -> tuple[list[list[str]], list[dict[str, Any]], list[tuple[Comparison, Estimate, str]]]:
-    """The comparisons as table rows, JSON, and (comparison, estimate, judgement) triples."""
+    """The comparisons as table rows, JSON, and (comparison, estimate, judgement) triples; the
+    comparisons are one family (`verdicts.judge_family`: each row's Holm-adjusted verdict beside
+    its own, in bold where it differs)."""
     rows, data, done = [], [], []
-    for c in comparisons:
-        e, verdict = compare(arrays, c)
+    estimates = [_estimate(arrays, c) for c in comparisons]
+    family = judge_family(
+        [Claim(e, c.claim, c.margin) for c, e in zip(comparisons, estimates, strict=True)]
+    )
+    for c, e, j in zip(comparisons, estimates, family, strict=True):
+        verdict, adjusted = str(j["verdict"]), str(j["holm_verdict"])
         digits = 3 if c.metric == "spread" else 2
         rows.append(
             [
@@ -362,6 +381,7 @@ def comparison_rows(
                 f"Δ {c.claim} 0 (margin {c.margin:g})",
                 e.text(digits),
                 verdict,
+                adjusted if adjusted == verdict else f"**{adjusted}**",
             ]
         )
         data.append(
@@ -377,6 +397,9 @@ def comparison_rows(
                 "margin": c.margin,
                 "estimate": e.as_dict(),
                 "verdict": verdict,
+                "holm_verdict": adjusted,
+                "p": j["p"],
+                "p_holm": j["p_holm"],
             }
         )
         done.append((c, e, verdict))
@@ -525,11 +548,18 @@ class StudyJudgement:
     """The comparisons that feed the verdict (and the figure's forest)."""
     word: str
     holds: bool | None
+    holm_word: str = ""
+    """The overall verdict from the Holm-adjusted judgements of the keyed comparisons."""
 
     @property
     def judged(self) -> dict[str, str]:
         """Key -> judgement of the keyed comparisons."""
         return {c.key: j for c, _, j in self.keyed}
+
+    @property
+    def holm_judged(self) -> dict[str, str]:
+        """Key -> Holm-adjusted judgement of the keyed comparisons."""
+        return {d["key"]: d["holm_verdict"] for d in self.data if d["key"]}
 
 
 def judge_study(study: Study, arrays: Arrays, quick: bool) -> StudyJudgement:
@@ -538,7 +568,9 @@ def judge_study(study: Study, arrays: Arrays, quick: bool) -> StudyJudgement:
     rows, data, done = comparison_rows(study.comparisons(rules), arrays)
     keyed = [d for d in done if d[0].key]
     word, holds = study.verdict({c.key: j for c, _, j in keyed}, rules)
-    return StudyJudgement(quick, rules, rows, data, keyed, word, holds)
+    adjusted = {d["key"]: d["holm_verdict"] for d in data if d["key"]}
+    holm_word, _ = study.verdict(adjusted, rules)
+    return StudyJudgement(quick, rules, rows, data, keyed, word, holds, holm_word)
 
 
 def _study_result(
@@ -550,12 +582,17 @@ def _study_result(
     n = next(iter(arrays.values()))["success"].shape[1]
     first = arrays[(design.variants[0].key, j.rules[0])]["run_ids"][0][0]
     text = "; ".join(f"{c.label} {e.text(2)} ({v})" for c, e, v in j.keyed)
-    sentence = f"{study.claim}: {j.word}. Paired by cell, {n} seed(s): {text}."
+    sentence = (
+        f"{study.claim}: {j.word} (Holm-adjusted over the study's {len(j.data)} comparisons: "
+        f"{j.holm_word}). Paired by cell, {n} seed(s): {text}."
+    )
     where = (
         f"{study.setting(j.rules)}, {axes_text(design, quick)}, {n} seed(s) per cell, "
         f"{st.spec(first).config.trials} trials per robot, the paper's other settings. Success: "
-        "final payoff > 0.95; differences paired by cell with 95 % bootstrap intervals over "
-        "seeds; the verdict rule is in the module docstring."
+        "final payoff > 0.95; differences paired by cell with 95 % Student-t intervals over "
+        "seeds (jackknife standard error); the verdict rule is in the module docstring, with "
+        'the revised rules of docs/results.md ("The revised verdict rules": practical size, '
+        "Holm over the study's comparisons)."
     )
     etas, lams = design.axes(quick)
     vrows, vdata = variant_rows(design, arrays, quick)
@@ -568,7 +605,10 @@ def _study_result(
         "variants": vdata,
         "comparisons": j.data,
         "judged": j.judged,
+        "holm_judged": j.holm_judged,
         "verdict": j.word,
+        "holm_verdict": j.holm_word,
+        "family": study.name,
     }
     ours = ours_md(png, vrows, j.rows)
     if study.more is not None:

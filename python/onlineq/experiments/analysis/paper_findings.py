@@ -45,7 +45,9 @@ from onlineq.experiments.analysis.experiment_result import (
 )
 from onlineq.experiments.analysis.grids import RULES, axes, grid_cell
 from onlineq.experiments.analysis.stats import (
+    INTERVAL_METHOD,
     MIN_JUDGED_SEEDS,
+    PERCENTILE,
     Estimate,
     mean_over_seeds,
     paired_by_cell,
@@ -55,12 +57,14 @@ from onlineq.experiments.sweeps.job import SUCCESS_THRESHOLD
 from onlineq.experiments.sweeps.spec import FULL_TRIALS
 
 __all__ = [
+    "FAMILY",
     "FINDINGS",
     "MIN_SEEDS",
     "REPLAY_KEYS",
     "Finding",
     "World",
     "judge",
+    "judge_findings",
     "measure_findings",
     "measure_replay_findings",
 ]
@@ -185,11 +189,48 @@ FINDINGS: tuple[Finding, ...] = (
 def judge(est: Estimate, sign: int, margin: float, seeds: int) -> str:
     """The verdict of a finding: `verdicts.judge` on the claim of its `sign` (the one rule and
     degenerate-case policy of every verdict), with `seeds` the seeds it was measured on."""
+    return _claim(est, sign, margin, seeds).verdict()
+
+
+def _claim(est: Estimate, sign: int, margin: float, seeds: int) -> verdicts.Claim:
     from dataclasses import replace
 
-    return verdicts.judge(
-        replace(est, n=min(est.n, seeds)), ">" if sign > 0 else "<", margin, MIN_SEEDS
+    return verdicts.Claim(
+        replace(est, n=min(est.n, seeds)), ">" if sign > 0 else "<", margin, min_seeds=MIN_SEEDS
     )
+
+
+FAMILY = "paper findings"
+"""The family of the findings table (Holm, docs/results.md "The revised verdict rules")."""
+
+
+def judge_findings(
+    findings: list[Finding],
+    est: dict[str, Estimate],
+    old: dict[str, Estimate],
+    seeds: dict[str, int],
+) -> list[dict[str, Any]]:
+    """The findings as one family: per finding its estimate (`INTERVAL_METHOD`), the verdict by
+    the revised rule, unadjusted and Holm-adjusted over the family, the p-values, and the old
+    verdict (the rule of 2026-12-15 on the percentile bootstrap `old`, as published)."""
+    claims = [_claim(est[f.key], f.sign, f.margin, seeds[f.key]) for f in findings]
+    family = verdicts.judge_family(claims)
+    return [
+        {
+            "finding": f,
+            "estimate": est[f.key],
+            "seeds": seeds[f.key],
+            **j,
+            "old_estimate": old[f.key],
+            "old_verdict": _old_verdict(old[f.key], f, seeds[f.key]),
+        }
+        for f, j in zip(findings, family, strict=True)
+    ]
+
+
+def _old_verdict(e: Estimate, f: Finding, seeds: int) -> str:
+    c = _claim(e, f.sign, f.margin, seeds)
+    return verdicts.judge_preregistered(c.estimate, c.claim, c.margin, MIN_SEEDS)
 
 
 # -- the data -----------------------------------------------------------------------------------
@@ -242,7 +283,9 @@ def _grid(st: Any, mode: str, rule: str, world: World, fig6: bool) -> dict[str, 
     return out
 
 
-def _spread_difference(replay: list[np.ndarray], online: list[np.ndarray]) -> Estimate:
+def _spread_difference(
+    replay: list[np.ndarray], online: list[np.ndarray], method: str = INTERVAL_METHOD
+) -> Estimate:
     """s.d. over the cells of all rules of the cell-mean final payoff, replay − on-line."""
     from onlineq.experiments.analysis.stats import replicate_bootstrap
 
@@ -254,7 +297,7 @@ def _spread_difference(replay: list[np.ndarray], online: list[np.ndarray]) -> Es
         m = m[np.isfinite(m)]
         return float(np.std(m)) if m.size > 1 else math.nan
 
-    return replicate_bootstrap(n, lambda i: spread(a[:, i]) - spread(b[:, i]))
+    return replicate_bootstrap(n, lambda i: spread(a[:, i]) - spread(b[:, i]), method)
 
 
 def _learning_test(agent: Any, world: Any, seed: int, rooms: int, max_steps: int) -> dict[str, Any]:
@@ -334,9 +377,11 @@ def _per_seed(items: list[dict[str, Any]], f: Callable[[dict[str, Any]], float])
     return [f(x) for x in items]
 
 
-def _diff(a: list[float], b: list[float]) -> Estimate:
+def _diff(a: list[float], b: list[float], method: str = INTERVAL_METHOD) -> Estimate:
     """Mean of a − mean of b, replicate k of each resampled together."""
-    return seed_bootstrap([a, b], lambda x, y, axis: np.mean(x, axis=axis) - np.mean(y, axis=axis))
+    return seed_bootstrap(
+        [a, b], lambda x, y, axis: np.mean(x, axis=axis) - np.mean(y, axis=axis), method
+    )
 
 
 REPLAY_KEYS = ("1", "2", "6", "6a", "6b", "6c", "7")
@@ -344,28 +389,40 @@ REPLAY_KEYS = ("1", "2", "6", "6a", "6b", "6c", "7")
 
 
 def _grid_estimates(
-    on: dict[str, dict[str, np.ndarray]], re: dict[str, dict[str, np.ndarray]]
+    on: dict[str, dict[str, np.ndarray]],
+    re: dict[str, dict[str, np.ndarray]],
+    method: str = INTERVAL_METHOD,
+    keys: tuple[str, ...] | None = None,
 ) -> dict[str, Estimate]:
-    """Findings 1-11 from the on-line and replay grids (`_grid` per rule), paired by cell."""
-    est: dict[str, Estimate] = {}
-    est["1"] = paired_by_cell(re["mcql"]["success"], re["standard"]["success"])
-    est["2"] = paired_by_cell(re["qlambda"]["success"], re["standard"]["success"])
-    est["3"] = paired_by_cell(on["mcql"]["success"], on["standard"]["success"])
-    est["4"] = paired_by_cell(on["qlambda"]["success"], on["standard"]["success"])
-    est["5"] = paired_by_cell(on["mcql"]["success"], on["qlambda"]["success"])
-    est["6"] = paired_by_cell(
-        np.vstack([on[r]["success"] for r in RULES]), np.vstack([re[r]["success"] for r in RULES])
-    )
-    for k, r in zip(("6a", "6b", "6c"), RULES, strict=True):
-        est[k] = paired_by_cell(on[r]["success"], re[r]["success"])
-    est["7"] = _spread_difference(
-        [re[r]["payoff"] for r in RULES], [on[r]["payoff"] for r in RULES]
-    )
-    est["8"] = paired_by_cell(on["mcql"]["above"], on["qlambda"]["above"])
-    est["9"] = paired_by_cell(on["qlambda"]["above"], on["standard"]["above"])
-    est["10"] = paired_by_cell(on["mcql"]["updates"], on["qlambda"]["updates"])
-    est["11"] = paired_by_cell(on["qlambda"]["updates"], on["standard"]["updates"])
-    return est
+    """Findings 1-11 (or those of `keys`) from the on-line and replay grids (`_grid` per rule),
+    paired by cell, with intervals by `method`."""
+
+    def pair(a: np.ndarray, b: np.ndarray) -> Estimate:
+        return paired_by_cell(a, b, method)
+
+    todo: dict[str, Callable[[], Estimate]] = {
+        "1": lambda: pair(re["mcql"]["success"], re["standard"]["success"]),
+        "2": lambda: pair(re["qlambda"]["success"], re["standard"]["success"]),
+        "3": lambda: pair(on["mcql"]["success"], on["standard"]["success"]),
+        "4": lambda: pair(on["qlambda"]["success"], on["standard"]["success"]),
+        "5": lambda: pair(on["mcql"]["success"], on["qlambda"]["success"]),
+        "6": lambda: pair(
+            np.vstack([on[r]["success"] for r in RULES]),
+            np.vstack([re[r]["success"] for r in RULES]),
+        ),
+        **{
+            k: (lambda r=r: pair(on[r]["success"], re[r]["success"]))
+            for k, r in zip(("6a", "6b", "6c"), RULES, strict=True)
+        },
+        "7": lambda: _spread_difference(
+            [re[r]["payoff"] for r in RULES], [on[r]["payoff"] for r in RULES], method
+        ),
+        "8": lambda: pair(on["mcql"]["above"], on["qlambda"]["above"]),
+        "9": lambda: pair(on["qlambda"]["above"], on["standard"]["above"]),
+        "10": lambda: pair(on["mcql"]["updates"], on["qlambda"]["updates"]),
+        "11": lambda: pair(on["qlambda"]["updates"], on["standard"]["updates"]),
+    }
+    return {k: f() for k, f in todo.items() if keys is None or k in keys}
 
 
 Grids = dict[str, dict[str, np.ndarray]]
@@ -394,17 +451,10 @@ def measure_replay_findings(
     re = {r: _grid(st, "replay", r, pin, fig6=False) for r in RULES}
     on = {r: _grid(st, "online", r, world, fig6=False) for r in RULES}  # 8-9 not needed
     seeds, (on, re) = _common_seeds(on, re)
-    est = _grid_estimates(on, re)
-    results = [
-        {
-            "finding": f,
-            "estimate": est[f.key],
-            "seeds": seeds,
-            "verdict": judge(est[f.key], f.sign, f.margin, seeds),
-        }
-        for f in FINDINGS
-        if f.key in REPLAY_KEYS
-    ]
+    est = _grid_estimates(on, re, keys=REPLAY_KEYS)
+    old = _grid_estimates(on, re, PERCENTILE, keys=REPLAY_KEYS)
+    found = [f for f in FINDINGS if f.key in REPLAY_KEYS]
+    results = judge_findings(found, est, old, {f.key: seeds for f in found})
     return {"results": results, "seeds": seeds, "replay_pin": extra}
 
 
@@ -417,29 +467,10 @@ def measure_findings(st: Any, world: World = None, learning: bool = True) -> dic
         for mode in ("replay", "online")
     }
     seeds, (on, re) = _common_seeds(g["online"], g["replay"])
-    est: dict[str, Estimate] = _grid_estimates(on, re)
     robots = [
         _robot_tests(st, r, rooms, learning)
         for r in _replicates(st, _pinned(dict(TABLE3_CELL), world))
     ]
-    est["12"] = mean_over_seeds(_per_seed(robots, lambda x: x["frozen_200"]["goal"] - 0.95))
-    est["13"] = _diff(
-        _per_seed(robots, lambda x: x["t001_200"]["payoff"]),
-        _per_seed(robots, lambda x: x["frozen_200"]["payoff"]),
-    )
-    est["14"] = _diff(
-        _per_seed(robots, lambda x: x["frozen_100"]["timeout"]),
-        _per_seed(robots, lambda x: x["frozen_200"]["timeout"]),
-    )
-    est["15"] = mean_over_seeds(
-        _per_seed(
-            robots,
-            lambda x: (
-                (x["circle_goal"] / x["frozen_200"]["goal"] if x["frozen_200"]["goal"] else 0.0)
-                - 0.8
-            ),
-        )
-    )
     f8 = [
         [st.summary(r.run_id) for r in _replicates(st, _pinned(c, world))]
         for c in (dict(FIG8_CELL), {**FIG8_CELL, "gamma": 1.0})
@@ -450,8 +481,14 @@ def measure_findings(st: Any, world: World = None, learning: bool = True) -> dic
         [math.nan if s["final_payoff"] is None else float(s["final_payoff"]) for s in f[:n8]]
         for f in f8
     ]
-    est["16"] = _diff(steps[1], steps[0])
-    est["17"] = _diff(pay[1], pay[0])
+
+    def estimates(method: str) -> dict[str, Estimate]:
+        return {
+            **_grid_estimates(on, re, method),
+            **_robot_estimates(robots, steps, pay, method),
+        }
+
+    est, old = estimates(INTERVAL_METHOD), estimates(PERCENTILE)
     # the best on-line MCQ-L cell, tested like the Table 3 robot
     etas, lams = axes(st)
     cells = [grid_cell("online", "mcql", e, lam) for lam in lams for e in etas]
@@ -460,17 +497,9 @@ def measure_findings(st: Any, world: World = None, learning: bool = True) -> dic
     best_robots = [
         _robot_tests(st, r, rooms, learning) for r in _replicates(st, _pinned(best, world))
     ]
-    results = []
-    for f in FINDINGS:
-        n = seeds if f.key not in {"12", "13", "14", "15", "16", "17"} else est[f.key].n
-        results.append(
-            {
-                "finding": f,
-                "estimate": est[f.key],
-                "seeds": n,
-                "verdict": judge(est[f.key], f.sign, f.margin, n),
-            }
-        )
+    robot_keys = {"12", "13", "14", "15", "16", "17"}
+    n = {f.key: est[f.key].n if f.key in robot_keys else seeds for f in FINDINGS}
+    results = judge_findings(list(FINDINGS), est, old, n)
     rates = {
         mode: {r: float(np.mean(g[mode][r]["success"])) for r in RULES}
         for mode in ("replay", "online")
@@ -484,6 +513,38 @@ def measure_findings(st: Any, world: World = None, learning: bool = True) -> dic
         "rooms": rooms,
         "rates": rates,
     }
+
+
+def _robot_estimates(
+    robots: list[dict[str, Any]], steps: list[list[float]], pay: list[list[float]], method: str
+) -> dict[str, Estimate]:
+    """Findings 12-17 from the Table 3 robots' tests and the Fig. 8 robots' summaries."""
+    est = {
+        "12": mean_over_seeds(_per_seed(robots, lambda x: x["frozen_200"]["goal"] - 0.95), method),
+        "13": _diff(
+            _per_seed(robots, lambda x: x["t001_200"]["payoff"]),
+            _per_seed(robots, lambda x: x["frozen_200"]["payoff"]),
+            method,
+        ),
+        "14": _diff(
+            _per_seed(robots, lambda x: x["frozen_100"]["timeout"]),
+            _per_seed(robots, lambda x: x["frozen_200"]["timeout"]),
+            method,
+        ),
+        "15": mean_over_seeds(
+            _per_seed(
+                robots,
+                lambda x: (
+                    (x["circle_goal"] / x["frozen_200"]["goal"] if x["frozen_200"]["goal"] else 0.0)
+                    - 0.8
+                ),
+            ),
+            method,
+        ),
+    }
+    est["16"] = _diff(steps[1], steps[0], method)
+    est["17"] = _diff(pay[1], pay[0], method)
+    return est
 
 
 # -- the experiment -----------------------------------------------------------------------------

@@ -84,7 +84,7 @@ from onlineq.experiments.analysis.stats import (
     paired_diff,
     pointwise_band,
 )
-from onlineq.experiments.analysis.verdicts import judge_noninferior
+from onlineq.experiments.analysis.verdicts import Claim, judge_family, judge_noninferior
 from onlineq.experiments.sweeps.registry import Runs, experiment
 from onlineq.experiments.sweeps.side_runs import SideBatch, SideRun, load_batch
 from onlineq.experiments.sweeps.store import Store, StoreError, sha256_file
@@ -397,8 +397,17 @@ def _learner(per: list[dict[str, float]], ref: list[dict[str, float]]) -> dict[s
 
 
 def judge(m: Measured) -> dict[tuple[float, str], dict[str, Any]]:
-    """(γ, rule) -> `_learner`'s estimates and judgements."""
-    return {key: _learner(per, m.frozen) for key, per in m.learners.items()}
+    """(γ, rule) -> `_learner`'s estimates and judgements, and (``"holm"``) the judgements
+    Holm-adjusted over the study's family (every learner's two non-inferiority claims)."""
+    out = {key: _learner(per, m.frozen) for key, per in m.learners.items()}
+    where = [(x, k) for x in out.values() for k in ("goals", "crashes")]
+    side = {"goals": ">", "crashes": "<"}
+    family = judge_family(
+        [Claim(x["diff"][k], side[k], MARGIN[k], noninferior=True) for x, k in where]
+    )
+    for (x, k), j in zip(where, family, strict=True):
+        x.setdefault("holm", {})[k] = j["holm_verdict"]
+    return out
 
 
 HEADER = [
@@ -426,8 +435,8 @@ def _rows(judged: dict[tuple[float, str], dict[str, Any]], fz: dict[str, Any]) -
                 est["crashes"].text(1),
                 est["timeouts"].text(2),
                 est["payoff"].text(1),
-                f"{diff['goals'].text(1)} ({j['goals']})",
-                f"{diff['crashes'].text(1)} ({j['crashes']})",
+                f"{diff['goals'].text(1)} {_judged_text(j['goals'], x['holm']['goals'])}",
+                f"{diff['crashes'].text(1)} {_judged_text(j['crashes'], x['holm']['crashes'])}",
                 diff["payoff"].text(1),
                 f"{x['diverged']}/{len(x['per_seed'])}",
             ]
@@ -437,6 +446,11 @@ def _rows(judged: dict[tuple[float, str], dict[str, Any]], fz: dict[str, Any]) -
     return rows
 
 
+def _judged_text(j: str, h: str) -> str:
+    """``"(holds)"``, or with its Holm-adjusted verdict when that differs (in bold)."""
+    return f"({j})" if h == j else f"({j}; **Holm: {h}**)"
+
+
 def _learner_json(gamma: float, rule: str, x: dict[str, Any]) -> dict[str, Any]:
     return {
         "rule": rule,
@@ -444,6 +458,7 @@ def _learner_json(gamma: float, rule: str, x: dict[str, Any]) -> dict[str, Any]:
         **{k: e.as_dict() for k, e in x["est"].items()},
         **{f"diff_{k}": x["diff"][k].as_dict() for k in ("goals", "crashes", "payoff")},
         "judged": x["judged"],
+        "holm": x["holm"],
         "diverged": x["diverged"],
         "per_seed": x["per_seed"],
     }
@@ -483,6 +498,7 @@ def _result(
     fz = {k: mean_over_seeds([f[k] for f in m.frozen]) for k in RATES}
     main = judged[(CHOSEN_GAMMA, "mcql")]
     word, holds = verdict(main["judged"]["goals"], main["judged"]["crashes"])
+    holm_word, _ = verdict(main["holm"]["goals"], main["holm"]["crashes"])
     data = {
         "steps": m.steps,
         "window": WINDOW,
@@ -497,9 +513,13 @@ def _result(
         "frozen": {**{k: e.as_dict() for k, e in fz.items()}, "per_seed": m.frozen},
         "learners": [_learner_json(g, r, x) for (g, r), x in judged.items()],
         "verdict": word,
+        "family": NAME,
+        "holm_verdict": holm_word,
     }
     ours = f"![{png}]({png})\n\n{md_table(HEADER, _rows(judged, fz))}"
-    sentence = _sentence(m, main, word)
+    sentence = _sentence(m, main, word) + (
+        f" Holm-adjusted over the study's {2 * len(judged)} non-inferiority claims: {holm_word}."
+    )
     return ExperimentResult(
         NAME, TITLE, _setting(m), ours, claims(PAPER), sentence, holds, [png], data
     )

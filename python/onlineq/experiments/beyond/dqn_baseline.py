@@ -532,6 +532,8 @@ def _result(m: Measured, j: Judged, png: str) -> ExperimentResult:
         "margin": MARGIN,
         "diff_final": j.diff.as_dict(),
         "judged": j.judged,
+        "family": NAME,
+        "holm_verdict": j.judged,  # a family of one judgement: Holm leaves it as it is
         "learners": table,
         "dqn_specs": m.dqn_specs,
         "mcql_runs": [r["run_id"] for r in m.learners["mcql"]],

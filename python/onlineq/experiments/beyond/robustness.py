@@ -35,6 +35,7 @@ from onlineq.experiments.analysis.paper_findings import (
     measure_findings,
     measure_replay_findings,
 )
+from onlineq.experiments.analysis.verdicts import holds
 from onlineq.experiments.sweeps.registry import REGISTRY, Runs, experiment
 
 __all__ = ["FROZEN", "SEEDS", "WORLDS", "held_in", "measure", "robustness"]
@@ -70,15 +71,28 @@ RUNS = Runs(full=_cells(False), quick=_cells(True), seeds=SEEDS)
 
 
 def _cell(r: dict[str, Any]) -> str:
-    """A table cell: the verdict and Δ [95 % interval] of one judged finding."""
-    return f"{r['verdict']}: {r['estimate'].text(2)}"
+    """A table cell: the verdict and Δ [95 % interval] of one judged finding, then its
+    Holm-adjusted verdict (over its world's family) when that differs, and the verdict of the
+    rule of 2026-12-15 when that differs (each in bold: a verdict that changed)."""
+    text = f"{r['verdict']}: {r['estimate'].text(2)}"
+    if r["holm_verdict"] != r["verdict"]:
+        text += f"; **Holm: {r['holm_verdict']}**"
+    if r["old_verdict"] != r["verdict"]:
+        text += f"; **2026-12-15 rule: {r['old_verdict']}**"
+    return text
 
 
 def _keyed(m: dict[str, Any]) -> dict[str, Any]:
-    """Verdicts and estimates of one measurement's results, by finding key (the JSON)."""
+    """Verdicts (revised rule, Holm-adjusted, the rule of 2026-12-15) and estimates of one
+    measurement's results, by finding key (the JSON)."""
+    res = m["results"]
     return {
-        "verdicts": {r["finding"].key: r["verdict"] for r in m["results"]},
-        "estimates": {r["finding"].key: r["estimate"].as_dict() for r in m["results"]},
+        "verdicts": {r["finding"].key: r["verdict"] for r in res},
+        "holm_verdicts": {r["finding"].key: r["holm_verdict"] for r in res},
+        "old_verdicts": {r["finding"].key: r["old_verdict"] for r in res},
+        "p": {r["finding"].key: r["p"] for r in res},
+        "p_holm": {r["finding"].key: r["p_holm"] for r in res},
+        "estimates": {r["finding"].key: r["estimate"].as_dict() for r in res},
     }
 
 
@@ -134,28 +148,43 @@ def measure(st: Any) -> tuple[dict[str, dict[str, Any]], dict[str, dict[str, Any
     return measured, frozen
 
 
-def held_in(measured: dict[str, dict[str, Any]]) -> dict[str, list[str]]:
-    """Finding key -> the worlds where it holds (findings that hold nowhere are left out)."""
+def held_in(measured: dict[str, dict[str, Any]], key: str = "verdict") -> dict[str, list[str]]:
+    """Finding key -> the worlds where it holds by the verdict `key` (``"verdict"`` or
+    ``"holm_verdict"``; findings that hold nowhere are left out)."""
     held: dict[str, list[str]] = {}
     for i, f in enumerate(FINDINGS):
         for label, m in measured.items():
-            if m["results"][i]["verdict"] == "holds":
+            if holds(m["results"][i][key]):
                 held.setdefault(f.key, []).append(label)
     return held
 
 
-def _verdict(seeds: int, held: dict[str, list[str]], frozen: dict[str, Any]) -> str:
-    """The findings by the number of worlds they hold in, then the frozen-target clause."""
+def _by_worlds(held: dict[str, list[str]]) -> str:
+    """``"in every world: …; in some worlds only: …; in none: …"``."""
     n = len(WORLDS)
     everywhere = [k for k, w in held.items() if len(w) == n]
     some = [k for k, w in held.items() if 0 < len(w) < n]
     nowhere = [f.key for f in FINDINGS if f.key not in held]
     partly = ", ".join(f"{k} ({'; '.join(held[k])})" for k in some) or "none"
     return (
-        f"Over {seeds} seed(s) per world: holds in every world: {', '.join(everywhere) or 'none'};"
-        f" in some worlds only: {partly};"
+        f"in every world: {', '.join(everywhere) or 'none'}; in some worlds only: {partly};"
         f" in none: {', '.join(nowhere) or 'none'}"
+    )
+
+
+def _verdict(
+    seeds: int,
+    held: dict[str, list[str]],
+    frozen: dict[str, Any],
+    held_holm: dict[str, list[str]] | None = None,
+) -> str:
+    """The findings by the number of worlds they hold in (the revised rule, then Holm-adjusted
+    per world), then the frozen-target clause."""
+    holm = "" if held_holm is None else f" Holm-adjusted per world, holds {_by_worlds(held_holm)}."
+    return (
+        f"Over {seeds} seed(s) per world, holds {_by_worlds(held)}"
         + (" (fewer than 5 seeds: not judged)." if seeds < MIN_SEEDS else ".")
+        + holm
         + _frozen_verdict(frozen)
     )
 
@@ -174,7 +203,9 @@ def _table(measured: dict[str, dict[str, Any]], frozen: dict[str, Any]) -> str:
 SETTING = (
     "The runs of Figs. 4, 5 and 8 and Table 3 on each world (the calibrated world's are "
     f"the paper experiments' own), ≥ {SEEDS} seeds per cell; each cell: verdict and Δ "
-    '[95 % interval] by the rule of docs/results.md, "How each finding is judged". '
+    '[95 % interval, Student t] by the revised rule of docs/results.md ("The revised verdict '
+    "rules\"), then, where they differ, its Holm-adjusted verdict over the world's family and the "
+    "verdict of the rule of 2026-12-15 (percentile bootstrap), in bold. "
     "The rows marked ′ measure the replay findings again with the replay cells of "
     '`replay_targets = "frozen"` (issue 18; the `replay_targets` experiment\'s runs), '
     "beside the same on-line cells."
@@ -192,9 +223,11 @@ def _result(
         "verdicts": {label: _keyed(m)["verdicts"] for label, m in measured.items()},
         "estimates": {label: _keyed(m)["estimates"] for label, m in measured.items()},
         "frozen": _frozen_data(frozen),
+        "families": [f"robustness, {label}" for label in WORLDS]
+        + [f"robustness, {label}, frozen replay targets" for label in WORLDS],
     }
     paper = "The claims of §5.3-§6.3, on the paper's one (unspecified) world."
-    verdict = _verdict(seeds, held, frozen)
+    verdict = _verdict(seeds, held, frozen, held_in(measured, "holm_verdict"))
     return ExperimentResult(
         NAME, TITLE, SETTING, _table(measured, frozen), paper, verdict, None, [], data
     )

@@ -68,7 +68,7 @@ Peng & Williams (1994); van Seijen et al. (2009).
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -89,7 +89,7 @@ from onlineq.experiments.analysis.stats import (
     mean_diff_by_cell,
     pointwise_band,
 )
-from onlineq.experiments.analysis.verdicts import fails
+from onlineq.experiments.analysis.verdicts import Claim, fails, judge_family
 from onlineq.experiments.analysis.verdicts import judge as judge_diff
 from onlineq.experiments.sweeps.registry import Runs, experiment
 from onlineq.experiments.sweeps.side_runs import SideBatch, SideRun, load_batch
@@ -487,6 +487,10 @@ class Judged:
     cases: dict[Case, dict[str, Any]]
     pooled: dict[str, Estimate]
     judged: dict[str, str]
+    holm: dict[str, str] = field(default_factory=dict)
+    """The pooled judgements Holm-adjusted over the study's family (every judged Δ cost)."""
+    family_size: int = 0
+    """The differences of the family (each case's against standard and one-step Q, pooled)."""
 
 
 def judge(m: Measured) -> Judged:
@@ -506,7 +510,21 @@ def judge(m: Measured) -> Judged:
     overall: dict[str, Estimate] = {
         r: mean_diff_by_cell(np.concatenate(a), np.concatenate(b)) for r, (a, b) in pooled.items()
     }
-    return Judged(cases, overall, {r: judge_diff(e, "<", MARGIN) for r, e in overall.items()})
+    # one family: every case's Δ cost against standard and one-step Q, and the pooled ones
+    where = [(x, k) for x in cases.values() for k in ("std", "one") if x[f"vs_{k}"] is not None]
+    claims_ = [Claim(x[f"vs_{k}"], "<", MARGIN) for x, k in where]
+    claims_ += [Claim(e, "<", MARGIN) for e in overall.values()]
+    family = judge_family(claims_)
+    for (x, k), j in zip(where, family[: len(where)], strict=True):
+        x[f"h_{k}"] = j["holm_verdict"]
+    pooled_holm = family[len(where) :]
+    return Judged(
+        cases,
+        overall,
+        {r: judge_diff(e, "<", MARGIN) for r, e in overall.items()},
+        {r: str(j["holm_verdict"]) for r, j in zip(overall, pooled_holm, strict=True)},
+        len(claims_),
+    )
 
 
 HEADER = [
@@ -524,6 +542,11 @@ def _explore_name(expl: str) -> str:
     return "ε-greedy" if expl == "epsilon" else "Boltzmann"
 
 
+def _judged_text(j: str, h: str) -> str:
+    """``"(holds)"``, or with its Holm-adjusted verdict when that differs (in bold)."""
+    return f"({j})" if h == j else f"({j}; **Holm: {h}**)"
+
+
 def _row(key: Case, x: dict[str, Any]) -> list[str]:
     label, expl, rule = key
     return [
@@ -532,8 +555,10 @@ def _row(key: Case, x: dict[str, Any]) -> list[str]:
         NAMES[rule],
         x["converged"].text(2),
         x["cost"].text(2),
-        "—" if x["vs_std"] is None else f"{x['vs_std'].text(2)} ({x['j_std']})",
-        f"{x['vs_one'].text(2)} ({x['j_one']})",
+        "—"
+        if x["vs_std"] is None
+        else f"{x['vs_std'].text(2)} {_judged_text(x['j_std'], x['h_std'])}",
+        f"{x['vs_one'].text(2)} {_judged_text(x['j_one'], x['h_one'])}",
     ]
 
 
@@ -547,8 +572,10 @@ def _row_json(key: Case, x: dict[str, Any]) -> dict[str, Any]:
         "cost": x["cost"].as_dict(),
         "vs_standard": None if x["vs_std"] is None else x["vs_std"].as_dict(),
         "vs_standard_judged": x["j_std"],
+        "vs_standard_holm": x.get("h_std", "—"),
         "vs_one_step": x["vs_one"].as_dict(),
         "vs_one_step_judged": x["j_one"],
+        "vs_one_step_holm": x["h_one"],
         "cell_cost": x["cell_cost"],
     }
 
@@ -560,8 +587,11 @@ def _sentence(j: Judged, word: str, n: int) -> str:
         f"1 if never), pooled over the three grids and both explorations, paired by cell, {n} "
         "seed(s): "
         + "; ".join(
-            f"{NAMES[r]} − Standard {e.text(2)} ({j.judged[r]})" for r, e in j.pooled.items()
+            f"{NAMES[r]} − Standard {e.text(2)} {_judged_text(j.judged[r], j.holm[r])}"
+            for r, e in j.pooled.items()
         )
+        + f". Holm-adjusted over the study's {j.family_size} differences: "
+        + verdict(j.holm["mcql"], j.holm["qlambda"])[0]
         + "."
     )
 
@@ -604,8 +634,11 @@ def _data(m: Measured, j: Judged, word: str) -> dict[str, Any]:
         "margin": MARGIN,
         "rows": [_row_json(k, x) for k, x in j.cases.items()],
         "pooled": {
-            r: {"estimate": e.as_dict(), "judged": j.judged[r]} for r, e in j.pooled.items()
+            r: {"estimate": e.as_dict(), "judged": j.judged[r], "holm": j.holm[r]}
+            for r, e in j.pooled.items()
         },
+        "family": NAME,
+        "holm_verdict": verdict(j.holm["mcql"], j.holm["qlambda"])[0],
         "verdict": word,
     }
 

@@ -19,7 +19,12 @@ from onlineq.experiments.analysis.experiment_result import (
     write_result,
 )
 from onlineq.experiments.analysis.grids import RULE_NAMES, RULES
-from onlineq.experiments.analysis.paper_findings import FINDINGS, MIN_SEEDS, measure_findings
+from onlineq.experiments.analysis.paper_findings import (
+    FAMILY,
+    FINDINGS,
+    MIN_SEEDS,
+    measure_findings,
+)
 from onlineq.experiments.analysis.stats import Estimate, mean_over_seeds
 from onlineq.experiments.sweeps.registry import experiment
 
@@ -59,6 +64,7 @@ def _figure(results: list[dict[str, Any]], out: Path) -> str:
         f, e = r["finding"], r["estimate"]
         lo, hi = sorted((f.sign * e.lo / f.margin, f.sign * e.hi / f.margin))
         scaled.append(Estimate(f.sign * e.value / f.margin, lo, hi, e.n))
+    method = results[0]["estimate"].method if results else ""
     fig = new_figure(11, 0.34 * len(results) + 1.4)
     ax = fig.subplots()
     forest(
@@ -74,7 +80,7 @@ def _figure(results: list[dict[str, Any]], out: Path) -> str:
         "Δ in units of the finding's margin m; right of 0 = the paper's direction; band: ±m"
     )
     ax.set_title(
-        "The paper's findings: measured Δ with 95 % bootstrap intervals over seeds\n"
+        f"The paper's findings: measured Δ with 95 % intervals over seeds ({method})\n"
         "(red: holds; blue: does not hold or inconclusive; grey, hollow: not judged, "
         f"< {MIN_SEEDS} seeds)",
         fontsize=10,
@@ -83,8 +89,17 @@ def _figure(results: list[dict[str, Any]], out: Path) -> str:
     return "findings.png"
 
 
+def _changed(text: str, before: str) -> str:
+    """`text`, in bold when it differs from `before` (a verdict that changed)."""
+    return f"**{text}**" if text != before else text
+
+
 def findings_table(results: list[dict[str, Any]]) -> str:
-    """The findings as a Markdown table: claim, Δ with its interval, claimed sign, verdict."""
+    """The findings as a Markdown table: claim, Δ with its interval (and the interval's
+    method), claimed sign, then the verdicts side by side: the rule of 2026-12-15 on its
+    percentile-bootstrap interval, the revised rule, the revised rule Holm-adjusted over the
+    family (docs/results.md, "The revised verdict rules"); a verdict that changed from the
+    column before is in bold."""
     rows = []
     for r in results:
         f, e = r["finding"], r["estimate"]
@@ -95,10 +110,23 @@ def findings_table(results: list[dict[str, Any]]) -> str:
                 f.quantity,
                 f"{e.text(3)}{f.unit}",
                 ("> 0" if f.sign > 0 else "< 0") + f" (m = {f.margin:g}{f.unit})",
-                r["verdict"],
+                r["old_verdict"],
+                _changed(r["verdict"], r["old_verdict"]),
+                _changed(r["holm_verdict"], r["verdict"]),
             ]
         )
-    return md_table(["#", "finding (paper)", "Δ", "measured Δ [95 % CI]", "claim", "verdict"], rows)
+    method = results[0]["estimate"].method if results else ""
+    head = [
+        "#",
+        "finding (paper)",
+        "Δ",
+        f"measured Δ [95 % CI: {method}]",
+        "claim",
+        "verdict, rule of 2026-12-15 (percentile bootstrap)",
+        "verdict, revised rule",
+        f"revised, Holm-adjusted ({FAMILY})",
+    ]
+    return md_table(head, rows)
 
 
 def ours(m: dict[str, Any], png: str) -> str:
@@ -124,14 +152,22 @@ def ours(m: dict[str, Any], png: str) -> str:
     )
 
 
-def judge(m: dict[str, Any]) -> str:
-    """How many findings got each verdict (none judged below `MIN_SEEDS` seeds)."""
+def _counts(results: list[dict[str, Any]], key: str) -> str:
     counts: dict[str, int] = {}
-    for r in m["results"]:
-        counts[r["verdict"]] = counts.get(r["verdict"], 0) + 1
+    for r in results:
+        counts[r[key]] = counts.get(r[key], 0) + 1
+    return ", ".join(f"{v} {k}" for k, v in sorted(counts.items(), key=lambda kv: -kv[1]))
+
+
+def judge(m: dict[str, Any]) -> str:
+    """How many findings got each verdict, unadjusted and Holm-adjusted (none judged below
+    `MIN_SEEDS` seeds)."""
+    res = m["results"]
+    changed = sum(r["verdict"] != r["old_verdict"] for r in res)
     return (
-        f"Over {m['seeds']} seed(s): "
-        + ", ".join(f"{v} {k}" for k, v in sorted(counts.items(), key=lambda kv: -kv[1]))
+        f"Over {m['seeds']} seed(s), by the revised rule: {_counts(res, 'verdict')}; "
+        f"Holm-adjusted over the {FAMILY}: {_counts(res, 'holm_verdict')}; "
+        f"{changed} verdict(s) differ from the rule of 2026-12-15"
         + (
             " (fewer than 5 seeds: not judged; run `onlineq reproduce --seeds 10`)."
             if m["seeds"] < MIN_SEEDS
@@ -145,6 +181,7 @@ def data(m: dict[str, Any]) -> dict[str, Any]:
     return {
         "seeds": m["seeds"],
         "rooms": m["rooms"],
+        "family": FAMILY,
         "findings": [
             {
                 "key": r["finding"].key,
@@ -154,6 +191,12 @@ def data(m: dict[str, Any]) -> dict[str, Any]:
                 "margin": r["finding"].margin,
                 **r["estimate"].as_dict(),
                 "verdict": r["verdict"],
+                "holm_verdict": r["holm_verdict"],
+                "p": r["p"],
+                "p_holm": r["p_holm"],
+                "old_ci95": r["old_estimate"].as_dict()["ci95"],
+                "old_method": r["old_estimate"].method,
+                "old_verdict": r["old_verdict"],
             }
             for r in m["results"]
         ],
@@ -172,7 +215,8 @@ def findings(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResult:
     png = _figure(m["results"], out)
     setting = (
         f"The runs of Figs. 4, 5 and 8 and Table 3; {m['seeds']} seed(s) per cell. Rules, "
-        'margins and the verdict rule: docs/results.md, "How each finding is judged".'
+        'margins and the verdict rules: docs/results.md, "How each finding is judged" (2026-12-15) '
+        'and "The revised verdict rules" (issue 31: Student-t intervals, practical size, Holm).'
     )
     paper = "The claims of §5.3-§6.3 as listed; the paper gives one robot per cell, no intervals."
     return write_result(
