@@ -192,3 +192,36 @@ def test_non_inferiority_p_values_match_their_intervals_in_a_family() -> None:
     fam = verdicts.judge_family([c, worse])
     assert fam[0]["holm_verdict"] in (HOLDS, INCONCLUSIVE)
     assert fam[0]["p_holm"] >= fam[0]["p"]
+
+
+def test_a_studys_comparisons_are_one_family_with_holm_beside_each_verdict() -> None:
+    from onlineq.experiments.analysis.grid_studies import (
+        COMPARISON_HEADER,
+        Comparison,
+        comparison_rows,
+    )
+
+    rng = np.random.default_rng(9)
+    base = rng.random((4, 10))
+    # a gap of 0.08 (t = 3.16 over 10 seeds: p = 0.012 alone, above 0.05 after Holm over 10),
+    # a constant one of 0.3 (p = 0), then 8 null ones
+    z = rng.standard_normal(10)
+    shift = 0.08 + 0.08 * (z - z.mean()) / z.std(ddof=1)
+    arrays = {("b", "mcql"): {"success": base}, ("a", "mcql"): {"success": base + 0.3}}
+    arrays[("s", "mcql")] = {"success": base + shift}
+    comps = [
+        Comparison("large", "a", "b", ("mcql",)),
+        Comparison("small", "s", "b", ("mcql",)),
+    ]
+    for k in range(8):
+        arrays[(f"n{k}", "mcql")] = {"success": base + 0.05 * rng.standard_normal((1, 10))}
+        comps.append(Comparison(f"null {k}", f"n{k}", "b", ("mcql",)))
+    rows, data, _ = comparison_rows(comps, arrays)
+    assert len(COMPARISON_HEADER) == len(rows[0])
+    assert data[0]["verdict"] == data[0]["holm_verdict"] == HOLDS
+    ps = [d["p"] for d in data]
+    assert [d["p_holm"] for d in data] == pytest.approx(verdicts.holm(ps))
+    assert data[1]["p"] == pytest.approx(0.0116, abs=5e-4)
+    assert data[1]["verdict"] == HOLDS and data[1]["holm_verdict"] == INCONCLUSIVE
+    assert rows[1][-2:] == [HOLDS, f"**{INCONCLUSIVE}**"]  # a change, in bold beside it
+    assert rows[0][-2:] == [HOLDS, HOLDS]
