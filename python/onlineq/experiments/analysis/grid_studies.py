@@ -16,7 +16,7 @@ the same store). Per variant and rule the grid gives (cells, seeds) arrays of
   first exceeds 0.95 (NaN if never: descriptive only, as a median over the robots that get there).
 
 A comparison is a measured difference of two variants (or rules), *paired by cell*: the mean over
-cells of the per-cell difference of the seed means, with its 95 % bootstrap interval over seeds
+cells of the per-cell difference of the seed means, with its 95 % interval over seeds
 (`stats.mean_diff_by_cell`: `stats.paired_by_cell` vectorised); the spread (s.d. over the cells
 of the cells' mean final payoffs) is compared the same way (`stats.spread_diff_by_cell`). Each is
 judged by `verdicts.judge`.

@@ -11,7 +11,7 @@ on the same *calibration cells*: the three rules, on-line and with backward repl
 - O2: the crash and time-out rates of the Table 3 robot (on-line MCQ-L, η = 2, λ = 0.25), frozen,
   greedy, 200 steps, on its seed's 1,000 test rooms (targets 0.5 % and 1.5 %);
 - the score |O1/53.3 − 1|/0.10 + |crash − 0.005|/0.010 + |time-out − 0.015|/0.020, each with a
-  95 % bootstrap interval over seeds;
+  95 % interval over seeds (`stats.INTERVAL_METHOD`: Student t since issue 31);
 - descriptions of the task that are not scored: the on-line runs' goal / crash / time-out mix over
   the final window (pooled over rules), the replay runs' trial length.
 
@@ -440,7 +440,7 @@ def _figure(measured: Sequence[dict[str, Any]], chosen_key: str, out: Path) -> s
         )
         ax.set_title(title, fontsize=9)
     fig.suptitle(
-        "Calibration candidates (mean over seeds, 95 % bootstrap interval); green band: target ± "
+        "Calibration candidates (mean over seeds, 95 % Student-t interval); green band: target ± "
         "tolerance; the chosen world in bold",
         fontsize=10,
     )

@@ -12,7 +12,7 @@ the same on-line grid (Fig. 5: η ∈ {0.1, 0.5, 1, 2, 3, 4} × λ ∈ {0, 0.25,
   (standard, MCQ-L, expected; not Q(λ), whose update has two error terms).
 
 Standard and MCQ-L with the fixed step are Fig. 5's own runs. Measured, paired by (η, λ) cell with
-95 % bootstrap intervals over seeds (`grid_variants`), per rule and κ:
+95 % Student-t intervals over seeds (`grid_variants`), per rule and κ:
 
 - Δ success = success rate (ObGD κ) − success rate (fixed η); claim > 0, margin 0.05;
 - Δ spread = spread (fixed) − spread (ObGD κ) of the final payoffs over the grid; > 0, 0.01;

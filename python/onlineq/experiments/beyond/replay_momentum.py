@@ -8,7 +8,7 @@ rules, η ∈ {0.1, 0.5, 1, 2, 3, 4} × λ ∈ {0, 0.25, 0.5, 0.75, 0.85, 1}) wi
 updates (Fig. 5's own runs), ≥ 10 seeds per cell (`grid_variants` computes the measures).
 
 Measured, each paired by (rule, η, λ) cell, pooled over the three rules and per rule, with 95 %
-bootstrap intervals over seeds:
+intervals over seeds (Student t, `stats.INTERVAL_METHOD`):
 
 - help(μ) = success rate (replay, μ) − success rate (replay, μ = 0); claim > 0, margin 0.05;
 - gap(μ) = success rate (on-line) − success rate (replay, μ); gap(0) is §6.2's own finding;
@@ -193,7 +193,7 @@ def effective_step(arrays: Arrays, quick: bool) -> tuple[str, dict[str, object]]
     text = (
         "**At the same effective step** (descriptive, not judged: added after the results were "
         "seen). Momentum's steady-state step is η / (1 − μ); each μ > 0 cell beside the μ = 0 "
-        "cell of the same λ at that step, paired by cell, 95 % bootstrap intervals over seeds:"
+        "cell of the same λ at that step, paired by cell, 95 % Student-t intervals over seeds:"
         f"\n\n{md_table(header, rows)}"
     )
     return text, {"effective_step": data}

@@ -42,7 +42,7 @@ walk went on for 7-11 M steps in one block of 10 episodes before this cut (seen 
 full run, standard at η = 1, λ = 0.9; a run of minutes where the budget is 30,000 steps).
 
 Measured per (grid, exploration, rule), over the η × λ cells and seeds: the rate of converged
-runs and the mean cost; differences paired by cell with 95 % bootstrap intervals over seeds:
+runs and the mean cost; differences paired by cell with 95 % Student-t intervals over seeds:
 MCQ-L − standard, Q(λ) − standard, expected − standard, and against one-step Q-learning
 (standard at λ = 0, same η). Claim < 0 (faster), margin 0.05 (5 % of the budget).
 

@@ -122,7 +122,7 @@ def _across_table(robots: list[dict[str, Any]], rooms: int) -> str:
     return (
         f"\n\nAcross the {len(robots)} robots (one per seed, each on its own seed's test "
         "rooms): "
-        "mean [95 % bootstrap interval over seeds]:\n\n"
+        "mean [95 % interval over seeds, Student t]:\n\n"
         + md_table(["max steps", "T", "mean payoff", "goal %", "crash %", "timeout %"], across)
     )
 
