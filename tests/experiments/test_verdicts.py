@@ -225,3 +225,13 @@ def test_a_studys_comparisons_are_one_family_with_holm_beside_each_verdict() -> 
     assert data[1]["verdict"] == HOLDS and data[1]["holm_verdict"] == INCONCLUSIVE
     assert rows[1][-2:] == [HOLDS, f"**{INCONCLUSIVE}**"]  # a change, in bold beside it
     assert rows[0][-2:] == [HOLDS, HOLDS]
+
+
+def test_the_old_names_of_the_judges_forward_with_a_warning() -> None:
+    import onlineq.experiments.analysis.stats as stats
+
+    for name in ("judge", "judge_noninferior"):
+        with pytest.warns(DeprecationWarning, match=rf"stats\.{name} moved to .*verdicts\.{name}"):
+            assert getattr(stats, name) is getattr(verdicts, name)
+    with pytest.raises(AttributeError, match="no attribute 'judged'"):
+        stats.judged  # noqa: B018

@@ -40,7 +40,7 @@ MOVED: dict[str, str | tuple[str, ...]] = {
     "store.locks": "sweeps.store.locks",
     "store.runfiles": "sweeps.store.runfiles",
     # statistics and shared analysis
-    "stats": "analysis.stats",
+    "stats": ("analysis.stats", "analysis.verdicts"),
     "grids": "analysis.grids",
     "grid_variants": "analysis.grid_studies",
     "result": "analysis.experiment_result",

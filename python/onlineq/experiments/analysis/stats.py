@@ -607,3 +607,20 @@ def pointwise_band(y: Any) -> tuple[Any, Any, Any]:
     flat = ~(np.isfinite(lo) & np.isfinite(hi))  # points where every seed agrees
     lo[flat], hi[flat] = mean[flat], mean[flat]
     return mean, np.minimum(lo, mean), np.maximum(hi, mean)
+
+
+def __getattr__(name: str) -> Any:
+    """`judge` and `judge_noninferior` moved to `verdicts` (issue 31: one judge for every
+    verdict): the old names forward there with a `DeprecationWarning` until onlineq 1.2."""
+    if name not in ("judge", "judge_noninferior"):
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    import importlib
+
+    # looked up by name, not imported: `verdicts` imports this module
+    verdicts = importlib.import_module("onlineq.experiments.analysis.verdicts")
+    warnings.warn(
+        f"{__name__}.{name} moved to {verdicts.__name__}.{name} (the old name goes in onlineq 1.2)",
+        DeprecationWarning,
+        stacklevel=2,
+    )
+    return getattr(verdicts, name)
