@@ -8,7 +8,7 @@ rules, η ∈ {0.1, 0.5, 1, 2, 3, 4} × λ ∈ {0, 0.25, 0.5, 0.75, 0.85, 1}) wi
 updates (Fig. 5's own runs), ≥ 10 seeds per cell (`grid_variants` computes the measures).
 
 Measured, each paired by (rule, η, λ) cell, pooled over the three rules and per rule, with 95 %
-bootstrap intervals over seeds:
+intervals over seeds (Student t, `stats.INTERVAL_METHOD`):
 
 - help(μ) = success rate (replay, μ) − success rate (replay, μ = 0); claim > 0, margin 0.05;
 - gap(μ) = success rate (on-line) − success rate (replay, μ); gap(0) is §6.2's own finding;
@@ -23,7 +23,7 @@ the same λ whose η equals that *effective step* (where the grid has one: μ = 
 {0.5, 1, 2} against η ∈ {1, 2, 4}; μ = 0.9 at η = 0.1 against η = 1), Δ success and Δ mean final
 payoff paired by cell (`effective_step`): is momentum more than a larger step?
 
-**Verdict rule** (each Δ judged by `stats.judge`: the rule of docs/results.md), on the pooled
+**Verdict rule** (each Δ judged by `verdicts.judge`: the rule of docs/results.md), on the pooled
 success rates: *not judged* with fewer than 5 seeds; *inconclusive* ("no gap to close") unless
 gap(0) holds; else *holds* if for some μ help(μ) holds and gap(μ) does not hold (momentum helps
 and on-line is no longer ahead by more than the margin); *does not hold* if for every μ help(μ)
@@ -55,6 +55,7 @@ from onlineq.experiments.analysis.grid_studies import (
     values_text,
 )
 from onlineq.experiments.analysis.stats import mean_diff_by_cell
+from onlineq.experiments.analysis.verdicts import fails
 from onlineq.experiments.sweeps.registry import experiment
 
 __all__ = ["DESIGN", "MOMENTA", "SEEDS", "effective_step", "replay_momentum", "verdict"]
@@ -123,7 +124,7 @@ def verdict(judged: dict[str, str]) -> tuple[str, bool | None]:
     return some_setting_verdict(
         judged,
         [
-            (h == "holds" and g == "does not hold", h == "does not hold" or g == "holds")
+            (h == "holds" and fails(g), fails(h) or g == "holds")
             for h, g in zip(helps, gaps, strict=True)
         ],
     )
@@ -192,7 +193,7 @@ def effective_step(arrays: Arrays, quick: bool) -> tuple[str, dict[str, object]]
     text = (
         "**At the same effective step** (descriptive, not judged: added after the results were "
         "seen). Momentum's steady-state step is η / (1 − μ); each μ > 0 cell beside the μ = 0 "
-        "cell of the same λ at that step, paired by cell, 95 % bootstrap intervals over seeds:"
+        "cell of the same λ at that step, paired by cell, 95 % Student-t intervals over seeds:"
         f"\n\n{md_table(header, rows)}"
     )
     return text, {"effective_step": data}

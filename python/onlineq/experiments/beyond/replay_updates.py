@@ -92,6 +92,7 @@ from onlineq.experiments.analysis.stats import (
     cell_mean,
     mean_diff_by_cell,
 )
+from onlineq.experiments.analysis.verdicts import HOLDS, HOLDS_BELOW_MARGIN, fails
 from onlineq.experiments.sweeps.registry import experiment
 
 __all__ = [
@@ -238,9 +239,11 @@ def reproduces(judged: dict[str, str], variant: str) -> str:
     orders = [judged.get(f"{variant}:{r}", "not judged") for r in ("mcql", "qlambda")]
     if within == "not judged":
         return "not judged"
-    if within == "does not hold" or "does not hold" in orders:
+    if within == "does not hold" or any(fails(o) for o in orders):
         return "does not reproduce"
-    if all(o == "holds" for o in orders):
+    # the orderings as pre-registered (4dc4bab, before issue 31's practical size): an interval
+    # above 0 holds, so "holds, below the margin of practical size" counts as holding here
+    if all(o in (HOLDS, HOLDS_BELOW_MARGIN) for o in orders):
         return "reproduces"
     return "inconclusive"
 
