@@ -136,7 +136,7 @@ WRONG_TYPE = [
     ("bootstrap_timeout", "yes"),
     ("bootstrap_timeout", 1),
     ("rule", 3),
-    ("world", "paper"),
+    ("world", 3),  # a preset's name or a table; "paper" is one (issue 32)
     ("world.max_steps", "20"),
     ("world.ray_angles_deg", "abc"),
     ("world.obstacles.count_min", 2.5),

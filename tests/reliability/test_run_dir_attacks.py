@@ -359,6 +359,7 @@ def test_6_a_checkpoint_killed_while_writing_leaves_nothing_after_the_resume(run
     assert _resume(run)["rc"] == 0
     assert sorted(p.name for p in run.iterdir()) == [
         "agent.npz",
+        "config.toml",
         "log.parquet",
         "metrics.csv",
         "summary.json",
@@ -417,7 +418,7 @@ def test_7_a_sweep_config_is_strict(tmp_path: Path, field: str, value: Any) -> N
     path = tmp_path / "c.json"
     path.write_text(json.dumps(cfg))
     res = run_cli(["sweep", str(path), "--out", str(tmp_path / "st"), "--no-progress"], TIMEOUT)
-    _one_line(res, "sweep", f"c.json: {field}", "input should be a valid")
+    _one_line(res, "sweep", f"c.json: {field}", "must be")  # "must be an integer (got '2')"
     assert not (tmp_path / "st").exists()
 
 
