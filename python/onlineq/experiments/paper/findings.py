@@ -80,9 +80,9 @@ def _figure(results: list[dict[str, Any]], out: Path) -> str:
         "Δ in units of the finding's margin m; right of 0 = the paper's direction; band: ±m"
     )
     ax.set_title(
-        f"The paper's findings: measured Δ with 95 % intervals over seeds ({method})\n"
-        "(red: holds; blue: does not hold or inconclusive; grey, hollow: not judged, "
-        f"< {MIN_SEEDS} seeds)",
+        f"The paper's findings: measured Δ with 95 % intervals over seeds\n({method})\n"
+        "red: holds; blue: does not hold or inconclusive; "
+        f"grey, hollow: not judged (< {MIN_SEEDS} seeds)",
         fontsize=10,
     )
     save(fig, out / "findings.png")
