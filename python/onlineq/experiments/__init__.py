@@ -48,6 +48,7 @@ from .paper.figure_8 import figure_8 as figure_8
 from .paper.seed_statistics import statistics as statistics
 from .paper.findings import findings as findings
 from .beyond.calibration import calibration as calibration
+from .beyond.fresh_seeds import fresh_seeds as fresh_seeds
 from .beyond.replay_targets import replay_targets as replay_targets
 from .beyond.replay_updates import replay_updates as replay_updates
 from .beyond.robustness import robustness as robustness

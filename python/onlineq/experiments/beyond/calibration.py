@@ -38,10 +38,19 @@ from onlineq.config import V0_1_WORLD
 from onlineq.experiments.analysis.experiment_result import (
     ExperimentResult,
     StoreLike,
-    find_runs,
     md_table,
     open_store,
     write_result,
+)
+from onlineq.experiments.analysis.observables import (
+    ANATOMY_KINDS,
+    CALIBRATION_CELLS,
+    RULES,
+    TABLE3_ETA_LAM,
+    TARGETS,
+    TEST_STEPS,
+    per_seed,
+    score,
 )
 from onlineq.experiments.analysis.stats import Estimate, mean_over_seeds, seed_bootstrap
 from onlineq.experiments.sweeps.registry import Runs, experiment
@@ -63,47 +72,12 @@ __all__ = [
 TITLE = "Calibration: the world's open choices against the paper's task observables"
 BASE_PRESET = "v0.1"
 """The world every candidate changes (the guesses of version 0.1, frozen by name)."""
-RULES = paper_data.TABLE_ROWS
-CALIBRATION_CELLS: tuple[tuple[float, float], ...] = ((2.0, 0.25), (1.0, 0.5))
-"""(η, λ) of the calibration runs: the Table 3 robot's cell and the Fig. 8 robots' cell."""
-TABLE3_ETA_LAM = (2.0, 0.25)
-TEST_STEPS = 200
 SEEDS = 5
 """Least replicates per calibration cell (docs/calibration.md §1)."""
 FINALIST_SEEDS = 10
 """Seeds a finalist needs before the choice is final."""
 NEAR = 0.5
 """Candidates within this score of the best are finalists; the simplest of them is chosen."""
-
-
-@dataclass(frozen=True)
-class Targets:
-    """The calibration targets and tolerances of docs/calibration.md §1."""
-
-    length: float
-    crash: float
-    timeout: float
-    tol_length: float = 0.10
-    tol_crash: float = 0.010
-    tol_timeout: float = 0.020
-
-
-_ROW_200 = next(r for r in paper_data.TABLE_3 if r["max_steps"] == 200 and not r["temperature"])
-TARGETS = Targets(
-    length=float(np.mean([paper_data.TABLE_2[r]["trial_length"] for r in RULES])),
-    crash=_ROW_200["crash"] / paper_data.TABLE_3_ROOMS,
-    timeout=_ROW_200["timeout"] / paper_data.TABLE_3_ROOMS,
-)
-"""O1 = the mean of Table 2's trial lengths (53.3); O2 = Table 3's 200-step greedy row."""
-
-
-def score(length: Any, crash: Any, timeout: Any, targets: Targets = TARGETS) -> Any:
-    """The calibration score of docs/calibration.md §1 (element-wise on arrays)."""
-    return (
-        np.abs(length / targets.length - 1.0) / targets.tol_length
-        + np.abs(crash - targets.crash) / targets.tol_crash
-        + np.abs(timeout - targets.timeout) / targets.tol_timeout
-    )
 
 
 @dataclass(frozen=True)
@@ -242,68 +216,17 @@ CALIBRATION_RUNS = Runs(
 # -- measuring one candidate ------------------------------------------------------------------
 
 
-def _by_replicate(st: Any, cell: dict[str, Any]) -> dict[int, Any]:
-    return {r.replicate: r for r in find_runs(st, cell)}
-
-
-ANATOMY_KINDS = ("head_on", "outside_arc", "between_rays", "wall", "early", "loop", "no_loop")
-"""Failure classes of the Table 3 robot reported per candidate (`onlineq.anatomy`)."""
-
-
-def _table3_robot(st: Any, run: Any, rooms: int) -> dict[str, float]:
-    """The Table 3 robot frozen, greedy, `TEST_STEPS` steps, on its seed's test rooms: outcome
-    rates and the failure anatomy (shares of the rooms)."""
-    import onlineq
-
-    a = onlineq.anatomy(
-        onlineq.Agent.load(st.agent_path(run.run_id)),
-        rooms=rooms,
-        max_steps=TEST_STEPS,
-        temperature=0.0,
-        world=run.config.world,
-        seed=run.seed,
-    )
-    c = a.counts
-    return {k: c[k] / rooms for k in ("goal", "crash", "timeout", *ANATOMY_KINDS)}
-
-
-def _mean_or_nan(values: list[float]) -> float:
-    return float(np.mean(values)) if values else math.nan
-
-
-def _one_seed(
-    st: Any, s: int, online: list[dict[int, Any]], replay: list[dict[int, Any]]
-) -> dict[str, Any]:
-    """Seed `s`'s training observables: O1 (the on-line runs' final goal-trial length), the
-    on-line runs' goal / crash / time-out mix over the final window, the replay runs' length."""
-    ss = [st.summary(c[s].run_id) for c in online if s in c]
-    lengths = [x["final_trial_length"] for x in ss if x["final_trial_length"] is not None]
-    n_final = sum(x["final_window"] for x in ss)
-    cols = {"goal": "goals_final", "crash": "crashes_final", "timeout": "timeouts_final"}
-    rl = [
-        st.summary(c[s].run_id)["final_trial_length"]
-        for c in replay
-        if s in c and st.summary(c[s].run_id)["final_trial_length"] is not None
-    ]
-    return {
-        "length": _mean_or_nan(lengths),
-        "mix": {
-            k: sum(x[col] for x in ss) / n_final if n_final else math.nan for k, col in cols.items()
-        },
-        "replay_length": _mean_or_nan(rl),
-    }
-
-
 def _measure(st: Any, cand: Candidate, quick: bool, rooms: int) -> dict[str, Any]:
     """Per-seed O1, O2 and the descriptive numbers of one candidate."""
     cal = (TABLE3_ETA_LAM,) if quick else CALIBRATION_CELLS
-    online = [_by_replicate(st, c) for c in cand.cells(("online",), RULES, cal)]
     replay_rules = ("mcql",) if quick else RULES
-    replay = [_by_replicate(st, c) for c in cand.cells(("replay",), replay_rules, cal)]
-    robot = _by_replicate(st, cand.cells(("online",), ("mcql",), (TABLE3_ETA_LAM,))[0])
-    seeds = sorted(robot)
-    train = [_one_seed(st, s, online, replay) for s in seeds]
-    t3 = [_table3_robot(st, robot[s], rooms) for s in seeds]
+    seeds, train, t3 = per_seed(
+        st,
+        cand.cells(("online",), RULES, cal),
+        cand.cells(("replay",), replay_rules, cal),
+        cand.cells(("online",), ("mcql",), (TABLE3_ETA_LAM,))[0],
+        rooms,
+    )
     o1 = [x["length"] for x in train]
     goal, crash, timeout = ([x[k] for x in t3] for k in ("goal", "crash", "timeout"))
     sc = seed_bootstrap(
