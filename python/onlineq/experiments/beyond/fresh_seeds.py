@@ -396,6 +396,7 @@ def fresh_seeds(store: StoreLike, out: str | os.PathLike[str]) -> ExperimentResu
         f"trial lengths 57.8 / 52.6 / 49.6 (mean {TARGETS.length:.1f})."
     )
     data = {
+        "verdict": word,
         "records": records,
         "estimates": {g: {k: e.as_dict() for k, e in es.items()} for g, es in est.items()},
         "recorded": RECORDED,
