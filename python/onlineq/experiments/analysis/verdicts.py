@@ -50,6 +50,7 @@ __all__ = [
     "REVERSED",
     "REVERSED_BELOW_MARGIN",
     "Claim",
+    "as_preregistered",
     "fails",
     "holds",
     "holm",
@@ -133,22 +134,19 @@ def judge(
     return INCONCLUSIVE
 
 
+def as_preregistered(verdict: str) -> str:
+    """A verdict of `judge` as the rule fixed on 2026-12-15 words it: an interval beyond 0 holds
+    (or is reversed) whatever the size of Δ̂, so the two *below the margin* words lose that
+    qualification; every other verdict is the same under both rules."""
+    return {HOLDS_BELOW_MARGIN: HOLDS, REVERSED_BELOW_MARGIN: REVERSED}.get(verdict, verdict)
+
+
 def judge_preregistered(
     e: Estimate, claim: str, margin: float, min_seeds: int = MIN_JUDGED_SEEDS
 ) -> str:
     """The rule fixed on 2026-12-15, before the 10-seed runs (shown beside the revised one):
     *holds* if the interval lies above 0, whatever its size; otherwise as `judge`."""
-    ci = _oriented(e, claim, margin, min_seeds)
-    if ci is None:
-        return NOT_JUDGED
-    lo, hi = ci
-    if lo > 0:
-        return HOLDS
-    if hi < 0:
-        return REVERSED
-    if lo >= -margin and hi <= margin:
-        return NO_DIFFERENCE
-    return INCONCLUSIVE
+    return as_preregistered(judge(e, claim, margin, min_seeds))
 
 
 def judge_noninferior(

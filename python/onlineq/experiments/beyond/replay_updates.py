@@ -92,7 +92,7 @@ from onlineq.experiments.analysis.stats import (
     cell_mean,
     mean_diff_by_cell,
 )
-from onlineq.experiments.analysis.verdicts import HOLDS, HOLDS_BELOW_MARGIN, fails
+from onlineq.experiments.analysis.verdicts import HOLDS, as_preregistered, fails
 from onlineq.experiments.sweeps.registry import experiment
 
 __all__ = [
@@ -242,8 +242,8 @@ def reproduces(judged: dict[str, str], variant: str) -> str:
     if within == "does not hold" or any(fails(o) for o in orders):
         return "does not reproduce"
     # the orderings as pre-registered (4dc4bab, before issue 31's practical size): an interval
-    # above 0 holds, so "holds, below the margin of practical size" counts as holding here
-    if all(o in (HOLDS, HOLDS_BELOW_MARGIN) for o in orders):
+    # above 0 holds, whatever its size
+    if all(as_preregistered(o) == HOLDS for o in orders):
         return "reproduces"
     return "inconclusive"
 
